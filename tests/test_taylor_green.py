@@ -1,0 +1,38 @@
+"""Taylor-Green vortex (periodic x and y, Navier-Stokes) against its analytic decay.
+
+u = U sin(kx) cos(ky) e^{-2 nu k^2 t}, v = -U cos(kx) sin(ky) e^{-2 nu k^2 t}: the nonlinear
+term is a pure gradient, so the advection, pressure and viscous parts are all exercised.
+"""
+
+import numpy as np
+
+from tibm.config import load_scene
+from tibm.timestep import TwoStageIB
+
+
+def tg_error(scenes_dir, n, dt=1e-3, extra=()):
+    scene = load_scene(scenes_dir / "verify/taylor_green.yaml", [f"domain.nx={n}", f"domain.ny={n}", *extra])
+    s = TwoStageIB(scene)
+    steps = int(round(scene.time.t_end / dt))
+    for _ in range(steps):
+        s.step(dt)
+    k, nu, U = 2 * np.pi, scene.fluid.mu / scene.fluid.rho, scene.flow.amplitude
+    decay = np.exp(-2 * nu * k**2 * s.t)
+    xu, yu = s.grid.u_coords()
+    xv, yv = s.grid.v_coords()
+    err_u = np.max(np.abs(s.u - U * np.sin(k * xu) * np.cos(k * yu) * decay))
+    err_v = np.max(np.abs(s.v + U * np.cos(k * xv) * np.sin(k * yv) * decay))
+    return max(err_u, err_v), s
+
+
+def test_taylor_green_second_order_in_space(scenes_dir):
+    errors = [tg_error(scenes_dir, n)[0] for n in (16, 32, 64)]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    print("errors", errors, "orders", orders)
+    assert np.all(orders >= 1.8), (errors, orders)
+    assert errors[-1] < 2e-3
+
+
+def test_taylor_green_stays_divergence_free(scenes_dir):
+    _, s = tg_error(scenes_dir, 16)
+    assert s.max_divergence() <= 1e-10 * s.max_speed() / s.grid.h

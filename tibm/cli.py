@@ -1,0 +1,65 @@
+"""Command line: ``python -m tibm SCENE.yaml [--out DIR] [--set key.path=value ...] [--arch ...]``.
+
+Exit status: 0 finished; 2 bad scene or usage (one line per problem, no traceback);
+3 diverged (the guard's message names step, time, quantity and a remedy); 130 interrupted.
+Whatever happens, the run folder keeps every output written before the stop.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+EXIT_OK, EXIT_SCENE, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
+DEFAULT_ROOT = Path("renders")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m tibm",
+        description="Run a tibm scene: immersed-boundary filaments in shear flow.",
+    )
+    p.add_argument("scene", help="scene YAML file (see scenes/ and the README's scene reference)")
+    p.add_argument("--out", type=Path, help="run folder (default: renders/<scene name>/)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE",
+                   help="override a scene key, e.g. --set flow.shear_rate=32 --set filaments.0.bending=0.01")
+    p.add_argument("--arch", choices=("cpu", "cuda", "auto"), help="override backend.arch")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    from .config import SceneError, load_scene
+
+    overrides = list(args.overrides)
+    if args.arch:
+        overrides.append(f"backend.arch={args.arch}")
+    try:
+        scene = load_scene(args.scene, overrides)
+    except SceneError as exc:
+        print(f"error: scene {args.scene} is not valid:", file=sys.stderr)
+        for line in exc.problems:
+            print(f"  {line}", file=sys.stderr)
+        return EXIT_SCENE
+
+    from . import backend
+
+    arch = backend.init(scene.backend.arch, scene.backend.precision)
+    from .simulation import Simulation
+
+    out = args.out or DEFAULT_ROOT / scene.name
+    sim = Simulation(scene, arch=arch)
+    print(f"[tibm] {scene.name}: {sim.stepper.grid.nx}x{sim.stepper.grid.ny}, {len(scene.filaments)} filament(s), "
+          f"{sim.n_steps} steps of dt = {sim.dt:g} on {arch}/{scene.backend.precision} -> {out}", file=sys.stderr)
+    result = sim.run(out, progress=not args.quiet)
+    s = result.summary
+    if result.status == "finished":
+        lc = s["max_length_change"]
+        lc_txt = f", max length change {max(lc) * 100:.3g} %" if lc else ""
+        print(f"[tibm] finished: {s['steps']} steps in {s['wall_time_s']:.1f} s "
+              f"({s['steps_per_second']:.1f} steps/s), max div {s['max_divergence']:.2e}{lc_txt}", file=sys.stderr)
+        return EXIT_OK
+    print(f"[tibm] {result.status}: {result.message}", file=sys.stderr)
+    return EXIT_DIVERGED if result.status == "diverged" else EXIT_INTERRUPTED

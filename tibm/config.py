@@ -1,0 +1,317 @@
+"""Scene files: YAML -> frozen, typed configuration, with short error messages.
+
+A scene is one YAML mapping with the sections below (every key but ``domain`` has a
+default; the README's scene reference lists them all). Validation is strict: unknown keys
+are rejected, strings are not coerced to numbers, integers are accepted where a float is
+expected. PyYAML follows YAML 1.1 and reads ``1e-3`` as a string; our loader also resolves
+the YAML 1.2 float spellings (``1e-3``, ``5E4``, ``.5``), so write numbers as usual.
+
+Errors are collected into :class:`SceneError`, one line per problem, each naming the key
+path (``filaments.0.length``), the value given and what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import Any, Literal, Union
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+PRESSURE_SOLVERS = ("fft", "cg", "jacobi")
+DELTA_KERNELS = ("cosine4", "peskin4")
+
+
+class SceneError(Exception):
+    """A scene that cannot be used. ``problems`` holds one line per problem."""
+
+    def __init__(self, problems: list[str]):
+        self.problems = list(problems)
+        super().__init__("\n".join(self.problems))
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(strict=True, extra="forbid", frozen=True)
+
+
+class Domain(_Section):
+    """Rectangle [0, lx] x [0, ly] split into nx x ny square-or-not cells."""
+
+    lx: float = Field(gt=0, description="channel length (periodic direction)")
+    ly: float = Field(gt=0, description="channel height (wall to wall)")
+    nx: int = Field(gt=0, description="cells in x (even, >= 4)")
+    ny: int = Field(gt=0, description="cells in y (>= 4)")
+
+    @model_validator(mode="after")
+    def _sizes(self):
+        if self.nx < 4 or self.nx % 2:
+            raise ValueError(f"domain.nx: got {self.nx}; must be an even integer >= 4")
+        if self.ny < 4:
+            raise ValueError(f"domain.ny: got {self.ny}; must be an integer >= 4")
+        return self
+
+    @property
+    def dx(self) -> float:
+        return self.lx / self.nx
+
+    @property
+    def dy(self) -> float:
+        return self.ly / self.ny
+
+
+class Boundary(_Section):
+    """x is always periodic; y is bounded by moving no-slip walls, or periodic (verification)."""
+
+    x: Literal["periodic"] = "periodic"
+    y: Literal["walls", "periodic"] = "walls"
+
+
+class Fluid(_Section):
+    rho: float = Field(1.0, gt=0, description="density")
+    mu: float = Field(10.0, gt=0, description="dynamic viscosity")
+    model: Literal["navier-stokes", "stokes"] = "navier-stokes"
+
+
+class Flow(_Section):
+    """Wall-driven shear: walls move at -G ly/2 (bottom) and +G ly/2 (top)."""
+
+    shear_rate: float = Field(16.0, description="G; wall speeds are -G ly/2 and +G ly/2")
+    initial: Literal["shear", "rest", "taylor-green"] = Field(
+        "shear", description="shear: u = G (y - ly/2); rest: u = 0; taylor-green: periodic vortex"
+    )
+    amplitude: float = Field(1.0, description="taylor-green velocity amplitude U")
+
+
+class Filament(_Section):
+    """A straight filament at t = 0, centred at ``center``, inclined ``angle`` degrees to x."""
+
+    center: list[float] = Field(min_length=2, max_length=2)
+    length: float = Field(gt=0)
+    angle: float = Field(0.0, description="degrees, counter-clockwise from the flow direction")
+    points: int = Field(100, ge=3, description="Lagrangian points (points - 1 links)")
+    bending: float = Field(0.01, ge=0, description="Kb")
+    stretching: float = Field(1.0e4, gt=0, description="Ks")
+
+    def initial_points(self) -> list[tuple[float, float]]:
+        """Point coordinates at t = 0, evenly spaced along the straight filament."""
+        c, s = math.cos(math.radians(self.angle)), math.sin(math.radians(self.angle))
+        n = self.points
+        out = []
+        for k in range(n):
+            arc = self.length * (k / (n - 1) - 0.5)
+            out.append((self.center[0] + arc * c, self.center[1] + arc * s))
+        return out
+
+
+class Time(_Section):
+    t_end: float = Field(gt=0)
+    dt: float = Field(gt=0)
+
+
+class Solver(_Section):
+    pressure: Literal["fft", "cg", "jacobi"] = "fft"
+    tolerance: float = Field(1e-10, gt=0, lt=1, description="relative residual, iterative solvers")
+    max_iterations: int = Field(200000, gt=0, description="iterative solvers")
+
+
+class IB(_Section):
+    delta: Literal["cosine4", "peskin4"] = "cosine4"
+
+
+class Output(_Section):
+    interval: float = Field(0.01, gt=0, description="sim time between filament/diagnostic outputs")
+    field_interval: float = Field(0.1, ge=0, description="sim time between flow-field outputs; 0: none")
+    log_interval: float = Field(10.0, gt=0, description="wall seconds between log lines off a terminal")
+
+
+class Backend(_Section):
+    arch: Literal["cpu", "cuda", "auto"] = "cpu"
+    precision: Literal["f64", "f32"] = "f64"
+
+
+class Scene(_Section):
+    name: str = Field("", description="run name; default: the scene file's stem")
+    domain: Domain
+    boundary: Boundary = Boundary()
+    fluid: Fluid = Fluid()
+    flow: Flow = Flow()
+    filaments: list[Filament] = []
+    time: Time
+    solver: Solver = Solver()
+    ib: IB = IB()
+    output: Output = Output()
+    backend: Backend = Backend()
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        problems = []
+        d = self.domain
+        for i, fil in enumerate(self.filaments):
+            pts = fil.initial_points()
+            cx, cy = fil.center
+            if not (0 <= cx < d.lx and 0 < cy < d.ly):
+                problems.append(
+                    f"filaments.{i}.center: got {fil.center}; must lie inside the domain "
+                    f"[0, {d.lx}) x (0, {d.ly})"
+                )
+            elif self.boundary.y == "walls":
+                ys = [p[1] for p in pts]
+                margin = 2 * d.dy  # the delta kernel's reach
+                if min(ys) < margin or max(ys) > d.ly - margin:
+                    problems.append(
+                        f"filaments.{i}: spans y in [{min(ys):.4g}, {max(ys):.4g}]; every point "
+                        f"must stay at least 2 cells ({margin:.4g}) from the walls y = 0 and y = {d.ly}"
+                    )
+        if self.flow.initial == "taylor-green" and self.boundary.y != "periodic":
+            problems.append("flow.initial: got 'taylor-green'; needs boundary.y: periodic")
+        if self.flow.initial == "taylor-green" and not math.isclose(d.lx, d.ly):
+            problems.append(
+                f"flow.initial: got 'taylor-green' with lx = {d.lx} != ly = {d.ly}; "
+                "the vortex is an exact solution only in a square box"
+            )
+        if self.time.dt > self.time.t_end:
+            problems.append(f"time.dt: got {self.time.dt}; must not exceed time.t_end = {self.time.t_end}")
+        if problems:
+            raise ValueError("\n".join(problems))
+        return self
+
+    @property
+    def wall_speeds(self) -> tuple[float, float]:
+        """(bottom, top) wall speeds; zero for a periodic y boundary."""
+        if self.boundary.y == "periodic":
+            return (0.0, 0.0)
+        half = 0.5 * self.flow.shear_rate * self.domain.ly
+        return (-half, half)
+
+
+# ---------------------------------------------------------------------------- YAML
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads YAML 1.2 floats such as 1e-3 (PyYAML needs 1.0e-3)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
+
+
+def parse_yaml(text: str, source: str = "<string>") -> Any:
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise SceneError([f"{source}: not valid YAML{where}: {problem}"]) from None
+
+
+def _set_path(data: dict, path: str, value: Any) -> None:
+    """Set data[a][b][0][c] = value for path 'a.b.0.c', creating mappings as needed."""
+    keys = path.split(".")
+    node: Any = data
+    walked = []
+    for key, nxt in zip(keys, keys[1:] + [None]):
+        walked.append(key)
+        if isinstance(node, list):
+            if not key.isdigit() or int(key) >= len(node):
+                raise SceneError(
+                    [f"--set {path}: '{'.'.join(walked)}' is not an index of a list of {len(node)}"]
+                )
+            key = int(key)
+        elif not isinstance(node, dict):
+            raise SceneError([f"--set {path}: '{'.'.join(walked[:-1])}' is not a section"])
+        if nxt is None:
+            node[key] = value
+        else:
+            if isinstance(node, dict) and key not in node:
+                node[key] = {}
+            node = node[key]
+
+
+def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    """Apply ``key.path=value`` strings (values parsed as YAML) to a raw scene mapping."""
+    for item in overrides:
+        if "=" not in item:
+            raise SceneError([f"--set {item}: expected key.path=value"])
+        path, raw = item.split("=", 1)
+        value = parse_yaml(raw, f"--set {path}") if raw.strip() else None
+        _set_path(data, path.strip(), value)
+    return data
+
+
+def _describe(error: dict) -> str:
+    loc = ".".join(str(p) for p in error["loc"]) or "scene"
+    kind = error["type"]
+    if kind == "value_error":
+        # our own validators already write "key: got ...; allowed ..." lines
+        msg = error["msg"].removeprefix("Value error, ")
+        return msg
+    if kind == "extra_forbidden":
+        allowed = _allowed_keys(error["loc"][:-1])
+        hint = f"; allowed keys: {', '.join(allowed)}" if allowed else ""
+        return f"{loc}: unknown key{hint}"
+    if kind == "missing":
+        return f"{loc}: missing; this key is required"
+    return f"{loc}: got {error['input']!r}; {error['msg'][0].lower()}{error['msg'][1:]}"
+
+
+def _allowed_keys(loc: tuple) -> list[str]:
+    model: Any = Scene
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part) if hasattr(model, "model_fields") else None
+        if field is None:
+            return []
+        ann = field.annotation
+        args = getattr(ann, "__args__", ())
+        model = args[0] if args else ann
+    return list(model.model_fields) if hasattr(model, "model_fields") else []
+
+
+def validate_scene(data: Any, name: str = "scene") -> Scene:
+    if not isinstance(data, dict):
+        raise SceneError([f"scene: got {type(data).__name__}; the file must hold a mapping of sections"])
+    data = dict(data)
+    data.setdefault("name", name)
+    try:
+        return Scene.model_validate(data)
+    except ValidationError as exc:
+        lines = []
+        for err in exc.errors():
+            lines.extend(_describe(err).splitlines())
+        raise SceneError(lines) from None
+
+
+def load_scene(path: Union[str, Path], overrides: list[str] = ()) -> Scene:
+    """Read, override and validate a scene file. Raises SceneError with one line per problem."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise SceneError([f"{path}: no such scene file"]) from None
+    except OSError as exc:
+        raise SceneError([f"{path}: cannot read ({exc.strerror})"]) from None
+    data = parse_yaml(text, str(path))
+    if data is None:
+        data = {}
+    if isinstance(data, dict):
+        apply_overrides(data, list(overrides))
+    return validate_scene(data, name=path.stem)
+
+
+def scene_to_yaml(scene: Scene) -> str:
+    """The resolved scene, every default filled in, as YAML that load_scene reads back."""
+    return yaml.safe_dump(scene.model_dump(mode="json"), sort_keys=False)

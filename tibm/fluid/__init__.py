@@ -1,0 +1,1 @@
+"""Fluid solver parts: MAC-grid operators (Taichi), direct spectral solves, pressure solvers."""

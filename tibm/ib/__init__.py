@@ -1,0 +1,1 @@
+"""Immersed-boundary parts: delta kernels, spreading/interpolation, filament forces."""

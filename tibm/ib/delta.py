@@ -1,0 +1,65 @@
+"""Regularised delta kernels, chosen by name (``ib.delta``).
+
+The 2-D kernel is a tensor product, delta_h(x) = phi(x/dx) phi(y/dy) / (dx dy).
+
+* ``cosine4`` (the paper, Eqs. 10-11; Peskin 1977):
+  phi(r) = (1 + cos(pi r / 2)) / 4 for |r| < 2, else 0.
+  sum_j phi(r - j) = 1, even and odd sums 1/2 each; the first moment is not exact
+  (error up to 0.021 h), sum of squares 3/8 only on average.
+* ``peskin4`` (Peskin 2002, Acta Numerica, Eq. 6.27):
+  phi(r) = (3 - 2|r| + sqrt(1 + 4|r| - 4 r^2)) / 8        for |r| <= 1,
+           (5 - 2|r| - sqrt(-7 + 12|r| - 4 r^2)) / 8       for 1 <= |r| <= 2, else 0.
+  Unit sum, even/odd sums 1/2, first moment exactly zero, sum of squares exactly 3/8.
+
+Each entry has a Taichi function (used in the transfer kernels) and a NumPy twin (tests,
+analysis). Both have support width 4 (nodes i0 .. i0 + 3 with i0 = floor(r) - 1).
+"""
+
+
+import math
+
+import numpy as np
+import taichi as ti
+
+
+@ti.func
+def cosine4(r):
+    a = ti.abs(r)
+    out = 0.0
+    if a < 2.0:
+        out = 0.25 * (1.0 + ti.cos(0.5 * math.pi * a))
+    return out
+
+
+@ti.func
+def peskin4(r):
+    a = ti.abs(r)
+    out = 0.0
+    if a <= 1.0:
+        out = 0.125 * (3.0 - 2.0 * a + ti.sqrt(ti.max(1.0 + 4.0 * a - 4.0 * a * a, 0.0)))
+    elif a < 2.0:
+        out = 0.125 * (5.0 - 2.0 * a - ti.sqrt(ti.max(-7.0 + 12.0 * a - 4.0 * a * a, 0.0)))
+    return out
+
+
+def cosine4_np(r):
+    a = np.abs(np.asarray(r, dtype=np.float64))
+    return np.where(a < 2.0, 0.25 * (1.0 + np.cos(0.5 * np.pi * a)), 0.0)
+
+
+def peskin4_np(r):
+    a = np.abs(np.asarray(r, dtype=np.float64))
+    inner = 0.125 * (3.0 - 2.0 * a + np.sqrt(np.clip(1.0 + 4.0 * a - 4.0 * a * a, 0.0, None)))
+    outer = 0.125 * (5.0 - 2.0 * a - np.sqrt(np.clip(-7.0 + 12.0 * a - 4.0 * a * a, 0.0, None)))
+    return np.where(a <= 1.0, inner, np.where(a < 2.0, outer, 0.0))
+
+
+DELTA_KERNELS = {"cosine4": (cosine4, cosine4_np), "peskin4": (peskin4, peskin4_np)}
+
+
+def get(name: str):
+    """(taichi_func, numpy_func) for a kernel name; ValueError naming the valid ones."""
+    try:
+        return DELTA_KERNELS[name]
+    except KeyError:
+        raise ValueError(f"ib.delta: got {name!r}; allowed: {', '.join(DELTA_KERNELS)}") from None

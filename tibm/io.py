@@ -1,0 +1,160 @@
+"""Run folders: the resolved scene, run.h5 written as the run goes, summary.json; and load_run.
+
+A run folder holds
+
+* ``scene.yaml``: the scene as run, every default filled in (``load_scene`` reads it back);
+* ``run.h5``: appended and flushed at every output, so a run stopped at any moment keeps
+  everything up to its last output. Layout (T outputs, Tf field outputs, F filaments, N the
+  most points of any filament, shorter filaments padded with NaN):
+
+  =============================  ==================  ===========================================
+  dataset                        shape               meaning
+  =============================  ==================  ===========================================
+  time                           (T,)                simulation time of each output
+  step                           (T,)                step number of each output
+  filaments/points               (T, F, N, 2)        point positions (unwrapped in x)
+  diagnostics/max_divergence     (T,)                max |D u| over cells
+  diagnostics/max_speed          (T,)                max |u|, |v| over faces
+  diagnostics/kinetic_energy     (T,)                rho/2 sum (u^2 + v^2) dx dy
+  diagnostics/elastic_energy     (T, F)              E_s + E_b per filament
+  diagnostics/length_change      (T, F)              L(t) / L0 - 1 per filament
+  fields/time                    (Tf,)               time of each field output
+  fields/u                       (Tf, nx, ny)        u at x-faces (i dx, (j+1/2) dy)
+  fields/v                       (Tf, nx, ny+1)      v at y-faces ((i+1/2) dx, j dy); ny rows if
+                                                     y is periodic
+  fields/p                       (Tf, nx, ny)        pressure at cell centres
+  fields/vorticity               (Tf, nx, ny+1)      dv/dx - du/dy at corners (i dx, j dy)
+  =============================  ==================  ===========================================
+
+  Root attributes: lx, ly, nx, ny, dx, dy, walls, tibm_version.
+* ``summary.json``: status (running, finished, interrupted, diverged), steps, final time, wall
+  time, steps per second, max divergence, max relative length change per filament, and where
+  the run stopped. Rewritten (atomically) at every output, so even a killed run's summary says
+  how far it got.
+
+This module does not import Taichi.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from . import __version__
+from .config import Scene, load_scene, scene_to_yaml
+
+SCENE_FILE, RUN_FILE, SUMMARY_FILE = "scene.yaml", "run.h5", "summary.json"
+
+
+class RunWriter:
+    """Creates a run folder and appends outputs to run.h5 as the simulation goes."""
+
+    def __init__(self, out_dir: Path, scene: Scene, n_filaments: int, n_points: int, grid):
+        self.dir = Path(out_dir)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        (self.dir / SCENE_FILE).write_text(scene_to_yaml(scene))
+        self.h5 = h5py.File(self.dir / RUN_FILE, "w")
+        a = self.h5.attrs
+        a.update(lx=grid.lx, ly=grid.ly, nx=grid.nx, ny=grid.ny, dx=grid.dx, dy=grid.dy,
+                 walls=grid.walls, tibm_version=__version__)
+        self._series: dict[str, h5py.Dataset] = {}
+        self._make("time", ())
+        self._make("step", (), dtype=np.int64)
+        for name in ("max_divergence", "max_speed", "kinetic_energy"):
+            self._make(f"diagnostics/{name}", ())
+        if n_filaments:
+            self._make("filaments/points", (n_filaments, n_points, 2))
+            self._make("diagnostics/elastic_energy", (n_filaments,))
+            self._make("diagnostics/length_change", (n_filaments,))
+        self._fields = scene.output.field_interval > 0
+        if self._fields:
+            self._make("fields/time", ())
+            for name, shape in (("u", grid.u_shape), ("v", grid.v_shape), ("p", grid.p_shape),
+                                ("vorticity", grid.corner_shape)):
+                self._make(f"fields/{name}", shape)
+        self.h5.flush()
+
+    def _make(self, name: str, shape: tuple, dtype=np.float64):
+        chunk_rows = max(1, min(256, (1 << 20) // max(1, 8 * int(np.prod(shape, dtype=np.int64)))))
+        self._series[name] = self.h5.create_dataset(
+            name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype, chunks=(chunk_rows, *shape)
+        )
+
+    def _append(self, name: str, value) -> None:
+        ds = self._series[name]
+        n = ds.shape[0]
+        ds.resize(n + 1, axis=0)
+        ds[n] = value
+
+    def write_output(self, values: dict[str, Any]) -> None:
+        """Append one output row: keys are dataset names (time, step, diagnostics/..., ...)."""
+        for name, value in values.items():
+            self._append(name, value)
+        self.h5.flush()
+
+    def write_fields(self, t: float, fields: dict[str, np.ndarray]) -> None:
+        self._append("fields/time", t)
+        for name, value in fields.items():
+            self._append(f"fields/{name}", value)
+        self.h5.flush()
+
+    @property
+    def writes_fields(self) -> bool:
+        return self._fields
+
+    def write_summary(self, summary: dict) -> None:
+        write_json_atomic(self.dir / SUMMARY_FILE, summary)
+
+    def close(self) -> None:
+        if self.h5.id.valid:
+            self.h5.close()
+
+
+def write_json_atomic(path: Path, data: dict) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2, default=_json_default) + "\n")
+    os.replace(tmp, path)
+
+
+def _json_default(obj):
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+@dataclass
+class Run:
+    """A saved run as NumPy arrays (see the module docstring for shapes)."""
+
+    path: Path
+    scene: Scene
+    summary: dict
+    time: np.ndarray
+    step: np.ndarray
+    points: np.ndarray | None  # (T, F, N, 2)
+    diagnostics: dict[str, np.ndarray]
+    field_time: np.ndarray | None
+    fields: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def load_run(path, fields: bool = True) -> Run:
+    """Read a run folder written by ``python -m tibm``; ``fields=False`` skips the flow fields."""
+    path = Path(path)
+    scene = load_scene(path / SCENE_FILE)
+    summary_path = path / SUMMARY_FILE
+    summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
+    with h5py.File(path / RUN_FILE, "r") as h5:
+        diags = {k: h5["diagnostics"][k][...] for k in h5["diagnostics"]}
+        points = h5["filaments/points"][...] if "filaments" in h5 else None
+        has_fields = "fields" in h5
+        field_time = h5["fields/time"][...] if has_fields else None
+        flow = {k: h5["fields"][k][...] for k in h5["fields"] if k != "time"} if (has_fields and fields) else {}
+        return Run(path, scene, summary, h5["time"][...], h5["step"][...], points, diags, field_time, flow)

@@ -1,0 +1,206 @@
+"""The simulation loop: build the stepper, run it, write outputs, report progress, guard.
+
+``Simulation(scene).run(out_dir)`` advances :class:`tibm.timestep.TwoStageIB` to t_end with
+the scene's fixed dt, writing a filament/diagnostic output every ``output.interval`` and a
+field output every ``output.field_interval`` of simulation time (rounded to whole steps),
+plus the first and last states. The divergence guard (always on) stops the run with status
+``diverged`` at the first output whose state holds NaN/Inf or whose filament length change
+passes ``MAX_LENGTH_CHANGE``; everything written before stays in run.h5.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import sys
+import time as wallclock
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .config import Scene
+from .io import RunWriter
+from .timestep import TwoStageIB
+
+log = logging.getLogger("tibm")
+
+MAX_LENGTH_CHANGE = 0.10  # a 10 % length change means the explicit forces have gone unstable
+
+
+class Diverged(RuntimeError):
+    """The run left the stable regime; the message names step, time, quantity and a remedy."""
+
+
+@dataclass
+class RunResult:
+    status: str  # finished | interrupted | diverged
+    summary: dict
+    message: str = ""
+
+
+class Simulation:
+    def __init__(self, scene: Scene, arch: str = "cpu"):
+        self.scene = scene
+        self.arch = arch
+        self.stepper = TwoStageIB(scene, arch=arch)
+        dt, t_end = scene.time.dt, scene.time.t_end
+        self.dt = dt
+        self.n_steps = max(1, int(math.ceil(t_end / dt - 1e-9)))
+        self.output_every = max(1, int(round(scene.output.interval / dt)))
+        fi = scene.output.field_interval
+        self.field_every = max(1, int(round(fi / dt))) if fi > 0 else 0
+        self._max_div = 0.0
+        self._max_len = None
+
+    # -- outputs ------------------------------------------------------------------------
+    def _output(self, writer: RunWriter | None):
+        s = self.stepper
+        div = s.max_divergence()
+        self._max_div = max(self._max_div, div)
+        row = {
+            "time": s.t,
+            "step": s.step_count,
+            "diagnostics/max_divergence": div,
+            "diagnostics/max_speed": s.max_speed(),
+            "diagnostics/kinetic_energy": s.kinetic_energy(),
+        }
+        if s.has_filaments:
+            lc = s.length_change()
+            row["filaments/points"] = s.layout.padded(s.X)
+            row["diagnostics/elastic_energy"] = s.elastic_energy()
+            row["diagnostics/length_change"] = lc
+            absl = np.abs(lc)
+            self._max_len = absl if self._max_len is None else np.maximum(self._max_len, absl)
+        self._guard(row)
+        if writer is not None:
+            writer.write_output(row)
+
+    def _fields(self, writer: RunWriter | None):
+        if writer is None or not writer.writes_fields:
+            return
+        s = self.stepper
+        writer.write_fields(s.t, {"u": s.u, "v": s.v, "p": s.p, "vorticity": s.vorticity()})
+
+    def _guard(self, row: dict):
+        s = self.stepper
+        where = f"step {s.step_count}, t = {s.t:.6g}"
+        remedy = f"try a smaller time.dt (now {self.dt:g})"
+        if not np.isfinite(row["diagnostics/max_speed"]):
+            raise Diverged(f"diverged at {where}: the velocity is not finite; {remedy}")
+        if s.has_filaments:
+            if not np.all(np.isfinite(s.X)):
+                raise Diverged(f"diverged at {where}: filament positions are not finite; {remedy}")
+            worst = float(np.max(np.abs(row["diagnostics/length_change"])))
+            if worst > MAX_LENGTH_CHANGE:
+                raise Diverged(
+                    f"diverged at {where}: filament length changed by {100 * worst:.1f} % "
+                    f"(> {100 * MAX_LENGTH_CHANGE:.0f} %); {remedy} or raise filaments.N.stretching"
+                )
+
+    def summary(self, status: str, wall: float, message: str = "") -> dict:
+        s = self.stepper
+        out = {
+            "status": status,
+            "steps": s.step_count,
+            "steps_planned": self.n_steps,
+            "final_time": s.t,
+            "t_end": self.scene.time.t_end,
+            "dt": self.dt,
+            "wall_time_s": wall,
+            "steps_per_second": s.step_count / wall if wall > 0 else None,
+            "max_divergence": self._max_div,
+            "max_length_change": None if self._max_len is None else self._max_len.tolist(),
+            "grid": [self.stepper.grid.nx, self.stepper.grid.ny],
+            "pressure_solver": self.scene.solver.pressure,
+            "arch": self.arch,
+            "precision": self.scene.backend.precision,
+        }
+        if message:
+            out["message"] = message
+        return out
+
+    # -- the loop -----------------------------------------------------------------------
+    def run(self, out_dir: Path | None = None, progress: bool | None = None) -> RunResult:
+        """Advance to t_end. With ``out_dir``, write the run folder as the run goes."""
+        s = self.stepper
+        writer = None
+        if out_dir is not None:
+            n_pts = int(s.layout.count.max()) if s.has_filaments else 0
+            n_fil = s.layout.n_filaments if s.has_filaments else 0
+            writer = RunWriter(Path(out_dir), self.scene, n_fil, n_pts, s.grid)
+        reporter = _Progress(self, progress)
+        start = wallclock.perf_counter()
+        status, message = "finished", ""
+        try:
+            self._output(writer)
+            self._fields(writer)
+            if writer:
+                writer.write_summary(self.summary("running", 0.0))
+            while s.step_count < self.n_steps:
+                s.step(self.dt)
+                n = s.step_count
+                last = n == self.n_steps
+                if n % self.output_every == 0 or last:
+                    self._output(writer)
+                    if writer:
+                        writer.write_summary(self.summary("running", wallclock.perf_counter() - start))
+                if self.field_every and (n % self.field_every == 0 or last):
+                    self._fields(writer)
+                reporter.update(n)
+        except KeyboardInterrupt:
+            status = "interrupted"
+            message = f"interrupted at step {s.step_count}, t = {s.t:.6g}; run.h5 holds every output up to there"
+        except Diverged as exc:
+            status, message = "diverged", str(exc)
+        finally:
+            reporter.close()
+            wall = wallclock.perf_counter() - start
+            summary = self.summary(status, wall, message)
+            if writer:
+                writer.write_summary(summary)
+                writer.close()
+        return RunResult(status, summary, message)
+
+
+class _Progress:
+    """tqdm on a terminal; otherwise a plain log line every output.log_interval wall seconds."""
+
+    def __init__(self, sim: Simulation, enabled: bool | None):
+        self.sim = sim
+        tty = sys.stderr.isatty()
+        self.enabled = tty if enabled is None else enabled
+        self.bar = None
+        self._t0 = wallclock.perf_counter()
+        self._last_log = self._t0
+        self._every = sim.scene.output.log_interval
+        if self.enabled and tty:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=sim.n_steps, unit="step", dynamic_ncols=True, file=sys.stderr)
+        self._shown = 0
+
+    def update(self, n: int):
+        if not self.enabled:
+            return
+        now = wallclock.perf_counter()
+        if self.bar is not None:
+            if now - self._last_log > 0.2 or n == self.sim.n_steps:
+                self.bar.update(n - self._shown)
+                self._shown = n
+                self.bar.set_postfix_str(f"t={self.sim.stepper.t:.4g} dt={self.sim.dt:.3g}", refresh=False)
+                self._last_log = now
+        elif now - self._last_log >= self._every or n == self.sim.n_steps:
+            rate = n / (now - self._t0)
+            eta = (self.sim.n_steps - n) / rate if rate > 0 else float("nan")
+            print(
+                f"[tibm] step {n}/{self.sim.n_steps}  t = {self.sim.stepper.t:.5g}  dt = {self.sim.dt:.3g}  "
+                f"{rate:.1f} steps/s  ETA {eta:.0f} s",
+                file=sys.stderr, flush=True,
+            )
+            self._last_log = now
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.update(self.sim.stepper.step_count - self._shown)
+            self.bar.close()

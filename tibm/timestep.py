@@ -1,0 +1,176 @@
+"""The two-stage, formally second-order IB time step (paper Eqs. 12-23), viscous terms implicit.
+
+State at step n: velocity u^n on the MAC faces, the pressure p^{n-1/2}, points X^n.
+Notation: S(X) spreads, J(X) interpolates (:mod:`tibm.ib.transfer`), F(X) = -dE/dX
+(:mod:`tibm.ib.filament`), N(u) the advection term, L the viscous Laplacian, nu = mu / rho.
+
+Stage 1, a half step tau = dt/2 (backward-Euler viscous term, everything else at n):
+    (u* - u^n) / tau = -N(u^n) - G p / rho + nu L u* + S(X^n) F(X^n) / rho
+    project:  D G psi = D u*,  u^{n+1/2} = u* - G psi,  p <- p + rho psi / tau
+    X^{n+1/2} = X^n + tau J(X^n) u^{n+1/2}
+
+Stage 2, the full step tau = dt (Crank-Nicolson viscous term, the rest at n + 1/2):
+    (u* - u^n) / dt = -N(u^{n+1/2}) - G p / rho + nu/2 L (u* + u^n)
+                      + S(X^{n+1/2}) F(X^{n+1/2}) / rho
+    project as above (p is now p^{n+1/2}, corrected by a small increment)
+    X^{n+1} = X^n + dt J(X^{n+1/2}) (u^n + u^{n+1}) / 2
+
+This is the scheme of Lai & Peskin (2000, J. Comput. Phys. 160, 705), which the paper's
+Eqs. 12-23 follow. Where we depart from the paper's text, and why:
+* the viscous terms are implicit (Eq. 13 writes L u^n): an explicit step at Re = 0.1 would
+  need dt < rho h^2 / (4 mu), 4e-7 at 512x128;
+* the projection is incremental (the pressure gradient from the previous solve stays in the
+  momentum equation, Eq. 13's -grad p^n), which keeps the splitting error O(dt^2);
+* the force at n + 1/2 is spread from X^{n+1/2} (Eq. 17 writes X^n) and the final update
+  uses the velocity at the midpoint in time at X^{n+1/2} (Eq. 20 writes u^{n+1}): spreading
+  and interpolating at the same points keeps S = J^T, and the midpoint rule is what makes
+  the Lagrangian update second order.
+Both Helmholtz problems have the same coefficient, tau theta nu = nu dt / 2, so one set of
+spectral factors serves both stages. The filament forces are explicit (stable for dt below
+about 8 mu h^3 / (pi^3 Kb) and 8 mu h / (pi Ks), numerics.md section 2).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .backend import real_dtype
+from .config import Scene
+from .fluid import operators
+from .fluid.pressure import make_pressure_solver
+from .fluid.spectral import SpectralSolver
+from .grid import Grid
+from .ib import delta as delta_kernels
+from .ib import filament, transfer
+
+
+class TwoStageIB:
+    """Fluid + filaments state and the step that advances it. Built from a scene."""
+
+    def __init__(self, scene: Scene, arch: str = "cpu"):
+        self.scene = scene
+        self.grid = g = Grid.from_scene(scene)
+        self.dtype = real_dtype(scene.backend.precision)
+        self.rho, self.mu = scene.fluid.rho, scene.fluid.mu
+        self.nu = self.mu / self.rho
+        self.u_bottom, self.u_top = scene.wall_speeds
+        self.has_filaments = len(scene.filaments) > 0
+        self.advection = scene.fluid.model == "navier-stokes"
+
+        self.ops = operators.build(g, self.nu, self.rho, self.advection, self.has_filaments)
+        self.spectral = SpectralSolver(g)
+        self.pressure_solver = make_pressure_solver(
+            scene.solver.pressure, g, self.spectral, scene.solver.tolerance, scene.solver.max_iterations
+        )
+
+        z = lambda shape: np.zeros(shape, dtype=self.dtype)  # noqa: E731
+        self.u, self.v, self.p = z(g.u_shape), z(g.v_shape), np.zeros(g.p_shape)
+        self._u_old, self._v_old = z(g.u_shape), z(g.v_shape)
+        self._ru, self._rv = z(g.u_shape), z(g.v_shape)
+        self._u_half, self._v_half = z(g.u_shape), z(g.v_shape)
+        self._div = z(g.p_shape)
+        self.t, self.step_count = 0.0, 0
+        self._init_flow()
+
+        if self.has_filaments:
+            self.layout, self.X = filament.FilamentLayout.from_scene(scene.filaments, self.dtype)
+            self.forces = filament.build(self.layout)
+            ti_delta, _ = delta_kernels.get(scene.ib.delta)
+            self.ib = transfer.build(g, ti_delta)
+            self.fu, self.fv = z(g.u_shape), z(g.v_shape)
+            self._X_half = np.empty_like(self.X)
+            self._F = np.empty_like(self.X)
+            self._U = np.empty_like(self.X)
+            self._u_mid, self._v_mid = z(g.u_shape), z(g.v_shape)
+        else:
+            self.layout = None
+            self.fu = self.fv = np.zeros((1, 1), dtype=self.dtype)  # unused: forcing compiled out
+
+    def _init_flow(self):
+        g, flow = self.grid, self.scene.flow
+        xu, yu = g.u_coords()
+        xv, yv = g.v_coords()
+        if flow.initial == "shear":
+            if g.walls:
+                self.u[...] = flow.shear_rate * (yu - 0.5 * g.ly)
+        elif flow.initial == "taylor-green":
+            kx, ky = 2 * np.pi / g.lx, 2 * np.pi / g.ly
+            self.u[...] = flow.amplitude * np.sin(kx * xu) * np.cos(ky * yu)
+            self.v[...] = -flow.amplitude * (kx / ky) * np.cos(kx * xv) * np.sin(ky * yv)
+        if g.walls:
+            self.v[:, 0] = self.v[:, -1] = 0.0
+
+    # -- parts --------------------------------------------------------------------------
+    def _fluid_stage(self, u_adv, v_adv, tau: float, theta: float):
+        """u* from the momentum equation, then the projection; updates self.u, self.v, self.p."""
+        ops = self.ops
+        ops.momentum_rhs(
+            u_adv, v_adv, self._u_old, self._v_old, self.p, self.fu, self.fv,
+            self._ru, self._rv, tau, theta, self.u_bottom, self.u_top,
+        )
+        self.spectral.helmholtz(self._ru, self._rv, tau * theta * self.nu, self.u, self.v)
+        self.project(tau)
+
+    def project(self, tau: float):
+        """u <- u - G psi with D G psi = D u; p <- p + rho psi / tau."""
+        self.ops.divergence(self.u, self.v, self._div)
+        psi = self.pressure_solver.solve(self._div).astype(self.dtype, copy=False)
+        self.ops.subtract_gradient(self.u, self.v, psi)
+        self.p += (self.rho / tau) * psi
+
+    def _spread_forces(self, X):
+        self.forces.forces(X, self._F)
+        self.ib.spread(X, self._F, self.fu, self.fv)
+
+    # -- the step -----------------------------------------------------------------------
+    def step(self, dt: float):
+        np.copyto(self._u_old, self.u)
+        np.copyto(self._v_old, self.v)
+        half = 0.5 * dt
+        fil = self.has_filaments
+
+        # stage 1: to n + 1/2
+        if fil:
+            self._spread_forces(self.X)
+        self._fluid_stage(self._u_old, self._v_old, half, 1.0)
+        if fil:
+            self.ib.interpolate(self.X, self.u, self.v, self._U)
+            np.multiply(self._U, half, out=self._X_half)
+            self._X_half += self.X
+            self._spread_forces(self._X_half)
+
+        # stage 2: to n + 1, advected by u^{n+1/2}
+        np.copyto(self._u_half, self.u)
+        np.copyto(self._v_half, self.v)
+        self._fluid_stage(self._u_half, self._v_half, dt, 0.5)
+        if fil:
+            np.add(self._u_old, self.u, out=self._u_mid)
+            np.add(self._v_old, self.v, out=self._v_mid)
+            self.ib.interpolate(self._X_half, self._u_mid, self._v_mid, self._U)
+            self.X += half * self._U  # dt * (u^n + u^{n+1}) / 2
+        self.t += dt
+        self.step_count += 1
+
+    # -- diagnostics --------------------------------------------------------------------
+    def max_divergence(self) -> float:
+        self.ops.divergence(self.u, self.v, self._div)
+        return float(np.max(np.abs(self._div)))
+
+    def max_speed(self) -> float:
+        return float(max(np.max(np.abs(self.u)), np.max(np.abs(self.v))))
+
+    def kinetic_energy(self) -> float:
+        g = self.grid
+        return float(0.5 * self.rho * (np.sum(self.u.astype(np.float64) ** 2) + np.sum(self.v.astype(np.float64) ** 2)) * g.dx * g.dy)
+
+    def vorticity(self) -> np.ndarray:
+        out = np.zeros(self.grid.corner_shape, dtype=self.dtype)
+        self.ops.vorticity(self.u, self.v, out, self.u_bottom, self.u_top)
+        return out
+
+    def elastic_energy(self) -> np.ndarray:
+        return self.forces.energy(self.X).astype(np.float64)
+
+    def length_change(self) -> np.ndarray:
+        """(L(t) - L0) / L0 per filament."""
+        return self.layout.lengths(self.X.astype(np.float64)) / self.layout.length - 1.0
