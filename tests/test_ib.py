@@ -1,0 +1,176 @@
+"""Delta kernels, spreading/interpolation and filament forces against exact identities."""
+
+import numpy as np
+import pytest
+
+from tibm.config import Filament
+from tibm.grid import Grid
+from tibm.ib import delta, filament, transfer
+
+KERNELS = list(delta.DELTA_KERNELS)
+R = np.linspace(-3, 3, 1201)  # offsets in cells
+J = np.arange(-6, 7)
+
+
+@pytest.mark.parametrize("name", KERNELS)
+def test_kernel_sums(name):
+    phi = delta.get(name)[1]
+    w = phi(R[:, None] - J[None, :])
+    assert np.allclose(w.sum(axis=1), 1.0, atol=1e-14)
+    assert np.allclose(w[:, J % 2 == 0].sum(axis=1), 0.5, atol=1e-14)
+    assert np.allclose(w[:, J % 2 == 1].sum(axis=1), 0.5, atol=1e-14)
+    assert np.all(phi(np.array([2.0, -2.0, 2.5])) == 0.0)
+
+
+def test_peskin4_moment_and_squares_are_exact_and_cosine4_first_moment_is_not():
+    w = delta.peskin4_np(R[:, None] - J[None, :])
+    assert np.allclose((w * (R[:, None] - J[None, :])).sum(axis=1), 0.0, atol=1e-14)
+    assert np.allclose((w**2).sum(axis=1), 3 / 8, atol=1e-14)
+    wc = delta.cosine4_np(R[:, None] - J[None, :])
+    moment = (wc * (R[:, None] - J[None, :])).sum(axis=1)
+    assert 0.015 < np.max(np.abs(moment)) < 0.025  # numerics.md: up to 0.021 h
+
+
+def test_taichi_kernels_match_numpy_twins():
+    import taichi as ti
+
+    for name in KERNELS:
+        f_ti, f_np = delta.get(name)
+
+        @ti.kernel
+        def evaluate(r: ti.types.ndarray(), out: ti.types.ndarray()):
+            for k in range(r.shape[0]):
+                out[k] = f_ti(r[k])
+
+        out = np.zeros_like(R)
+        evaluate(R, out)
+        assert np.allclose(out, f_np(R), atol=1e-15), name
+
+
+def test_unknown_kernel_lists_the_valid_ones():
+    with pytest.raises(ValueError, match="cosine4, peskin4"):
+        delta.get("gaussian")
+
+
+def make(walls, name="cosine4", nx=32, ny=16):
+    g = Grid(2.0, 1.0, nx, ny, walls)
+    return g, transfer.build(g, delta.get(name)[0])
+
+
+def points(g, rng, n=40):
+    X = np.column_stack([rng.uniform(-0.3, g.lx + 0.3, n), rng.uniform(2.0 * g.dy, g.ly - 2.0 * g.dy, n)])
+    # one point just across the periodic boundary, one just inside each wall's 2-cell margin
+    X[0] = (-0.01, 0.5)
+    X[1] = (g.lx - 0.02, 0.3 * g.dy)
+    X[2] = (0.7, g.ly - 0.4 * g.dy)
+    return X
+
+
+@pytest.mark.parametrize("walls", [True, False])
+@pytest.mark.parametrize("name", KERNELS)
+def test_spread_and_interpolate_are_adjoint(walls, name):
+    rng = np.random.default_rng(3)
+    g, ib = make(walls, name)
+    X, F = points(g, rng), rng.standard_normal((40, 2))
+    u, v = rng.standard_normal(g.u_shape), rng.standard_normal(g.v_shape)
+    if walls:
+        v[:, 0] = v[:, -1] = 0.0
+    fu, fv, U = np.zeros(g.u_shape), np.zeros(g.v_shape), np.zeros_like(X)
+    ib.spread(X, F, fu, fv)
+    ib.interpolate(X, u, v, U)
+    lagrangian = np.sum(U * F)
+    eulerian = (np.sum(u * fu) + np.sum(v * fv)) * g.dx * g.dy
+    assert abs(lagrangian - eulerian) <= 1e-12 * max(1.0, abs(lagrangian))
+    if walls:  # nothing lands on the wall rows of v (not unknowns)
+        assert np.all(fv[:, 0] == 0) and np.all(fv[:, -1] == 0)
+
+
+@pytest.mark.parametrize("name", KERNELS)
+def test_spread_conserves_total_force_and_interpolates_constants(name):
+    rng = np.random.default_rng(4)
+    g, ib = make(False, name)
+    X = np.column_stack([rng.uniform(-1, 3, 25), rng.uniform(-0.5, 1.5, 25)])  # across both periods
+    F = rng.standard_normal((25, 2))
+    fu, fv = np.zeros(g.u_shape), np.zeros(g.v_shape)
+    ib.spread(X, F, fu, fv)
+    assert np.allclose([fu.sum() * g.dx * g.dy, fv.sum() * g.dx * g.dy], F.sum(axis=0), rtol=1e-13, atol=1e-13)
+    U = np.zeros_like(X)
+    ib.interpolate(X, np.full(g.u_shape, 2.5), np.full(g.v_shape, -1.5), U)
+    assert np.allclose(U, [2.5, -1.5], atol=1e-13)
+
+
+def test_positions_wrap_across_the_periodic_boundary():
+    rng = np.random.default_rng(5)
+    g, ib = make(True)
+    X = np.array([[0.01, 0.5], [1.99, 0.4]])
+    F = rng.standard_normal((2, 2))
+    a = [np.zeros(g.u_shape), np.zeros(g.v_shape)]
+    b = [np.zeros(g.u_shape), np.zeros(g.v_shape)]
+    ib.spread(X, F, *a)
+    ib.spread(X + [g.lx, 0.0], F, *b)  # the same points one period to the right
+    assert np.allclose(a[0], b[0], atol=1e-14) and np.allclose(a[1], b[1], atol=1e-14)
+    assert np.any(a[0][-2:] != 0) and np.any(a[0][:3] != 0)  # the stencil straddles i = 0
+
+
+# ------------------------------------------------------------------------- filaments
+
+
+def bent_filament(n=12, seed=6, kb=0.3, ks=50.0):
+    spec = Filament(center=[0.5, 0.5], length=0.4, angle=20.0, points=n, bending=kb, stretching=ks)
+    spec2 = Filament(center=[1.2, 0.4], length=0.2, angle=-60.0, points=7, bending=0.05, stretching=400.0)
+    layout, X = filament.FilamentLayout.from_scene([spec, spec2])
+    X = X + 0.01 * np.random.default_rng(seed).standard_normal(X.shape)
+    return layout, X
+
+
+def energy_numpy(layout, X):
+    total = np.zeros(layout.n_filaments)
+    for f in range(layout.n_filaments):
+        s, n, ds = layout.start[f], layout.count[f], layout.ds[f]
+        P = X[s : s + n]
+        strain = np.linalg.norm(np.diff(P, axis=0), axis=1) / ds - 1
+        c = P[2:] - 2 * P[1:-1] + P[:-2]
+        total[f] = 0.5 * layout.ks[f] * np.sum(strain**2) * ds + 0.5 * layout.kb[f] * np.sum(c**2) / ds**3
+    return total
+
+
+def test_energy_matches_equation_8():
+    layout, X = bent_filament()
+    k = filament.build(layout)
+    assert np.allclose(k.energy(X), energy_numpy(layout, X), rtol=1e-12)
+
+
+def test_forces_are_minus_the_energy_gradient():
+    layout, X = bent_filament()
+    k = filament.build(layout)
+    F = np.zeros_like(X)
+    k.forces(X, F)
+    eps = 1e-6
+    grad = np.zeros_like(X)
+    for idx in np.ndindex(X.shape):
+        Xp, Xm = X.copy(), X.copy()
+        Xp[idx] += eps
+        Xm[idx] -= eps
+        grad[idx] = (k.energy(Xp).sum() - k.energy(Xm).sum()) / (2 * eps)
+    assert np.max(np.abs(F + grad)) <= 1e-6 * np.max(np.abs(F))
+
+
+def test_internal_forces_have_zero_net_force_and_torque():
+    layout, X = bent_filament()
+    F = np.zeros_like(X)
+    filament.build(layout).forces(X, F)
+    scale = np.max(np.abs(F))
+    for f in range(layout.n_filaments):
+        s, n = layout.start[f], layout.count[f]
+        Ff, Xf = F[s : s + n], X[s : s + n]
+        assert np.all(np.abs(Ff.sum(axis=0)) <= 1e-11 * scale)
+        torque = np.sum(Xf[:, 0] * Ff[:, 1] - Xf[:, 1] * Ff[:, 0])
+        assert abs(torque) <= 1e-11 * scale
+
+
+def test_straight_filament_at_rest_length_is_force_free():
+    layout, X = filament.FilamentLayout.from_scene([Filament(center=[0.3, 0.2], length=0.3, angle=33.0, points=9)])
+    F = np.ones_like(X)
+    filament.build(layout).forces(X, F)
+    assert np.max(np.abs(F)) < 1e-9
+    assert np.allclose(layout.lengths(X), 0.3, rtol=1e-14)
