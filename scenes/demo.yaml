@@ -6,5 +6,5 @@ flow: {shear_rate: 16.0}
 filaments:
   - {center: [0.85, 0.25], length: 0.3, angle: 5.0, points: 40, bending: 0.01, stretching: 5.0e3}
   - {center: [1.15, 0.25], length: 0.3, angle: 5.0, points: 40, bending: 0.01, stretching: 5.0e3}
-time: {t_end: 1.5, dt: 5.0e-5}
+time: {t_end: 1.0, dt: 5.0e-5}
 output: {interval: 0.01, field_interval: 0.05}

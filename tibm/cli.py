@@ -1,4 +1,8 @@
-"""Command line: ``python -m tibm SCENE.yaml [--out DIR] [--set key.path=value ...] [--arch ...]``.
+"""Command line.
+
+    python -m tibm SCENE.yaml [--out DIR] [--set key.path=value ...] [--arch ...]   run a scene
+    python -m tibm run SCENE.yaml ...                                               the same
+    python -m tibm bench [--arch ...]                                               benchmark
 
 Exit status: 0 finished; 2 bad scene or usage (one line per problem, no traceback);
 3 diverged (the guard's message names step, time, quantity and a remedy); 130 interrupted.
@@ -8,6 +12,7 @@ Whatever happens, the run folder keeps every output written before the stop.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 
@@ -29,7 +34,18 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _terminate(signum, frame):
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["bench"]:
+        from .bench import main as bench_main
+
+        return bench_main(argv[1:])
+    if argv[:1] == ["run"]:
+        argv = argv[1:]
     args = _parser().parse_args(argv)
     from .config import SceneError, load_scene
 
@@ -53,7 +69,11 @@ def main(argv: list[str] | None = None) -> int:
     sim = Simulation(scene, arch=arch)
     print(f"[tibm] {scene.name}: {sim.stepper.grid.nx}x{sim.stepper.grid.ny}, {len(scene.filaments)} filament(s), "
           f"{sim.n_steps} steps of dt = {sim.dt:g} on {arch}/{scene.backend.precision} -> {out}", file=sys.stderr)
-    result = sim.run(out, progress=not args.quiet)
+    previous = signal.signal(signal.SIGTERM, _terminate)  # kill stops like Ctrl-C: outputs kept
+    try:
+        result = sim.run(out, progress=not args.quiet)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     s = result.summary
     if result.status == "finished":
         lc = s["max_length_change"]

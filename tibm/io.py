@@ -59,7 +59,9 @@ class RunWriter:
         self.dir = Path(out_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
         (self.dir / SCENE_FILE).write_text(scene_to_yaml(scene))
-        self.h5 = h5py.File(self.dir / RUN_FILE, "w")
+        # libver "latest" + SWMR: the file stays readable while it is written (and after a kill:
+        # SWMR orders its writes so that a reader never sees a half-written structure)
+        self.h5 = h5py.File(self.dir / RUN_FILE, "w", libver="latest")
         a = self.h5.attrs
         a.update(lx=grid.lx, ly=grid.ly, nx=grid.nx, ny=grid.ny, dx=grid.dx, dy=grid.dy,
                  walls=grid.walls, tibm_version=__version__)
@@ -78,6 +80,7 @@ class RunWriter:
             for name, shape in (("u", grid.u_shape), ("v", grid.v_shape), ("p", grid.p_shape),
                                 ("vorticity", grid.corner_shape)):
                 self._make(f"fields/{name}", shape)
+        self.h5.swmr_mode = True
         self.h5.flush()
 
     def _make(self, name: str, shape: tuple, dtype=np.float64):
@@ -151,7 +154,7 @@ def load_run(path, fields: bool = True) -> Run:
     scene = load_scene(path / SCENE_FILE)
     summary_path = path / SUMMARY_FILE
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
-    with h5py.File(path / RUN_FILE, "r") as h5:
+    with h5py.File(path / RUN_FILE, "r", swmr=True) as h5:
         diags = {k: h5["diagnostics"][k][...] for k in h5["diagnostics"]}
         points = h5["filaments/points"][...] if "filaments" in h5 else None
         has_fields = "fields" in h5

@@ -1,0 +1,102 @@
+"""Scene files: defaults, float spellings, --set overrides, and bad scenes that must exit 2."""
+
+import subprocess
+import sys
+
+import pytest
+
+from tibm.cli import main
+from tibm.config import SceneError, load_scene, parse_yaml, scene_to_yaml, validate_scene
+
+GOOD = """
+domain: {lx: 2.0, ly: 0.5, nx: 32, ny: 8}
+filaments:
+  - {center: [0.8, 0.25], length: 0.2, angle: 5}
+time: {t_end: 1e-3, dt: 1e-4}
+"""
+
+
+def write(tmp_path, text, name="scene.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_defaults_and_float_spellings(tmp_path):
+    s = load_scene(write(tmp_path, GOOD))
+    assert s.name == "scene"
+    assert s.time.t_end == 1e-3 and isinstance(s.time.dt, float)
+    assert s.fluid.mu == 10.0 and s.solver.pressure == "fft" and s.ib.delta == "cosine4"
+    assert s.filaments[0].points == 100 and s.backend.precision == "f64"
+    assert s.wall_speeds == (-0.5 * 16.0 * 0.5, 0.5 * 16.0 * 0.5)
+    for text, value in (("5E4", 5e4), (".5", 0.5), ("-2.5e-3", -2.5e-3), ("1.0e-5", 1e-5), ("3", 3)):
+        assert parse_yaml(text) == value
+
+
+def test_resolved_scene_round_trips(tmp_path):
+    s = load_scene(write(tmp_path, GOOD))
+    again = load_scene(write(tmp_path, scene_to_yaml(s), "resolved.yaml"))
+    assert again.model_dump() == {**s.model_dump()}
+
+
+def test_set_overrides(tmp_path):
+    s = load_scene(write(tmp_path, GOOD), ["flow.shear_rate=32", "filaments.0.bending=0.01", "solver.pressure=cg",
+                                           "output.interval=2e-3"])
+    assert s.flow.shear_rate == 32 and s.filaments[0].bending == 0.01 and s.solver.pressure == "cg"
+    assert s.output.interval == 2e-3
+    with pytest.raises(SceneError, match="filaments.3"):
+        load_scene(write(tmp_path, GOOD), ["filaments.3.bending=1"])
+
+
+BAD = {
+    "unknown key": ("domain: {lx: 2.0, ly: 0.5, nx: 32, ny: 8, nz: 4}\ntime: {t_end: 1, dt: 0.1}", "domain.nz", "allowed keys: lx, ly, nx, ny"),
+    "wrong type": ("domain: {lx: 2.0, ly: 0.5, nx: 32.5, ny: 8}\ntime: {t_end: 1, dt: 0.1}", "domain.nx", "32.5"),
+    "string number": ("domain: {lx: two, ly: 0.5, nx: 32, ny: 8}\ntime: {t_end: 1, dt: 0.1}", "domain.lx", "'two'"),
+    "negative length": (GOOD.replace("length: 0.2", "length: -0.2"), "filaments.0.length", "greater than 0"),
+    "outside domain": (GOOD.replace("[0.8, 0.25]", "[0.8, 0.7]"), "filaments.0.center", "inside the domain"),
+    "near wall": (GOOD.replace("angle: 5", "angle: 80").replace("length: 0.2", "length: 0.3"), "filaments.0", "from the walls"),
+    "nx <= 0": (GOOD.replace("nx: 32", "nx: 0"), "domain.nx", "greater than 0"),
+    "odd nx": (GOOD.replace("nx: 32", "nx: 33"), "domain.nx", "even"),
+    "unknown solver": (GOOD + "solver: {pressure: multigrid}\n", "solver.pressure", "'fft', 'cg' or 'jacobi'"),
+    "unknown delta": (GOOD + "ib: {delta: gauss}\n", "ib.delta", "'cosine4' or 'peskin4'"),
+    "missing section": ("domain: {lx: 2.0, ly: 0.5, nx: 32, ny: 8}\n", "time", "required"),
+    "unreadable yaml": ("domain: {lx: 2.0, ly: [0.5\ntime: 3", "scene.yaml", "not valid YAML"),
+    "not a mapping": ("- 1\n- 2\n", "scene", "mapping"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_scene_exits_2_naming_the_key(tmp_path, capsys, case):
+    text, key, hint = BAD[case]
+    code = main([str(write(tmp_path, text)), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert key in err and hint in err, err
+    assert "Traceback" not in err
+
+
+def test_missing_file_exits_2(tmp_path, capsys):
+    assert main([str(tmp_path / "nope.yaml")]) == 2
+    assert "no such scene file" in capsys.readouterr().err
+
+
+def test_several_problems_one_line_each(tmp_path):
+    text = GOOD.replace("nx: 32", "nx: -1").replace("length: 0.2", "length: 0") + "ib: {delta: x}\n"
+    with pytest.raises(SceneError) as exc:
+        load_scene(write(tmp_path, text))
+    keys = [line.split(":")[0] for line in exc.value.problems]
+    assert {"domain.nx", "filaments.0.length", "ib.delta"} <= set(keys)
+
+
+def test_bad_scene_in_a_real_process_has_no_traceback(tmp_path):
+    p = write(tmp_path, GOOD.replace("nx: 32", "nx: -4"))
+    proc = subprocess.run([sys.executable, "-m", "tibm", str(p)], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "domain.nx: got -4" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_validate_scene_rejects_taylor_green_with_walls():
+    data = parse_yaml(GOOD)
+    data["flow"] = {"initial": "taylor-green"}
+    with pytest.raises(SceneError, match="boundary.y: periodic"):
+        validate_scene(data)

@@ -1,0 +1,132 @@
+"""Whole runs: shipped scenes, the run folder, load_run, interruption and the divergence guard."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+import tibm
+from tibm.cli import main
+from tibm.config import load_scene
+from tibm.simulation import Simulation
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = sorted((ROOT / "scenes").rglob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: str(p.relative_to(ROOT / "scenes")))
+def test_every_shipped_scene_runs(path, tmp_path):
+    scene = load_scene(path)
+    steps = 10 if scene.domain.nx * scene.domain.ny > 20000 else 40
+    t_end = steps * scene.time.dt
+    code = main([str(path), "--out", str(tmp_path), "--quiet", "--set", f"time.t_end={t_end!r}",
+                 "--set", f"output.interval={scene.time.dt * 5!r}"])
+    assert code == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["status"] == "finished" and summary["steps"] == steps
+    if scene.filaments:
+        assert max(summary["max_length_change"]) < 0.01
+    u_max = max(abs(s) for s in scene.wall_speeds) or scene.flow.amplitude
+    assert summary["max_divergence"] <= 1e-10 * u_max / min(scene.domain.dx, scene.domain.dy)
+
+
+def test_run_folder_layout_and_load_run(tmp_path, scenes_dir):
+    code = main([str(scenes_dir / "demo.yaml"), "--out", str(tmp_path), "--quiet",
+                 "--set", "time.t_end=0.004", "--set", "output.interval=0.001", "--set", "output.field_interval=0.002"])
+    assert code == 0
+    assert {p.name for p in tmp_path.iterdir()} == {"scene.yaml", "run.h5", "summary.json"}
+    run = tibm.load_run(tmp_path)
+    scene = run.scene
+    T = len(run.time)
+    assert T == 5 and np.allclose(run.time, [0, 0.001, 0.002, 0.003, 0.004])
+    assert run.points.shape == (T, 2, scene.filaments[0].points, 2)
+    assert run.diagnostics["length_change"].shape == (T, 2)
+    assert run.diagnostics["elastic_energy"].shape == (T, 2)
+    assert np.allclose(run.field_time, [0, 0.002, 0.004])
+    nx, ny = scene.domain.nx, scene.domain.ny
+    assert run.fields["u"].shape == (3, nx, ny) and run.fields["v"].shape == (3, nx, ny + 1)
+    assert run.fields["p"].shape == (3, nx, ny) and run.fields["vorticity"].shape == (3, nx, ny + 1)
+    # the initial shear u = G (y - ly/2) has vorticity -G everywhere
+    assert np.allclose(run.fields["vorticity"][0], -scene.flow.shear_rate)
+    assert np.allclose(run.points[0, 0, 0], scene.filaments[0].initial_points()[0])
+    s = run.summary
+    assert s["steps"] == 80 and s["final_time"] == pytest.approx(0.004) and s["steps_per_second"] > 0
+    assert len(s["max_length_change"]) == 2
+    # the resolved scene has every default filled in
+    text = (tmp_path / "scene.yaml").read_text()
+    for key in ("rho:", "pressure:", "delta:", "precision:", "field_interval:"):
+        assert key in text
+
+
+def test_interrupted_run_keeps_its_outputs(tmp_path, scenes_dir, monkeypatch):
+    scene = load_scene(scenes_dir / "demo.yaml", ["output.interval=5e-4", "time.t_end=0.01"])
+    sim = Simulation(scene)
+    real_step, calls = sim.stepper.step, []
+
+    def step(dt):
+        calls.append(1)
+        if len(calls) == 33:
+            raise KeyboardInterrupt
+        real_step(dt)
+
+    monkeypatch.setattr(sim.stepper, "step", step)
+    result = sim.run(tmp_path, progress=False)
+    assert result.status == "interrupted" and "step 32" in result.message
+    run = tibm.load_run(tmp_path)
+    assert run.summary["status"] == "interrupted" and run.summary["steps"] == 32
+    assert list(run.step) == [0, 10, 20, 30]
+
+
+def test_divergence_guard_stops_with_a_remedy(tmp_path, scenes_dir, capsys):
+    # Ks = 1e8 with dt = 1e-3 is far past the explicit stretching limit 8 mu h / (pi Ks)
+    code = main([str(scenes_dir / "demo.yaml"), "--out", str(tmp_path), "--quiet", "--set", "time.dt=1e-3",
+                 "--set", "time.t_end=0.5", "--set", "filaments.0.stretching=1e8", "--set", "output.interval=1e-3"])
+    err = capsys.readouterr().err
+    assert code == 3
+    assert "diverged at step" in err and "smaller time.dt" in err
+    run = tibm.load_run(tmp_path)
+    assert run.summary["status"] == "diverged" and len(run.time) >= 1
+    assert np.all(np.isfinite(run.points[:-1]))
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_killed_process_leaves_a_readable_run(tmp_path, scenes_dir, sig):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tibm", str(scenes_dir / "demo.yaml"), "--out", str(tmp_path), "--quiet",
+         "--set", "output.interval=1e-4"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+    )
+    summary = tmp_path / "summary.json"
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if summary.exists() and json.loads(summary.read_text())["steps"] >= 20:
+            break
+        time.sleep(0.2)
+    os.kill(proc.pid, sig)
+    _, err = proc.communicate(timeout=60)
+    assert "Traceback" not in err
+    with h5py.File(tmp_path / "run.h5", "r", swmr=True) as h5:
+        n = h5["time"].shape[0]
+        assert n >= 2 and h5["filaments/points"].shape[0] == n
+        assert np.all(np.isfinite(h5["filaments/points"][...]))
+    s = json.loads(summary.read_text())
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130 and s["status"] == "interrupted"
+    else:
+        assert s["status"] == "running" and s["steps"] >= 20  # says how far it got
+
+
+def test_scene_without_filaments_builds_no_ib_and_stokes_has_no_advection(scenes_dir):
+    from tibm.timestep import TwoStageIB
+
+    s = TwoStageIB(load_scene(scenes_dir / "verify/couette.yaml", ["fluid.model=stokes"]))
+    assert not s.has_filaments and not hasattr(s, "ib") and not hasattr(s, "forces")
+    assert s.fu.shape == (1, 1)  # no force fields allocated
+    assert not s.advection
