@@ -130,3 +130,17 @@ def test_scene_without_filaments_builds_no_ib_and_stokes_has_no_advection(scenes
     assert not s.has_filaments and not hasattr(s, "ib") and not hasattr(s, "forces")
     assert s.fu.shape == (1, 1)  # no force fields allocated
     assert not s.advection
+
+
+def test_f32_precision_tracks_f64(tmp_path, scenes_dir):
+    """f32 (its own process: Taichi has one default float type per process) stays close to f64."""
+    common = ["--quiet", "--set", "time.t_end=0.005", "--set", "output.interval=0.005"]
+    proc = subprocess.run([sys.executable, "-m", "tibm", str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "f32"),
+                           "--set", "backend.precision=f32", *common], capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "f64"), *common]) == 0
+    a, b = tibm.load_run(tmp_path / "f32"), tibm.load_run(tmp_path / "f64")
+    assert a.summary["precision"] == "f32" and b.summary["precision"] == "f64"
+    assert np.max(np.abs(a.points[-1] - b.points[-1])) < 1e-5
+    u_over_h = 4.0 / a.scene.domain.dy
+    assert a.summary["max_divergence"] < 1e-5 * u_over_h

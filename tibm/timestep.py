@@ -64,7 +64,7 @@ class TwoStageIB:
         )
 
         z = lambda shape: np.zeros(shape, dtype=self.dtype)  # noqa: E731
-        self.u, self.v, self.p = z(g.u_shape), z(g.v_shape), np.zeros(g.p_shape)
+        self.u, self.v, self.p = z(g.u_shape), z(g.v_shape), z(g.p_shape)
         self._u_old, self._v_old = z(g.u_shape), z(g.v_shape)
         self._ru, self._rv = z(g.u_shape), z(g.v_shape)
         self._u_half, self._v_half = z(g.u_shape), z(g.v_shape)
