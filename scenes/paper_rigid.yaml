@@ -7,7 +7,7 @@ flow: {shear_rate: 8, initial: shear}
 filaments:
   - {center: [0.85, 0.25], length: 0.3, angle: 5.0, points: 100, bending: 0.5, stretching: 1.0e4}
   - {center: [1.15, 0.25], length: 0.3, angle: 5.0, points: 100, bending: 0.5, stretching: 1.0e4}
-time: {t_end: 3.0, dt: 1.0e-5}
+time: {t_end: 3.0, dt: 1.0e-4}
 solver: {pressure: fft}
 ib: {delta: cosine4}
 output: {interval: 0.005, field_interval: 0.05}

@@ -118,6 +118,12 @@ class Solver(_Section):
 
 class IB(_Section):
     delta: Literal["cosine4", "peskin4"] = "cosine4"
+    coupling: Literal["implicit", "explicit"] = Field(
+        "implicit", description="filament update: implicit (stable at large dt) or explicit forces"
+    )
+    mobility_factor: float = Field(
+        1.0, gt=0, description="implicit coupling: c = factor x the measured local one-step mobility"
+    )
 
 
 class Output(_Section):

@@ -7,13 +7,15 @@ Notation: S(X) spreads, J(X) interpolates (:mod:`tibm.ib.transfer`), F(X) = -dE/
 Stage 1, a half step tau = dt/2 (backward-Euler viscous term, everything else at n):
     (u* - u^n) / tau = -N(u^n) - G p / rho + nu L u* + S(X^n) F(X^n) / rho
     project:  D G psi = D u*,  u^{n+1/2} = u* - G psi,  p <- p + rho psi / tau
-    X^{n+1/2} = X^n + tau J(X^n) u^{n+1/2}
+    X^{n+1/2} = X^n + dX,  dX = tau J(X^n) u^{n+1/2}  (explicit), or with ib.coupling:
+                implicit (the default) (I + tau c K(X^n)) dX = tau J(X^n) u^{n+1/2}
 
 Stage 2, the full step tau = dt (Crank-Nicolson viscous term, the rest at n + 1/2):
     (u* - u^n) / dt = -N(u^{n+1/2}) - G p / rho + nu/2 L (u* + u^n)
                       + S(X^{n+1/2}) F(X^{n+1/2}) / rho
     project as above (p is now p^{n+1/2}, corrected by a small increment)
-    X^{n+1} = X^n + dt J(X^{n+1/2}) (u^n + u^{n+1}) / 2
+    X^{n+1} = X^n + dX,  dX = dt J(X^{n+1/2}) (u^n + u^{n+1}) / 2, or the implicit
+                solve with K(X^{n+1/2}) (:mod:`tibm.ib.implicit`)
 
 This is the scheme of Lai & Peskin (2000, J. Comput. Phys. 160, 705), which the paper's
 Eqs. 12-23 follow. Where we depart from the paper's text, and why:
@@ -26,8 +28,10 @@ Eqs. 12-23 follow. Where we depart from the paper's text, and why:
   and interpolating at the same points keeps S = J^T, and the midpoint rule is what makes
   the Lagrangian update second order.
 Both Helmholtz problems have the same coefficient, tau theta nu = nu dt / 2, so one set of
-spectral factors serves both stages. The filament forces are explicit (stable for dt below
-about 8 mu h^3 / (pi^3 Kb) and 8 mu h / (pi Ks), numerics.md section 2).
+spectral factors serves both stages. With ``ib.coupling: explicit`` the filament forces are
+explicit, stable for dt below about 8 mu h^3 / (pi^3 Kb) and 8 mu h / (pi Ks) (numerics.md,
+section 2); the default linearly implicit update damps the stiff modes instead (c: a measured
+local mobility, K = -dF/dX), which lets the stiffest sweep case run at dt = 1e-4.
 """
 
 from __future__ import annotations
@@ -41,7 +45,7 @@ from .fluid.pressure import make_pressure_solver
 from .fluid.spectral import SpectralSolver
 from .grid import Grid
 from .ib import delta as delta_kernels
-from .ib import filament, transfer
+from .ib import filament, implicit, transfer
 
 
 class TwoStageIB:
@@ -82,6 +86,9 @@ class TwoStageIB:
             self._F = np.empty_like(self.X)
             self._U = np.empty_like(self.X)
             self._u_mid, self._v_mid = z(g.u_shape), z(g.v_shape)
+            self._dX = np.empty_like(self.X)
+            self.implicit = scene.ib.coupling == "implicit"
+            self._implicit_update = None  # built at the first step, when dt is known
         else:
             self.layout = None
             self.fu = self.fv = np.zeros((1, 1), dtype=self.dtype)  # unused: forcing compiled out
@@ -113,10 +120,55 @@ class TwoStageIB:
 
     def project(self, tau: float):
         """u <- u - G psi with D G psi = D u; p <- p + rho psi / tau."""
-        self.ops.divergence(self.u, self.v, self._div)
-        psi = self.pressure_solver.solve(self._div).astype(self.dtype, copy=False)
-        self.ops.subtract_gradient(self.u, self.v, psi)
+        psi = self._remove_divergence(self.u, self.v)
         self.p += (self.rho / tau) * psi
+
+    def _remove_divergence(self, u, v) -> np.ndarray:
+        """u <- u - G psi with D G psi = D u, in place; returns psi."""
+        self.ops.divergence(u, v, self._div)
+        psi = self.pressure_solver.solve(self._div).astype(self.dtype, copy=False)
+        self.ops.subtract_gradient(u, v, psi)
+        return psi
+
+    def local_mobility(self, dt: float) -> float:
+        """The fluid's one-step response to a coherent force on a short piece of filament.
+
+        Unit force on every point of each filament within 2 h (the delta kernel's reach) of
+        its midpoint; the velocity at the midpoint, through stage 1's operator (tau = dt/2,
+        backward-Euler viscous term, fluid at rest): spread, Helmholtz solve, projection,
+        interpolation. The largest such response over filaments and x/y directions: an upper
+        estimate of the mobility of the short-wavelength modes, which grows with the point
+        density because neighbouring points within a kernel width push the same fluid.
+        """
+        g, tau = self.grid, 0.5 * dt
+        fu, fv = np.zeros(g.u_shape, self.dtype), np.zeros(g.v_shape, self.dtype)
+        u, v = np.zeros_like(fu), np.zeros_like(fv)
+        best = 0.0
+        for f in range(self.layout.n_filaments):
+            s, n = self.layout.start[f], self.layout.count[f]
+            P = self.X[s:s + n]
+            mid = P[n // 2]
+            X = P[np.linalg.norm(P - mid, axis=1) <= 2.0 * g.h].copy()
+            centre = int(np.argmin(np.linalg.norm(X - mid, axis=1)))
+            U = np.zeros_like(X)
+            for d in range(2):
+                F = np.zeros_like(X)
+                F[:, d] = 1.0
+                self.ib.spread(X, F, fu, fv)
+                self.spectral.helmholtz(fu * (tau / self.rho), fv * (tau / self.rho), tau * self.nu, u, v)
+                self._remove_divergence(u, v)
+                self.ib.interpolate(X, u, v, U)
+                best = max(best, float(U[centre, d]))
+        return best
+
+    def _advance_points(self, X_from, X_lin, U, tau, out):
+        """out <- X_from + dX, dX = tau U (explicit) or (I + tau c K(X_lin))^-1 tau U (implicit)."""
+        if self.implicit:
+            self._implicit_update.displacement(X_lin, U, tau, self._dX)
+            np.add(X_from, self._dX, out=out)
+        else:
+            np.multiply(U, tau, out=self._dX)
+            np.add(X_from, self._dX, out=out)
 
     def _spread_forces(self, X):
         self.forces.forces(X, self._F)
@@ -128,6 +180,10 @@ class TwoStageIB:
         np.copyto(self._v_old, self.v)
         half = 0.5 * dt
         fil = self.has_filaments
+        if fil and self.implicit and (self._implicit_update is None or self._implicit_dt != dt):
+            c = self.scene.ib.mobility_factor * self.local_mobility(dt)
+            self._implicit_update = implicit.ImplicitUpdate(self.layout, c)
+            self._implicit_dt = dt
 
         # stage 1: to n + 1/2
         if fil:
@@ -135,8 +191,7 @@ class TwoStageIB:
         self._fluid_stage(self._u_old, self._v_old, half, 1.0)
         if fil:
             self.ib.interpolate(self.X, self.u, self.v, self._U)
-            np.multiply(self._U, half, out=self._X_half)
-            self._X_half += self.X
+            self._advance_points(self.X, self.X, self._U, half, self._X_half)
             self._spread_forces(self._X_half)
 
         # stage 2: to n + 1, advected by u^{n+1/2}
@@ -147,7 +202,8 @@ class TwoStageIB:
             np.add(self._u_old, self.u, out=self._u_mid)
             np.add(self._v_old, self.v, out=self._v_mid)
             self.ib.interpolate(self._X_half, self._u_mid, self._v_mid, self._U)
-            self.X += half * self._U  # dt * (u^n + u^{n+1}) / 2
+            self._U *= 0.5  # J(X^{n+1/2}) (u^n + u^{n+1}) / 2
+            self._advance_points(self.X, self._X_half, self._U, dt, self.X)
         self.t += dt
         self.step_count += 1
 

@@ -1,0 +1,83 @@
+"""The linearly implicit filament update: its stiffness matrix, its limits, its stability."""
+
+import numpy as np
+import pytest
+
+from tibm.cli import main
+from tibm.config import Filament, load_scene
+from tibm.ib import filament
+from tibm.ib.implicit import BAND, ImplicitUpdate
+from tibm.timestep import TwoStageIB
+
+
+def dense(ab):
+    m = ab.shape[1]
+    A = np.zeros((m, m))
+    for i in range(m):
+        for j in range(max(0, i - BAND), min(m, i + BAND + 1)):
+            A[i, j] = ab[BAND + i - j, j]
+    return A
+
+
+def layout_and_points(stretch=1.02, seed=0):
+    spec = Filament(center=[0.5, 0.5], length=0.3, angle=30.0, points=9, bending=0.2, stretching=300.0)
+    layout, X = filament.FilamentLayout.from_scene([spec])
+    c = X.mean(axis=0)
+    X = c + stretch * (X - c) + 2e-4 * np.random.default_rng(seed).standard_normal(X.shape)
+    return layout, X
+
+
+def test_stiffness_is_the_jacobian_of_minus_the_force_when_stretched():
+    layout, X = layout_and_points(stretch=1.05)  # every link longer than ds: no clipped term
+    assert np.all(np.linalg.norm(np.diff(X, axis=0), axis=1) > layout.ds[0])
+    K = dense(ImplicitUpdate(layout, 1.0).stiffness_banded(X, 0))
+    forces = filament.build(layout).forces
+    eps, n = 1e-7, X.size
+    J = np.zeros((n, n))
+    for k in range(n):
+        Xp, Xm = X.copy(), X.copy()
+        Xp.flat[k] += eps
+        Xm.flat[k] -= eps
+        Fp, Fm = np.zeros_like(X), np.zeros_like(X)
+        forces(Xp, Fp)
+        forces(Xm, Fm)
+        J[:, k] = -(Fp - Fm).ravel() / (2 * eps)
+    assert np.max(np.abs(K - J)) <= 1e-6 * np.max(np.abs(J))
+    assert np.allclose(K, K.T)
+
+
+def test_stiffness_is_positive_semidefinite_under_compression():
+    layout, X = layout_and_points(stretch=0.9)
+    K = dense(ImplicitUpdate(layout, 1.0).stiffness_banded(X, 0))
+    assert np.min(np.linalg.eigvalsh(K)) > -1e-8 * np.max(np.abs(K))
+
+
+def test_rigid_motions_pass_unchanged():
+    spec = Filament(center=[0.5, 0.5], length=0.3, angle=30.0, points=9, bending=0.2, stretching=300.0)
+    layout, X = filament.FilamentLayout.from_scene([spec])
+    up = ImplicitUpdate(layout, 5.0)
+    c = X.mean(axis=0)
+    for U in (np.tile([0.3, -0.2], (9, 1)), np.column_stack([-(X[:, 1] - c[1]), X[:, 0] - c[0]])):
+        dX = np.zeros_like(X)
+        up.displacement(X, U, 1e-2, dX)
+        assert np.allclose(dX, 1e-2 * U, rtol=1e-10, atol=1e-14)
+
+
+def test_small_steps_reduce_to_the_explicit_update(scenes_dir):
+    over = ["time.dt=1e-5"]
+    runs = {}
+    for coupling in ("explicit", "implicit"):
+        s = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [*over, f"ib.coupling={coupling}"]))
+        for _ in range(100):
+            s.step(1e-5)
+        runs[coupling] = s.X.copy()
+    # O(tau^2 c K U) per step: far below the distance moved (about 1e-3 here)
+    assert np.max(np.abs(runs["implicit"] - runs["explicit"])) < 1e-6
+
+
+@pytest.mark.parametrize("coupling, code", [("explicit", 3), ("implicit", 0)])
+def test_stiffest_case_needs_the_implicit_update_at_dt_1e_4(scenes_dir, tmp_path, coupling, code):
+    """L = 0.1, Kb = 1 at 512x128: explicit forces diverge within 20 steps of dt = 1e-4."""
+    args = [str(scenes_dir / "hard/stiff_g32.yaml"), "--out", str(tmp_path), "--quiet",
+            "--set", "time.t_end=0.004", "--set", "output.interval=1e-3", "--set", f"ib.coupling={coupling}"]
+    assert main(args) == code
