@@ -26,15 +26,20 @@ def test_every_shipped_scene_runs(path, tmp_path):
     scene = load_scene(path)
     steps = 10 if scene.domain.nx * scene.domain.ny > 20000 else 40
     t_end = steps * scene.time.dt
-    code = main([str(path), "--out", str(tmp_path), "--quiet", "--set", f"time.t_end={t_end!r}",
-                 "--set", f"output.interval={scene.time.dt * 5!r}"])
+    args = [str(path), "--out", str(tmp_path), "--quiet", "--set", f"time.t_end={t_end!r}",
+            "--set", f"output.interval={scene.time.dt * 5!r}"]
+    f32 = scene.backend.precision == "f32"
+    if f32:  # its own process: Taichi has one default float type per process
+        code = subprocess.run([sys.executable, "-m", "tibm", *args], cwd=ROOT).returncode
+    else:
+        code = main(args)
     assert code == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["status"] == "finished" and summary["steps"] == steps
     if scene.filaments:
         assert max(summary["max_length_change"]) < 0.01
     u_max = max(abs(s) for s in scene.wall_speeds) or scene.flow.amplitude
-    assert summary["max_divergence"] <= 1e-10 * u_max / min(scene.domain.dx, scene.domain.dy)
+    assert summary["max_divergence"] <= (1e-5 if f32 else 1e-10) * u_max / min(scene.domain.dx, scene.domain.dy)
 
 
 def test_run_folder_layout_and_load_run(tmp_path, scenes_dir):
@@ -144,3 +149,29 @@ def test_f32_precision_tracks_f64(tmp_path, scenes_dir):
     assert np.max(np.abs(a.points[-1] - b.points[-1])) < 1e-5
     u_over_h = 4.0 / a.scene.domain.dy
     assert a.summary["max_divergence"] < 1e-5 * u_over_h
+
+
+def test_guard_catches_growing_elastic_energy(tmp_path, scenes_dir, capsys):
+    # explicit bending far past its limit: the zig-zag mode's energy explodes first
+    code = main([str(scenes_dir / "hard/stiff_g32.yaml"), "--out", str(tmp_path), "--quiet", "--set", "ib.coupling=explicit",
+                 "--set", "time.t_end=0.003", "--set", "output.interval=1e-4"])
+    err = capsys.readouterr().err
+    assert code == 3 and "diverged at step" in err
+    assert "elastic energy" in err or "length changed" in err
+
+
+def test_dt_auto_is_reported(tmp_path, scenes_dir):
+    from tibm.stability import choose_dt, limits
+
+    scene = load_scene(scenes_dir / "hard/stiff_g32.yaml", ["time.dt=auto"])
+    dt, why = choose_dt(scene)
+    assert why == "advection (CFL)" and dt == pytest.approx(0.5 * (0.5 / 128) / 8.0)
+    explicit = load_scene(scenes_dir / "hard/stiff_g32.yaml", ["time.dt=auto", "ib.coupling=explicit"])
+    assert choose_dt(explicit)[1] == "bending (explicit)" and choose_dt(explicit)[0] < 1e-7
+    capped = load_scene(scenes_dir / "verify/couette.yaml", ["time.dt=auto", "time.dt_max=1e-4"])
+    assert choose_dt(capped) == (1e-4, "time.dt_max")
+    assert main([str(scenes_dir / "verify/couette.yaml"), "--out", str(tmp_path), "--quiet", "--set", "time.dt=auto",
+                 "--set", "time.t_end=0.01"]) == 0
+    s = tibm.load_run(tmp_path).summary
+    assert s["dt_from"] in limits(load_scene(tmp_path / "scene.yaml")) or s["dt_from"] == "time.dt_max"
+    assert s["dt"] == pytest.approx(choose_dt(load_scene(tmp_path / "scene.yaml"))[0])

@@ -72,7 +72,7 @@ def run_bench(arch: str = "cpu", precision: str = "f64", steps: int = 100, warmu
     for nx, ny in GRIDS:
         scene = _scene(nx, ny, precision, arch)
         s = TwoStageIB(scene, arch=arch)
-        dt = scene.time.dt
+        dt = float(scene.time.dt)
         for _ in range(warmup):
             s.step(dt)
         step_s = _median_time(lambda: s.step(dt), steps)

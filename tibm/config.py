@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import re
 from pathlib import Path
-from typing import Any, Literal, Union
+from typing import Annotated, Any, Literal, Union
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -107,7 +107,10 @@ class Filament(_Section):
 
 class Time(_Section):
     t_end: float = Field(gt=0)
-    dt: float = Field(gt=0)
+    dt: Union[Literal["auto"], Annotated[float, Field(gt=0)]] = Field(
+        description="time step, or auto: the smallest stability limit of the active terms"
+    )
+    dt_max: float = Field(1.0e-3, gt=0, description="dt: auto never goes above this")
 
 
 class Solver(_Section):
@@ -177,7 +180,7 @@ class Scene(_Section):
                 f"flow.initial: got 'taylor-green' with lx = {d.lx} != ly = {d.ly}; "
                 "the vortex is an exact solution only in a square box"
             )
-        if self.time.dt > self.time.t_end:
+        if self.time.dt != "auto" and self.time.dt > self.time.t_end:
             problems.append(f"time.dt: got {self.time.dt}; must not exceed time.t_end = {self.time.t_end}")
         if problems:
             raise ValueError("\n".join(problems))
@@ -295,10 +298,23 @@ def validate_scene(data: Any, name: str = "scene") -> Scene:
     try:
         return Scene.model_validate(data)
     except ValidationError as exc:
-        lines = []
+        lines: list[str] = []
+        unions: dict[tuple, list[dict]] = {}
         for err in exc.errors():
-            lines.extend(_describe(err).splitlines())
+            loc = tuple(p for p in err["loc"] if not _is_union_tag(p))
+            if len(loc) != len(err["loc"]):  # one branch of a Union failed: merge the branches
+                unions.setdefault(loc, []).append({**err, "loc": loc})
+            else:
+                lines.extend(_describe(err).splitlines())
+        for loc, errs in unions.items():
+            allowed = " or ".join(e["msg"][0].lower() + e["msg"][1:] for e in errs)
+            lines.append(f"{'.'.join(map(str, loc))}: got {errs[0]['input']!r}; {allowed}")
         raise SceneError(lines) from None
+
+
+def _is_union_tag(part) -> bool:
+    """pydantic names Union branches in error locations, e.g. "literal['auto']", "constrained-float"."""
+    return isinstance(part, str) and ("[" in part or part in ("constrained-float", "float", "int", "str"))
 
 
 def load_scene(path: Union[str, Path], overrides: list[str] = ()) -> Scene:

@@ -5,7 +5,9 @@ the scene's fixed dt, writing a filament/diagnostic output every ``output.interv
 field output every ``output.field_interval`` of simulation time (rounded to whole steps),
 plus the first and last states. The divergence guard (always on) stops the run with status
 ``diverged`` at the first output whose state holds NaN/Inf or whose filament length change
-passes ``MAX_LENGTH_CHANGE``; everything written before stays in run.h5.
+passes ``MAX_LENGTH_CHANGE`` or whose elastic energy passes a physical bound (a filament
+coiled ``MAX_COILS`` times at that strain); everything written before stays in run.h5. The
+time step is the scene's, or with ``time.dt: auto`` the one :mod:`tibm.stability` picks.
 """
 
 from __future__ import annotations
@@ -21,11 +23,18 @@ import numpy as np
 
 from .config import Scene
 from .io import RunWriter
+from .stability import choose_dt
 from .timestep import TwoStageIB
 
 log = logging.getLogger("tibm")
 
-MAX_LENGTH_CHANGE = 0.10  # a 10 % length change means the explicit forces have gone unstable
+MAX_LENGTH_CHANGE = 0.10  # a 10 % length change: the filament forces have gone unstable
+MAX_COILS = 5  # elastic energy above that of a filament wound 5 times (at 10 % strain) is unphysical
+
+
+def elastic_energy_bound(length: float, ks: float, kb: float) -> float:
+    """E of a filament stretched by MAX_LENGTH_CHANGE and coiled MAX_COILS times (kappa = 2 pi n / L)."""
+    return 0.5 * ks * length * MAX_LENGTH_CHANGE**2 + 0.5 * kb * (2 * math.pi * MAX_COILS) ** 2 / length
 
 
 class Diverged(RuntimeError):
@@ -44,7 +53,8 @@ class Simulation:
         self.scene = scene
         self.arch = arch
         self.stepper = TwoStageIB(scene, arch=arch)
-        dt, t_end = scene.time.dt, scene.time.t_end
+        dt, self.dt_reason = choose_dt(scene)
+        t_end = scene.time.t_end
         self.dt = dt
         self.n_steps = max(1, int(math.ceil(t_end / dt - 1e-9)))
         self.output_every = max(1, int(round(scene.output.interval / dt)))
@@ -52,6 +62,7 @@ class Simulation:
         self.field_every = max(1, int(round(fi / dt))) if fi > 0 else 0
         self._max_div = 0.0
         self._max_len = None
+        self._energy_bound = np.array([elastic_energy_bound(f.length, f.stretching, f.bending) for f in scene.filaments])
 
     # -- outputs ------------------------------------------------------------------------
     def _output(self, writer: RunWriter | None):
@@ -91,6 +102,14 @@ class Simulation:
         if s.has_filaments:
             if not np.all(np.isfinite(s.X)):
                 raise Diverged(f"diverged at {where}: filament positions are not finite; {remedy}")
+            energy = row["diagnostics/elastic_energy"]
+            if not np.all(np.isfinite(energy)) or np.any(energy > self._energy_bound):
+                f = int(np.argmax(energy / self._energy_bound)) if np.all(np.isfinite(energy)) else 0
+                raise Diverged(
+                    f"diverged at {where}: elastic energy of filament {f} grew to {energy[f]:.3g} "
+                    f"(bound {self._energy_bound[f]:.3g}: {MAX_COILS} coils at {100 * MAX_LENGTH_CHANGE:.0f} % strain); "
+                    f"{remedy}"
+                )
             worst = float(np.max(np.abs(row["diagnostics/length_change"])))
             if worst > MAX_LENGTH_CHANGE:
                 raise Diverged(
@@ -107,6 +126,7 @@ class Simulation:
             "final_time": s.t,
             "t_end": self.scene.time.t_end,
             "dt": self.dt,
+            "dt_from": self.dt_reason,
             "wall_time_s": wall,
             "steps_per_second": s.step_count / wall if wall > 0 else None,
             "max_divergence": self._max_div,
