@@ -13,18 +13,9 @@ import pytest
 
 from tibm.config import load_scene
 from tibm.timestep import TwoStageIB
+from tibm.validation import couette as couette_exact
 
 T0, T1 = 0.01, 0.05
-
-
-def series(y, t, H, nu, terms=400):
-    n = np.arange(1, terms + 1)[:, None]
-    s = y / H + (2 / np.pi) * np.sum(((-1.0) ** n / n) * np.sin(n * np.pi * y / H) * np.exp(-(n**2) * np.pi**2 * nu * t / H**2), axis=0)
-    return s
-
-
-def couette_exact(y, t, H, nu, ub, ut):
-    return ut * series(y, t, H, nu) + ub * series(H - y, t, H, nu)
 
 
 def run(scenes_dir, ny, dt):

@@ -12,13 +12,8 @@ from scipy.optimize import minimize_scalar
 
 from tibm.config import load_scene
 from tibm.timestep import TwoStageIB
-
-
-def orientation(P):
-    d = P - P.mean(axis=0)
-    w, V = np.linalg.eigh(d.T @ d)
-    e = V[:, -1]
-    return np.arctan2(e[1], e[0])
+from tibm.validation import jeffery_angle as jeffery
+from tibm.validation import orientation
 
 
 def orbit(scenes_dir, factor):
@@ -46,11 +41,6 @@ def crossing(gt, theta, angle):
     i = np.argmax(theta < angle)
     assert i > 0, "the filament did not turn that far"
     return np.interp(angle, [theta[i], theta[i - 1]], [gt[i], gt[i - 1]])
-
-
-def jeffery(gt, theta0, re):
-    psi0 = np.arctan(re * np.tan(theta0))
-    return np.arctan(np.tan(psi0 - re * gt / (re**2 + 1)) / re)
 
 
 def test_rotation_time_scales_as_one_over_G_and_fits_jeffery(scenes_dir):

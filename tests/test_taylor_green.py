@@ -8,6 +8,7 @@ import numpy as np
 
 from tibm.config import load_scene
 from tibm.timestep import TwoStageIB
+from tibm.validation import taylor_green
 
 
 def tg_error(scenes_dir, n, dt=1e-3, extra=()):
@@ -16,12 +17,10 @@ def tg_error(scenes_dir, n, dt=1e-3, extra=()):
     steps = int(round(scene.time.t_end / dt))
     for _ in range(steps):
         s.step(dt)
-    k, nu, U = 2 * np.pi, scene.fluid.mu / scene.fluid.rho, scene.flow.amplitude
-    decay = np.exp(-2 * nu * k**2 * s.t)
-    xu, yu = s.grid.u_coords()
-    xv, yv = s.grid.v_coords()
-    err_u = np.max(np.abs(s.u - U * np.sin(k * xu) * np.cos(k * yu) * decay))
-    err_v = np.max(np.abs(s.v + U * np.cos(k * xv) * np.sin(k * yv) * decay))
+    nu = scene.fluid.mu / scene.fluid.rho
+    args = (s.t, scene.domain.lx, nu, scene.flow.amplitude)
+    err_u = np.max(np.abs(s.u - taylor_green(*s.grid.u_coords(), *args)[0]))
+    err_v = np.max(np.abs(s.v - taylor_green(*s.grid.v_coords(), *args)[1]))
     return max(err_u, err_v), s
 
 

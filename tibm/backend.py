@@ -7,10 +7,25 @@ no-op, a call with other settings resets Taichi (all kernels and fields are rebu
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import taichi as ti
 
 _current: tuple[str, str] | None = None
+_kernel_caches: list = []
+
+
+def kernel_cache(builder):
+    """Memoise a kernel builder on its (hashable) arguments, for the life of the Taichi runtime.
+
+    Each call of a builder defines new Taichi kernels, and new kernels compile (or at best load
+    from the offline cache) on first use; a benchmark or a test that builds many simulations on
+    one grid would pay that every time. The cache is emptied when init() resets Taichi.
+    """
+    cached = functools.lru_cache(maxsize=None)(builder)
+    _kernel_caches.append(cached)
+    return cached
 
 
 def init(arch: str = "cpu", precision: str = "f64") -> str:
@@ -26,6 +41,9 @@ def init(arch: str = "cpu", precision: str = "f64") -> str:
         return arch
     if _current is not None:
         ti.reset()
+        for cache in _kernel_caches:
+            cache.cache_clear()
+    _keep_freed_memory()
     fp = ti.f64 if precision == "f64" else ti.f32
     if arch == "cpu":
         # One thread: at these grid sizes the thread-pool synchronisation of every
@@ -35,6 +53,25 @@ def init(arch: str = "cpu", precision: str = "f64") -> str:
         ti.init(arch=ti.cuda, default_fp=fp, log_level=ti.WARN)
     _current = (arch, precision)
     return arch
+
+
+def _keep_freed_memory() -> None:
+    """Ask glibc to keep freed memory instead of returning it to the system.
+
+    The FFT solves allocate temporaries of 0.5-2 MB at every call. By default glibc serves
+    such blocks with mmap and unmaps them on free, so each call pays page faults on fresh
+    memory: measured here, an rfft/irfft pair at 512x128 took 672 us that way and 286 us with
+    the thresholds raised. Linux/glibc only; elsewhere this does nothing.
+    """
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:
+        return
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+    libc.mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024)
+    libc.mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024)
 
 
 def _has_cuda() -> bool:

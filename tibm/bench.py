@@ -1,18 +1,31 @@
-"""``python -m tibm bench``: time per step at three grids, against a NumPy reference.
+"""``python -m tibm bench``: speed, its breakdown, the pressure solvers, speed against error.
 
-For each grid (256x64, 512x128, 1024x256 on the paper's 2 x 0.5 channel) the paper's
-two-filament case (L = 0.3, G = 16, Kb = 0.01, 100 points each, dt = 1e-5) is stepped after a
-warm-up; each step is timed on its own and the median is reported. In the same run a NumPy
-5-point Laplacian sweep on an array of the grid's size is timed the same way, and our step is
-reported as a multiple of it, so figures can be compared across machines.
+Sections (all by default; ``--only`` picks some):
 
-Writes ``renders/bench/bench.md`` and ``bench.json`` and prints the table.
+* ``step``: the paper's two-filament case (L = 0.3, G = 16, Kb = 0.01, 100 points each,
+  dt = 1e-4, implicit coupling) at 256x64, 512x128 and 1024x256: the median time per step
+  over individually timed steps after a warm-up, and its breakdown by part (each part timed
+  on its own on the live state, median, times the calls per step; advection is the momentum
+  kernel's time less that of the same kernel compiled without advection; output is the cost
+  of one output amortised over the default output interval). In the same run a NumPy 5-point
+  Laplacian sweep on an array of each grid's size is timed, and the step is reported as a
+  multiple of it, so the figures compare across machines.
+* ``pressure``: each pressure solver on the same random divergence at 256x64 and 512x128:
+  time and the max divergence left, relative to max|u| / h.
+* ``couette``: work-precision of start-up Couette flow, the error against the analytic series
+  against the wall time, over grids and time steps (PNG).
+* ``stability``: the largest stable dt of a ladder, default (implicit) scheme and explicit
+  forces, for (L, G, Kb) cases at a grid (``--stability-grid``; ``--stability-cases all``
+  for the whole 144-case sweep: long).
+
+Writes ``bench.md``, ``bench.json`` and PNGs under ``renders/bench/`` (``--out``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import statistics
 import time
@@ -21,23 +34,32 @@ from pathlib import Path
 import numpy as np
 
 GRIDS = ((256, 64), (512, 128), (1024, 256))
+SWEEP_L = (0.1, 0.2, 0.3)
+SWEEP_G = (8.0, 16.0, 32.0)
+SWEEP_KB = (1e-4, 2.5e-4, 5e-4, 1e-3, 2.5e-3, 5e-3, 7.5e-3, 0.01, 0.025, 0.05, 0.075, 0.1, 0.25, 0.5, 0.75, 1.0)
+DT_LADDER = (1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 2e-4, 4e-4)
 
 
-def _scene(nx: int, ny: int, precision: str, arch: str):
+def paper_pair(nx: int, ny: int, length=0.3, shear=16.0, kb=0.01, dt=1e-4, coupling="implicit",
+               precision="f64", arch="cpu", t_end=1.0, solver=None):
+    """The paper's two-filament scene on an nx x ny grid of the 2 x 0.5 channel."""
     from .config import validate_scene
 
-    fil = dict(length=0.3, angle=5.0, points=100, bending=0.01, stretching=1.0e4)
+    fil = dict(length=length, angle=5.0, points=100, bending=kb, stretching=1.0e4)
     return validate_scene({
         "name": f"bench_{nx}x{ny}",
         "domain": {"lx": 2.0, "ly": 0.5, "nx": nx, "ny": ny},
-        "flow": {"shear_rate": 16.0},
+        "flow": {"shear_rate": shear},
         "filaments": [{"center": [0.85, 0.25], **fil}, {"center": [1.15, 0.25], **fil}],
-        "time": {"t_end": 1.0, "dt": 1.0e-5},
+        "time": {"t_end": t_end, "dt": dt},
+        "ib": {"coupling": coupling},
+        "output": {"interval": 0.005, "field_interval": 0.1},
         "backend": {"arch": arch, "precision": precision},
+        "solver": solver or {},
     })
 
 
-def _median_time(fn, repeats: int) -> float:
+def median_time(fn, repeats: int) -> float:
     samples = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -59,37 +81,207 @@ def numpy_laplacian_time(nx: int, ny: int, repeats: int = 200) -> float:
         out[:, :-1] += a[:, 1:]
 
     sweep()
-    return _median_time(sweep, repeats)
+    return median_time(sweep, repeats)
 
 
-def run_bench(arch: str = "cpu", precision: str = "f64", steps: int = 100, warmup: int = 20) -> list[dict]:
-    from . import backend
+# ------------------------------------------------------------------------------ step
 
-    arch = backend.init(arch, precision)
+
+def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
+    from .fluid import operators
+    from .simulation import Simulation
+
+    scene = paper_pair(nx, ny, precision=precision, arch=arch)
+    sim = Simulation(scene, arch=arch)
+    s = sim.stepper
+    dt = sim.dt
+    for _ in range(warmup):
+        s.step(dt)
+    step = median_time(lambda: s.step(dt), steps)
+    reps = max(20, steps // 2)
+    t = lambda fn: median_time(fn, reps)  # noqa: E731
+    o = s.ops
+    rhs_args = (s.u, s.v, s._u_old, s._v_old, s.p, s.fu, s.fv, s._ru, s._rv, dt, 0.5, s.u_bottom, s.u_top)
+    stokes = operators.build(s.grid, s.nu, s.rho, advection=False, forcing=True)
+    rhs = t(lambda: o.momentum_rhs(*rhs_args))
+    rhs_no_adv = t(lambda: stokes.momentum_rhs(*rhs_args))
+    scratch_u, scratch_v = s.u.copy(), s.v.copy()
+
+    def pressure():
+        np.copyto(scratch_u, s.u)
+        np.copyto(scratch_v, s.v)
+        s._remove_divergence(scratch_u, scratch_v)
+
+    copy_cost = t(lambda: (np.copyto(scratch_u, s.u), np.copyto(scratch_v, s.v)))
+    parts = {
+        "advection": 2 * max(rhs - rhs_no_adv, 0.0),
+        "momentum rhs, rest": 2 * rhs_no_adv,
+        "viscous solve": 2 * t(lambda: s.spectral.helmholtz(s._ru, s._rv, 0.5 * dt * s.nu, scratch_u, scratch_v)),
+        "pressure": 2 * max(t(pressure) - copy_cost, 0.0),
+        "IB coupling": 2 * (t(lambda: s.ib.spread(s.X, s._F, s.fu, s.fv)) + t(lambda: s.ib.interpolate(s.X, s.u, s.v, s._U))),
+        "filament forces": 2 * (t(lambda: s.forces.forces(s.X, s._F))
+                                + t(lambda: s._implicit_update.displacement(s.X, s._U, dt, s._dX))),
+    }
+    parts["other (copies, Python)"] = max(step - sum(parts.values()), 0.0)
+    out_cost = median_time(lambda: sim._output(None), 20)
+    parts["output (amortised)"] = out_cost / sim.output_every
+    ref = numpy_laplacian_time(nx, ny)
+    return {"grid": f"{nx}x{ny}", "ms_per_step": 1e3 * step, "numpy_laplacian_ms": 1e3 * ref,
+            "ratio_to_laplacian": step / ref, "parts_ms": {k: 1e3 * v for k, v in parts.items()}}
+
+
+# -------------------------------------------------------------------------- pressure
+
+
+def bench_pressure(nx, ny, arch, precision) -> list[dict]:
+    from .fluid.pressure import PRESSURE_SOLVERS
     from .timestep import TwoStageIB
 
     rows = []
-    for nx, ny in GRIDS:
-        scene = _scene(nx, ny, precision, arch)
+    rng = np.random.default_rng(0)
+    u0 = rng.standard_normal((nx, ny))
+    v0 = rng.standard_normal((nx, ny + 1))
+    v0[:, 0] = v0[:, -1] = 0.0
+    for name in PRESSURE_SOLVERS:
+        cap = {"fft": 1, "cg": 5000, "jacobi": 20000}[name]
+        scene = paper_pair(nx, ny, precision=precision, arch=arch, solver={"pressure": name, "max_iterations": cap})
         s = TwoStageIB(scene, arch=arch)
-        dt = float(scene.time.dt)
-        for _ in range(warmup):
-            s.step(dt)
-        step_s = _median_time(lambda: s.step(dt), steps)
-        ref_s = numpy_laplacian_time(nx, ny)
-        rows.append({
-            "grid": f"{nx}x{ny}", "ms_per_step": 1e3 * step_s, "numpy_laplacian_ms": 1e3 * ref_s,
-            "ratio_to_laplacian": step_s / ref_s, "steps_per_second": 1.0 / step_s,
-        })
-        print(f"  {nx}x{ny}: {1e3 * step_s:.2f} ms/step (median of {steps}), "
-              f"{step_s / ref_s:.0f}x a NumPy Laplacian sweep ({1e6 * ref_s:.0f} us)", flush=True)
+        s.u[...], s.v[...] = u0, v0
+        t0 = time.perf_counter()
+        s._remove_divergence(s.u, s.v)
+        wall = time.perf_counter() - t0
+        if name == "fft":  # a second, warm solve for the time
+            s.u[...], s.v[...] = u0, v0
+            wall = median_time(lambda: (np.copyto(s.u, u0), np.copyto(s.v, v0), s._remove_divergence(s.u, s.v)), 20)
+        rel = s.max_divergence() / (s.max_speed() / s.grid.h)
+        info = s.pressure_solver.info
+        rows.append({"grid": f"{nx}x{ny}", "solver": name, "ms": 1e3 * wall, "relative_divergence": rel,
+                     "iterations": info.iterations, "converged": bool(info.converged)})
     return rows
 
 
-def machine() -> str:
-    import os
+# --------------------------------------------------------------------------- couette
 
+
+def bench_couette(arch) -> list[dict]:
+    from .config import validate_scene
+    from .timestep import TwoStageIB
+    from .validation import couette
+
+    t0, t1 = 0.01, 0.05
+    rows = []
+    for ny in (16, 32, 64, 128):
+        for dt in (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4):
+            scene = validate_scene({"name": "couette", "domain": {"lx": 0.125, "ly": 1.0, "nx": 4, "ny": ny},
+                                    "fluid": {"rho": 1.0, "mu": 1.0}, "flow": {"shear_rate": 2.0, "initial": "rest"},
+                                    "time": {"t_end": t1, "dt": dt}, "backend": {"arch": arch}})
+            s = TwoStageIB(scene, arch=arch)
+            y = s.grid.y_centres()
+            ub, ut = scene.wall_speeds
+            s.u[...] = couette(y, t0, 1.0, 1.0, ub, ut)[None, :]
+            n = int(round((t1 - t0) / dt))
+            start = time.perf_counter()
+            for _ in range(n):
+                s.step(dt)
+            wall = time.perf_counter() - start
+            err = float(np.max(np.abs(s.u[0] - couette(y, t1, 1.0, 1.0, ub, ut))))
+            rows.append({"ny": ny, "dt": dt, "steps": n, "wall_s": wall, "max_error": err})
+    return rows
+
+
+# ------------------------------------------------------------------------- stability
+
+
+def stable(scene, steps: int) -> bool:
+    """Whether ``steps`` steps stay finite, with lengths within 10 % and energy within bounds.
+
+    The points start perturbed by 1e-3 h at random, so that an unstable mode shows within the
+    probe instead of growing from round-off for longer than it lasts.
+    """
+    from .simulation import Diverged, Simulation
+
+    sim = Simulation(scene, arch=scene.backend.arch)
+    h = sim.stepper.grid.h
+    sim.stepper.X += 1e-3 * h * np.random.default_rng(0).standard_normal(sim.stepper.X.shape)
+    try:
+        for k in range(steps):
+            sim.stepper.step(sim.dt)
+            if k % 10 == 9 or k == steps - 1:
+                sim._output(None)
+    except Diverged:
+        return False
+    return True
+
+
+def largest_stable_dt(nx, ny, length, shear, kb, coupling, steps, arch) -> float:
+    """Largest dt of DT_LADDER that stays stable (0 if none), stepping up until the first failure."""
+    best = 0.0
+    h, u_max = 0.5 / ny, 0.5 * shear * 0.5
+    for dt in DT_LADDER:
+        if dt > h / u_max:  # beyond CFL 1 the limit is advection's, not the filament's
+            break
+        if not stable(paper_pair(nx, ny, length, shear, kb, dt, coupling, arch=arch), steps):
+            break
+        best = dt
+    return best
+
+
+def bench_stability(nx, ny, cases, steps, arch) -> list[dict]:
+    rows = []
+    for length, shear, kb in cases:
+        row = {"L": length, "G": shear, "Kb": kb, "phi": 10.0 * shear * length**3 / kb}
+        for coupling in ("implicit", "explicit"):
+            row[coupling] = largest_stable_dt(nx, ny, length, shear, kb, coupling, steps, arch)
+        rows.append(row)
+        print(f"    L={length} G={shear:g} Kb={kb:g}: implicit {row['implicit']:.0e}, explicit {row['explicit']:.0e}",
+              flush=True)
+    return rows
+
+
+# ---------------------------------------------------------------------------- report
+
+
+def machine() -> str:
     return f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
+
+
+def _plot_couette(rows, path: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for ny in sorted({r["ny"] for r in rows}):
+        rr = [r for r in rows if r["ny"] == ny]
+        ax.loglog([r["wall_s"] for r in rr], [r["max_error"] for r in rr], "o-", label=f"ny = {ny}")
+    ax.set_xlabel("wall time (s)")
+    ax.set_ylabel("max |u - exact| at t = 0.05")
+    ax.set_title("Start-up Couette: error against work (dt 4e-3 ... 2.5e-4)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _plot_stability(rows, path: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    phi = [r["phi"] for r in rows]
+    for coupling, marker in (("implicit", "o"), ("explicit", "x")):
+        ax.loglog(phi, [max(r[coupling], 1e-8) for r in rows], marker, label=coupling)
+    ax.set_xlabel("phi = mu G L^3 / Kb")
+    ax.set_ylabel("largest stable dt of the ladder")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -97,23 +289,83 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
     p.add_argument("--precision", default="f64", choices=("f64", "f32"))
     p.add_argument("--steps", type=int, default=100, help="timed steps per grid")
+    p.add_argument("--grids", default="256x64,512x128,1024x256", help="comma-separated NXxNY")
+    p.add_argument("--only", default="step,pressure,couette,stability", help="sections to run")
+    p.add_argument("--stability-grid", default="512x128")
+    p.add_argument("--stability-cases", default="corners", choices=("corners", "all"),
+                   help="corners: L and Kb extremes at each G (12 cases); all: the 144-case sweep")
+    p.add_argument("--stability-steps", type=int, default=200)
     p.add_argument("--out", type=Path, default=Path("renders/bench"))
     args = p.parse_args(argv)
-    print(f"[tibm bench] {args.arch}/{args.precision} on {machine()}", flush=True)
-    rows = run_bench(args.arch, args.precision, args.steps)
+    from . import backend
+
+    arch = backend.init(args.arch, args.precision)
+    sections = set(args.only.split(","))
+    grids = [tuple(int(n) for n in g.split("x")) for g in args.grids.split(",")]
+    report: dict = {"machine": machine(), "arch": arch, "precision": args.precision}
+    md = [f"# tibm benchmark\n\nMachine: {machine()}; backend {arch}, {args.precision}; Taichi CPU loops serialised.\n"]
     args.out.mkdir(parents=True, exist_ok=True)
-    lines = [
-        f"Machine: {machine()}; arch {args.arch}, {args.precision}; median of {args.steps} steps.",
-        "",
-        "| grid | ms / step | steps / s | NumPy 5-point Laplacian (ms) | step / Laplacian |",
-        "|---|---|---|---|---|",
-    ]
-    for r in rows:
-        lines.append(f"| {r['grid']} | {r['ms_per_step']:.2f} | {r['steps_per_second']:.0f} | "
-                     f"{r['numpy_laplacian_ms']:.3f} | {r['ratio_to_laplacian']:.0f} |")
-    table = "\n".join(lines)
-    (args.out / "bench.md").write_text(table + "\n")
-    (args.out / "bench.json").write_text(json.dumps({"machine": machine(), "arch": args.arch,
-                                                     "precision": args.precision, "rows": rows}, indent=2))
-    print(table)
+    print(f"[tibm bench] {arch}/{args.precision} on {machine()}", flush=True)
+
+    if "step" in sections:
+        rows = []
+        for nx, ny in grids:
+            r = bench_step(nx, ny, arch, args.precision, args.steps)
+            rows.append(r)
+            print(f"  step {r['grid']}: {r['ms_per_step']:.2f} ms (median of {args.steps}), "
+                  f"{r['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
+        report["step"] = rows
+        names = list(rows[0]["parts_ms"])
+        md += ["## Time per step\n",
+               f"Two filaments of 100 points, dt = 1e-4, median of {args.steps} steps.\n",
+               "| grid | ms / step | NumPy Laplacian (ms) | step / Laplacian | " + " | ".join(names) + " |",
+               "|---" * (4 + len(names)) + "|"]
+        for r in rows:
+            md.append(f"| {r['grid']} | {r['ms_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
+                      f"{r['ratio_to_laplacian']:.0f} | " + " | ".join(f"{r['parts_ms'][k]:.2f}" for k in names) + " |")
+        md.append("")
+
+    if "pressure" in sections:
+        rows = []
+        for nx, ny in [g for g in grids if g[0] <= 512]:
+            rows += bench_pressure(nx, ny, arch, args.precision)
+        report["pressure"] = rows
+        md += ["## Pressure solvers\n", "Random velocity, one projection; divergence left relative to max|u|/h.\n",
+               "| grid | solver | ms | iterations | converged | max div / (max|u|/h) |", "|---|---|---|---|---|---|"]
+        for r in rows:
+            md.append(f"| {r['grid']} | {r['solver']} | {r['ms']:.1f} | {r['iterations']} | {r['converged']} | "
+                      f"{r['relative_divergence']:.1e} |")
+            print(f"  pressure {r['grid']} {r['solver']}: {r['ms']:.1f} ms, rel. divergence {r['relative_divergence']:.1e}")
+        md.append("")
+
+    if "couette" in sections:
+        rows = bench_couette(arch)
+        report["couette"] = rows
+        _plot_couette(rows, args.out / "couette_work_precision.png")
+        md += ["## Work-precision: start-up Couette\n", "![](couette_work_precision.png)\n",
+               "| ny | dt | steps | wall (s) | max error |", "|---|---|---|---|---|"]
+        md += [f"| {r['ny']} | {r['dt']:g} | {r['steps']} | {r['wall_s']:.3f} | {r['max_error']:.2e} |" for r in rows]
+        md.append("")
+        print("  couette work-precision done", flush=True)
+
+    if "stability" in sections:
+        nx, ny = (int(n) for n in args.stability_grid.split("x"))
+        if args.stability_cases == "all":
+            cases = [(L, G, kb) for L in SWEEP_L for G in SWEEP_G for kb in SWEEP_KB]
+        else:
+            cases = [(L, G, kb) for G in SWEEP_G for L in (0.1, 0.3) for kb in (1e-4, 1.0)]
+        rows = bench_stability(nx, ny, cases, args.stability_steps, arch)
+        report["stability"] = rows
+        _plot_stability(rows, args.out / "stability_map.png")
+        md += [f"## Stability map at {nx}x{ny}\n",
+               f"Largest dt of the ladder {', '.join(f'{d:g}' for d in DT_LADDER)} (stopping below CFL 1) that runs "
+               f"{args.stability_steps} steps without tripping the divergence guard.\n", "![](stability_map.png)\n",
+               "| L | G | Kb | phi | implicit (default) | explicit |", "|---|---|---|---|---|---|"]
+        md += [f"| {r['L']} | {r['G']:g} | {r['Kb']:g} | {r['phi']:.3g} | {r['implicit']:g} | {r['explicit']:g} |"
+               for r in rows]
+        md.append("")
+
+    (args.out / "bench.md").write_text("\n".join(md) + "\n")
+    (args.out / "bench.json").write_text(json.dumps(report, indent=2))
+    print("\n".join(md))
     return 0

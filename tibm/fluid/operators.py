@@ -24,6 +24,7 @@ from .. import backend
 from ..grid import Grid
 
 
+@backend.kernel_cache
 def build(grid: Grid, nu: float, rho: float, advection: bool, forcing: bool) -> SimpleNamespace:
     """Compile-time-specialised fluid kernels for ``grid``.
 
@@ -40,128 +41,187 @@ def build(grid: Grid, nu: float, rho: float, advection: bool, forcing: bool) -> 
     v_lo, v_hi = (1, ny) if walls else (0, ny)  # rows of v that are unknowns
 
     # -- pointwise accessors with the boundary conditions -----------------------------
+    # Stencils reach one cell past the edges. ``edge`` (compile time) says whether a cell may
+    # be at one: interior cells index directly; edge cells wrap (x, periodic y) and use the
+    # ghost row (walls) through selects. Splitting the loops so keeps the interior loop free of
+    # index arithmetic. Loops are nested (i outer: parallel on a GPU, serial on the CPU):
+    # a flattened ti.ndrange pays a division per cell (measured here: a 5-point stencil at
+    # 512x128 on ndarrays, 369 us flattened, 222 us nested).
     @ti.func
-    def U(u: ti.template(), i, j, ub, ut):
-        ii = (i + nx) % nx
+    def wrap(i, n: ti.template()):
+        return ti.select(i < 0, i + n, ti.select(i >= n, i - n, i))
+
+    @ti.func
+    def U(u: ti.template(), i, j, ub, ut, edge: ti.template()):
         val = 0.0
-        if ti.static(walls):
-            if j < 0:
-                val = 2.0 * ub - u[ii, 0]
-            elif j >= ny:
-                val = 2.0 * ut - u[ii, ny - 1]
-            else:
-                val = u[ii, j]
+        if ti.static(not edge):
+            val = u[i, j]
+        elif ti.static(walls):
+            val = u[wrap(i, nx), ti.min(ti.max(j, 0), ny - 1)]
+            val = ti.select(j < 0, 2.0 * ub - val, ti.select(j >= ny, 2.0 * ut - val, val))
         else:
-            val = u[ii, (j + ny) % ny]
+            val = u[wrap(i, nx), wrap(j, ny)]
         return val
 
     @ti.func
-    def V(v: ti.template(), i, j):
-        ii = (i + nx) % nx
+    def V(v: ti.template(), i, j, edge: ti.template()):
         val = 0.0
-        if ti.static(walls):
-            val = v[ii, j]  # rows 0 and ny hold the walls' v = 0
+        if ti.static(not edge):
+            val = v[i, j]
+        elif ti.static(walls):
+            val = v[wrap(i, nx), j]  # rows 0 and ny hold the walls' v = 0; stencils stay within 0..ny
         else:
-            val = v[ii, (j + ny) % ny]
+            val = v[wrap(i, nx), wrap(j, ny)]
         return val
 
     @ti.func
-    def uv_corner(u: ti.template(), v: ti.template(), i, j, ub, ut):
+    def uv_corner(u: ti.template(), v: ti.template(), i, j, ub, ut, e: ti.template()):
         """(u v) at the corner (i dx, j dy)."""
-        return 0.25 * (U(u, i, j - 1, ub, ut) + U(u, i, j, ub, ut)) * (V(v, i - 1, j) + V(v, i, j))
+        return 0.25 * (U(u, i, j - 1, ub, ut, e) + U(u, i, j, ub, ut, e)) * (V(v, i - 1, j, e) + V(v, i, j, e))
 
     @ti.func
-    def lap_u(u: ti.template(), i, j, ub, ut):
-        c = U(u, i, j, ub, ut)
-        return (U(u, i + 1, j, ub, ut) - 2.0 * c + U(u, i - 1, j, ub, ut)) * inv_dx2 + (
-            U(u, i, j + 1, ub, ut) - 2.0 * c + U(u, i, j - 1, ub, ut)
+    def lap_u(u: ti.template(), i, j, ub, ut, e: ti.template()):
+        c = U(u, i, j, ub, ut, e)
+        return (U(u, i + 1, j, ub, ut, e) - 2.0 * c + U(u, i - 1, j, ub, ut, e)) * inv_dx2 + (
+            U(u, i, j + 1, ub, ut, e) - 2.0 * c + U(u, i, j - 1, ub, ut, e)
         ) * inv_dy2
 
     @ti.func
-    def lap_v(v: ti.template(), i, j):
-        c = V(v, i, j)
-        return (V(v, i + 1, j) - 2.0 * c + V(v, i - 1, j)) * inv_dx2 + (
-            V(v, i, j + 1) - 2.0 * c + V(v, i, j - 1)
+    def lap_v(v: ti.template(), i, j, e: ti.template()):
+        c = V(v, i, j, e)
+        return (V(v, i + 1, j, e) - 2.0 * c + V(v, i - 1, j, e)) * inv_dx2 + (
+            V(v, i, j + 1, e) - 2.0 * c + V(v, i, j - 1, e)
         ) * inv_dy2
 
     @ti.func
-    def adv_u(u: ti.template(), v: ti.template(), i, j, ub, ut):
-        ue = 0.5 * (U(u, i, j, ub, ut) + U(u, i + 1, j, ub, ut))
-        uw = 0.5 * (U(u, i - 1, j, ub, ut) + U(u, i, j, ub, ut))
+    def adv_u(u: ti.template(), v: ti.template(), i, j, ub, ut, e: ti.template()):
+        ue = 0.5 * (U(u, i, j, ub, ut, e) + U(u, i + 1, j, ub, ut, e))
+        uw = 0.5 * (U(u, i - 1, j, ub, ut, e) + U(u, i, j, ub, ut, e))
         return (ue * ue - uw * uw) * inv_dx + (
-            uv_corner(u, v, i, j + 1, ub, ut) - uv_corner(u, v, i, j, ub, ut)
+            uv_corner(u, v, i, j + 1, ub, ut, e) - uv_corner(u, v, i, j, ub, ut, e)
         ) * inv_dy
 
     @ti.func
-    def adv_v(u: ti.template(), v: ti.template(), i, j, ub, ut):
-        vn = 0.5 * (V(v, i, j) + V(v, i, j + 1))
-        vs = 0.5 * (V(v, i, j - 1) + V(v, i, j))
-        return (uv_corner(u, v, i + 1, j, ub, ut) - uv_corner(u, v, i, j, ub, ut)) * inv_dx + (
+    def adv_v(u: ti.template(), v: ti.template(), i, j, ub, ut, e: ti.template()):
+        vn = 0.5 * (V(v, i, j, e) + V(v, i, j + 1, e))
+        vs = 0.5 * (V(v, i, j - 1, e) + V(v, i, j, e))
+        return (uv_corner(u, v, i + 1, j, ub, ut, e) - uv_corner(u, v, i, j, ub, ut, e)) * inv_dx + (
             vn * vn - vs * vs
         ) * inv_dy
 
+    @ti.func
+    def edge_cell(k, n_rows: ti.template(), row_lo: ti.template()):
+        """The k-th cell on the rim of an nx x n_rows block starting at row row_lo."""
+        i, j = 0, 0
+        if k < 2 * n_rows:  # the columns i = 0 and i = nx - 1
+            i = ti.select(k < n_rows, 0, nx - 1)
+            j = row_lo + ti.select(k < n_rows, k, k - n_rows)
+        else:  # the first and last rows, columns 1 .. nx - 2
+            kk = k - 2 * n_rows
+            i = 1 + kk % (nx - 2)
+            j = ti.select(kk < nx - 2, row_lo, row_lo + n_rows - 1)
+        return i, j
+
+    @ti.func
+    def u_rhs(u_adv: ti.template(), v_adv: ti.template(), u_old: ti.template(), p: ti.template(),
+              fu: ti.template(), ru: ti.template(), i, j, tau, theta: ti.template(), ub, ut, e: ti.template()):
+        r = u_old[i, j]
+        if ti.static(theta < 1.0):  # Crank-Nicolson: the explicit half of the viscous term
+            r += tau * (1.0 - theta) * nu * lap_u(u_old, i, j, ub, ut, e)
+        im = i - 1
+        if ti.static(e):
+            im = wrap(i - 1, nx)
+        r -= tau * inv_rho * (p[i, j] - p[im, j]) * inv_dx
+        if ti.static(advection):
+            r -= tau * adv_u(u_adv, v_adv, i, j, ub, ut, e)
+        if ti.static(forcing):
+            r += tau * inv_rho * fu[i, j]
+        if ti.static(walls and e):
+            if j == 0:
+                r += tau * theta * nu * 2.0 * ub * inv_dy2
+            if j == ny - 1:
+                r += tau * theta * nu * 2.0 * ut * inv_dy2
+        ru[i, j] = r
+
+    @ti.func
+    def v_rhs(u_adv: ti.template(), v_adv: ti.template(), v_old: ti.template(), p: ti.template(),
+              fv: ti.template(), rv: ti.template(), i, j, tau, theta: ti.template(), ub, ut, e: ti.template()):
+        r = v_old[i, j]
+        if ti.static(theta < 1.0):
+            r += tau * (1.0 - theta) * nu * lap_v(v_old, i, j, e)
+        jp, jm = j, j - 1
+        if ti.static(e and not walls):
+            jp, jm = wrap(j, ny), wrap(j - 1, ny)
+        r -= tau * inv_rho * (p[i, jp] - p[i, jm]) * inv_dy
+        if ti.static(advection):
+            r -= tau * adv_v(u_adv, v_adv, i, j, ub, ut, e)
+        if ti.static(forcing):
+            r += tau * inv_rho * fv[i, j]
+        rv[i, j] = r
+
     # -- kernels ----------------------------------------------------------------------
+    # v's unknown rows: with walls 1..ny-1, whose stencils never leave 0..ny (no y edge)
+    v_rows = ny - 1 if walls else ny
+    v_rim_rows = 0 if walls else 1  # interior rows of v start this far from v_lo
+
     @ti.kernel
     def momentum_rhs(
         u_adv: ti.types.ndarray(), v_adv: ti.types.ndarray(),
         u_old: ti.types.ndarray(), v_old: ti.types.ndarray(),
         p: ti.types.ndarray(), fu: ti.types.ndarray(), fv: ti.types.ndarray(),
         ru: ti.types.ndarray(), rv: ti.types.ndarray(),
-        tau: float, theta: float, ub: float, ut: float,
+        tau: float, theta: ti.template(), ub: float, ut: float,
     ):
         """r = u_old + tau [-N(u_adv) - G p / rho + f / rho + (1 - theta) nu L u_old]
                + tau theta nu b_wall,
-        the right-hand side of (I - tau theta nu L_hom) u* = r."""
-        explicit = tau * (1.0 - theta) * nu
+        the right-hand side of (I - tau theta nu L_hom) u* = r. theta (1: backward Euler,
+        1/2: Crank-Nicolson) is a compile-time constant."""
         ti.loop_config(serialize=SERIAL)
-        for i, j in ti.ndrange(nx, ny):
-            r = u_old[i, j] + explicit * lap_u(u_old, i, j, ub, ut)
-            r -= tau * inv_rho * (p[i, j] - p[(i + nx - 1) % nx, j]) * inv_dx
-            if ti.static(advection):
-                r -= tau * adv_u(u_adv, v_adv, i, j, ub, ut)
-            if ti.static(forcing):
-                r += tau * inv_rho * fu[i, j]
-            if ti.static(walls):
-                if j == 0:
-                    r += tau * theta * nu * 2.0 * ub * inv_dy2
-                if j == ny - 1:
-                    r += tau * theta * nu * 2.0 * ut * inv_dy2
-            ru[i, j] = r
+        for i in range(1, nx - 1):
+            for j in range(1, ny - 1):
+                u_rhs(u_adv, v_adv, u_old, p, fu, ru, i, j, tau, theta, ub, ut, False)
         ti.loop_config(serialize=SERIAL)
-        for i, j in ti.ndrange(nx, (v_lo, v_hi)):
-            r = v_old[i, j] + explicit * lap_v(v_old, i, j)
-            r -= tau * inv_rho * (p[i, j % ny] - p[i, (j + ny - 1) % ny]) * inv_dy
-            if ti.static(advection):
-                r -= tau * adv_v(u_adv, v_adv, i, j, ub, ut)
-            if ti.static(forcing):
-                r += tau * inv_rho * fv[i, j]
-            rv[i, j] = r
+        for k in range(2 * ny + 2 * (nx - 2)):
+            i, j = edge_cell(k, ny, 0)
+            u_rhs(u_adv, v_adv, u_old, p, fu, ru, i, j, tau, theta, ub, ut, True)
+        ti.loop_config(serialize=SERIAL)
+        for i in range(1, nx - 1):
+            for j in range(v_lo + v_rim_rows, v_hi - v_rim_rows):
+                v_rhs(u_adv, v_adv, v_old, p, fv, rv, i, j, tau, theta, ub, ut, False)
+        ti.loop_config(serialize=SERIAL)
+        for k in range(2 * v_rows + (0 if walls else 2 * (nx - 2))):
+            i, j = edge_cell(k, v_rows, v_lo)
+            v_rhs(u_adv, v_adv, v_old, p, fv, rv, i, j, tau, theta, ub, ut, True)
 
     @ti.kernel
     def divergence(u: ti.types.ndarray(), v: ti.types.ndarray(), out: ti.types.ndarray()):
         """(D u)_ij = (u_{i+1,j} - u_ij)/dx + (v_{i,j+1} - v_ij)/dy at cell centres."""
         ti.loop_config(serialize=SERIAL)
-        for i, j in ti.ndrange(nx, ny):
-            out[i, j] = (u[(i + 1) % nx, j] - u[i, j]) * inv_dx + (V(v, i, j + 1) - V(v, i, j)) * inv_dy
+        for i in range(nx):
+            for j in range(ny):
+                out[i, j] = (u[wrap(i + 1, nx), j] - u[i, j]) * inv_dx + (V(v, i, j + 1, True) - V(v, i, j, True)) * inv_dy
 
     @ti.kernel
     def subtract_gradient(u: ti.types.ndarray(), v: ti.types.ndarray(), phi: ti.types.ndarray()):
         """u -= G phi on the faces that are unknowns (not on the walls)."""
         ti.loop_config(serialize=SERIAL)
-        for i, j in ti.ndrange(nx, ny):
-            u[i, j] -= (phi[i, j] - phi[(i + nx - 1) % nx, j]) * inv_dx
+        for i in range(nx):
+            for j in range(ny):
+                u[i, j] -= (phi[i, j] - phi[wrap(i - 1, nx), j]) * inv_dx
         ti.loop_config(serialize=SERIAL)
-        for i, j in ti.ndrange(nx, (v_lo, v_hi)):
-            v[i, j] -= (phi[i, j % ny] - phi[i, (j + ny - 1) % ny]) * inv_dy
+        for i in range(nx):
+            for j in range(v_lo, v_hi):
+                v[i, j] -= (phi[i, wrap(j, ny)] - phi[i, wrap(j - 1, ny)]) * inv_dy
 
     @ti.kernel
     def vorticity(u: ti.types.ndarray(), v: ti.types.ndarray(), out: ti.types.ndarray(), ub: float, ut: float):
         """omega = dv/dx - du/dy at the corners (i dx, j dy)."""
         ti.loop_config(serialize=SERIAL)
-        for i, j in ti.ndrange(nx, nyv):
-            out[i, j] = (V(v, i, j) - V(v, i - 1, j)) * inv_dx - (
-                U(u, i, j, ub, ut) - U(u, i, j - 1, ub, ut)
-            ) * inv_dy
+        for i in range(nx):
+            for j in range(nyv):
+                out[i, j] = (V(v, i, j, True) - V(v, i - 1, j, True)) * inv_dx - (
+                    U(u, i, j, ub, ut, True) - U(u, i, j - 1, ub, ut, True)
+                ) * inv_dy
 
     return SimpleNamespace(
         momentum_rhs=momentum_rhs,

@@ -87,8 +87,23 @@ class FilamentLayout:
 
 
 def build(layout: FilamentLayout) -> SimpleNamespace:
-    """Force and energy kernels; bending is compiled out when every Kb is zero."""
-    bending = bool(np.any(layout.kb > 0))
+    """Force and energy functions for ``layout``; bending is compiled out when every Kb is zero."""
+    forces, energy = _kernels(bool(np.any(layout.kb > 0)))
+    args = (layout.owner, layout.start, layout.count, layout.ds, layout.ks, layout.kb)
+
+    def compute_forces(X: np.ndarray, F: np.ndarray) -> None:
+        forces(X, F, *args)
+
+    def compute_energy(X: np.ndarray) -> np.ndarray:
+        out = np.zeros(layout.n_filaments, dtype=X.dtype)
+        energy(X, out, *args)
+        return out
+
+    return SimpleNamespace(forces=compute_forces, energy=compute_energy)
+
+
+@backend.kernel_cache
+def _kernels(bending: bool):
     SERIAL = backend.serial_loops()
 
     @ti.func
@@ -156,14 +171,4 @@ def build(layout: FilamentLayout) -> SimpleNamespace:
                 e += 0.5 * kb[f] * c.dot(c) / (ds[f] * ds[f] * ds[f])
             out[f] += e
 
-    args = (layout.owner, layout.start, layout.count, layout.ds, layout.ks, layout.kb)
-
-    def compute_forces(X: np.ndarray, F: np.ndarray) -> None:
-        forces(X, F, *args)
-
-    def compute_energy(X: np.ndarray) -> np.ndarray:
-        out = np.zeros(layout.n_filaments, dtype=X.dtype)
-        energy(X, out, *args)
-        return out
-
-    return SimpleNamespace(forces=compute_forces, energy=compute_energy)
+    return forces, energy

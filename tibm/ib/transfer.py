@@ -27,6 +27,7 @@ from .. import backend
 from ..grid import Grid
 
 
+@backend.kernel_cache
 def build(grid: Grid, delta) -> SimpleNamespace:
     """Spread/interpolate kernels for ``grid`` with the Taichi delta function ``delta``.
 
