@@ -10,10 +10,10 @@ def test_bench_smoke(tmp_path):
                        "--stability-grid", "32x8", "--stability-steps", "5", "--out", str(tmp_path)])
     assert code == 0
     report = json.loads((tmp_path / "bench.json").read_text())
-    step = report["step"][0]
+    step = report["step"]["rows"][0]
     assert step["grid"] == "32x8" and step["ms_per_step"] > 0 and step["ratio_to_laplacian"] > 0
     assert set(step["parts_ms"]) >= {"advection", "viscous solve", "pressure", "IB coupling", "filament forces"}
-    assert {r["solver"] for r in report["pressure"]} == {"fft", "cg", "jacobi"}
-    assert all(r["relative_divergence"] < 1e-9 for r in report["pressure"] if r["converged"])
-    assert len(report["stability"]) == 12 and (tmp_path / "stability_map.png").exists()
+    assert {r["solver"] for r in report["pressure"]["rows"]} == {"fft", "cg", "jacobi"}
+    assert all(r["relative_divergence"] < 1e-9 for r in report["pressure"]["rows"] if r["converged"])
+    assert len(report["stability"]["rows"]) == 12 and (tmp_path / "stability_map.png").exists()
     assert "Time per step" in (tmp_path / "bench.md").read_text()

@@ -100,3 +100,15 @@ def test_validate_scene_rejects_taylor_green_with_walls():
     data["flow"] = {"initial": "taylor-green"}
     with pytest.raises(SceneError, match="boundary.y: periodic"):
         validate_scene(data)
+
+
+def test_arch_cuda_runs_on_a_gpu_or_exits_2_without_one(tmp_path, capsys):
+    from tibm.backend import _has_cuda
+
+    args = [str(write(tmp_path, GOOD)), "--arch", "cuda", "--quiet", "--out", str(tmp_path / "run")]
+    if _has_cuda():
+        proc = subprocess.run([sys.executable, "-m", "tibm", *args], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+    else:
+        assert main(args) == 2
+        assert "no CUDA device" in capsys.readouterr().err

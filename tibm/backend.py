@@ -13,6 +13,11 @@ import numpy as np
 import taichi as ti
 
 _current: tuple[str, str] | None = None
+
+
+class BackendError(RuntimeError):
+    """The requested backend cannot be used on this machine."""
+
 _kernel_caches: list = []
 
 
@@ -37,6 +42,8 @@ def init(arch: str = "cpu", precision: str = "f64") -> str:
     global _current
     if arch == "auto":
         arch = "cuda" if _has_cuda() else "cpu"
+    elif arch == "cuda" and not _has_cuda():
+        raise BackendError("backend.arch: got 'cuda', but this Taichi finds no CUDA device here; use cpu or auto")
     if _current == (arch, precision):
         return arch
     if _current is not None:

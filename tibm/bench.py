@@ -245,43 +245,84 @@ def machine() -> str:
     return f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
 
 
-def _plot_couette(rows, path: Path):
+def _loglog(path: Path, series, xlabel: str, ylabel: str, title: str = "") -> None:
+    """One log-log figure; series: (x values, y values, matplotlib format, label)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    for ny in sorted({r["ny"] for r in rows}):
-        rr = [r for r in rows if r["ny"] == ny]
-        ax.loglog([r["wall_s"] for r in rr], [r["max_error"] for r in rr], "o-", label=f"ny = {ny}")
-    ax.set_xlabel("wall time (s)")
-    ax.set_ylabel("max |u - exact| at t = 0.05")
-    ax.set_title("Start-up Couette: error against work (dt 4e-3 ... 2.5e-4)")
+    for x, y, fmt, label in series:
+        ax.loglog(x, y, fmt, label=label)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _plot_couette(rows, path: Path):
+    series = []
+    for ny in sorted({r["ny"] for r in rows}):
+        rr = [r for r in rows if r["ny"] == ny]
+        series.append(([r["wall_s"] for r in rr], [r["max_error"] for r in rr], "o-", f"ny = {ny}"))
+    _loglog(path, series, "wall time (s)", "max |u - exact| at t = 0.05",
+            "Start-up Couette: error against work (dt 4e-3 ... 2.5e-4)")
 
 
 def _plot_stability(rows, path: Path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 4.5))
     phi = [r["phi"] for r in rows]
-    for coupling, marker in (("implicit", "o"), ("explicit", "x")):
-        ax.loglog(phi, [max(r[coupling], 1e-8) for r in rows], marker, label=coupling)
-    ax.set_xlabel("phi = mu G L^3 / Kb")
-    ax.set_ylabel("largest stable dt of the ladder")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    series = [(phi, [max(r[c], 1e-8) for r in rows], m, c) for c, m in (("implicit", "o"), ("explicit", "x"))]
+    _loglog(path, series, "phi = mu G L^3 / Kb", "largest stable dt of the ladder")
+
+
+def render_markdown(report: dict) -> str:
+    """bench.md from the report (every section present in it)."""
+    md = [f"# tibm benchmark\n\nMachine: {report['machine']}; backend {report['arch']}, {report['precision']}; "
+          "Taichi CPU loops serialised. Sections may come from separate runs (see each one's date).\n"]
+    if "step" in report:
+        sec = report["step"]
+        rows = sec["rows"]
+        names = list(rows[0]["parts_ms"])
+        md += [f"## Time per step ({sec['date']})\n",
+               f"Two filaments of 100 points, dt = 1e-4, median of {sec['steps']} steps; parts in ms per step.\n",
+               "| grid | ms / step | NumPy Laplacian (ms) | step / Laplacian | " + " | ".join(names) + " |",
+               "|---" * (4 + len(names)) + "|"]
+        for r in rows:
+            md.append(f"| {r['grid']} | {r['ms_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
+                      f"{r['ratio_to_laplacian']:.0f} | " + " | ".join(f"{r['parts_ms'][k]:.2f}" for k in names) + " |")
+        md.append("")
+    if "pressure" in report:
+        sec = report["pressure"]
+        md += [f"## Pressure solvers ({sec['date']})\n",
+               "Random velocity, one projection; divergence left relative to max|u|/h (cg and jacobi capped at "
+               "5000 and 20000 iterations, tolerance 1e-10).\n",
+               "| grid | solver | ms | iterations | converged | max div / (max|u|/h) |", "|---|---|---|---|---|---|"]
+        md += [f"| {r['grid']} | {r['solver']} | {r['ms']:.1f} | {r['iterations']} | {r['converged']} | "
+               f"{r['relative_divergence']:.1e} |" for r in sec["rows"]]
+        md.append("")
+    if "couette" in report:
+        sec = report["couette"]
+        md += [f"## Work-precision: start-up Couette ({sec['date']})\n", "![](couette_work_precision.png)\n",
+               "| ny | dt | steps | wall (s) | max error |", "|---|---|---|---|---|"]
+        md += [f"| {r['ny']} | {r['dt']:g} | {r['steps']} | {r['wall_s']:.3f} | {r['max_error']:.2e} |" for r in sec["rows"]]
+        md.append("")
+    if "stability" in report:
+        sec = report["stability"]
+        md += [f"## Stability map at {sec['grid']} ({sec['date']})\n",
+               f"Largest dt of the ladder {', '.join(f'{d:g}' for d in DT_LADDER)} (stopping below CFL 1) that runs "
+               f"{sec['steps']} steps from points perturbed by 1e-3 h without tripping the divergence guard.\n",
+               "![](stability_map.png)\n",
+               "| L | G | Kb | phi | implicit (default) | explicit |", "|---|---|---|---|---|---|"]
+        md += [f"| {r['L']} | {r['G']:g} | {r['Kb']:g} | {r['phi']:.3g} | {r['implicit']:g} | {r['explicit']:g} |"
+               for r in sec["rows"]]
+        md.append("")
+    return "\n".join(md)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -302,9 +343,12 @@ def main(argv: list[str] | None = None) -> int:
     arch = backend.init(args.arch, args.precision)
     sections = set(args.only.split(","))
     grids = [tuple(int(n) for n in g.split("x")) for g in args.grids.split(",")]
-    report: dict = {"machine": machine(), "arch": arch, "precision": args.precision}
-    md = [f"# tibm benchmark\n\nMachine: {machine()}; backend {arch}, {args.precision}; Taichi CPU loops serialised.\n"]
     args.out.mkdir(parents=True, exist_ok=True)
+    path = args.out / "bench.json"
+    report: dict = json.loads(path.read_text()) if path.exists() else {}
+    same = report.get("arch") == arch and report.get("precision") == args.precision
+    report = {**(report if same else {}), "machine": machine(), "arch": arch, "precision": args.precision}
+    date = time.strftime("%Y-%m-%d %H:%M")
     print(f"[tibm bench] {arch}/{args.precision} on {machine()}", flush=True)
 
     if "step" in sections:
@@ -314,40 +358,20 @@ def main(argv: list[str] | None = None) -> int:
             rows.append(r)
             print(f"  step {r['grid']}: {r['ms_per_step']:.2f} ms (median of {args.steps}), "
                   f"{r['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
-        report["step"] = rows
-        names = list(rows[0]["parts_ms"])
-        md += ["## Time per step\n",
-               f"Two filaments of 100 points, dt = 1e-4, median of {args.steps} steps.\n",
-               "| grid | ms / step | NumPy Laplacian (ms) | step / Laplacian | " + " | ".join(names) + " |",
-               "|---" * (4 + len(names)) + "|"]
-        for r in rows:
-            md.append(f"| {r['grid']} | {r['ms_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
-                      f"{r['ratio_to_laplacian']:.0f} | " + " | ".join(f"{r['parts_ms'][k]:.2f}" for k in names) + " |")
-        md.append("")
-
+        report["step"] = {"date": date, "steps": args.steps, "rows": rows}
     if "pressure" in sections:
         rows = []
         for nx, ny in [g for g in grids if g[0] <= 512]:
-            rows += bench_pressure(nx, ny, arch, args.precision)
-        report["pressure"] = rows
-        md += ["## Pressure solvers\n", "Random velocity, one projection; divergence left relative to max|u|/h.\n",
-               "| grid | solver | ms | iterations | converged | max div / (max|u|/h) |", "|---|---|---|---|---|---|"]
-        for r in rows:
-            md.append(f"| {r['grid']} | {r['solver']} | {r['ms']:.1f} | {r['iterations']} | {r['converged']} | "
-                      f"{r['relative_divergence']:.1e} |")
-            print(f"  pressure {r['grid']} {r['solver']}: {r['ms']:.1f} ms, rel. divergence {r['relative_divergence']:.1e}")
-        md.append("")
-
+            for r in bench_pressure(nx, ny, arch, args.precision):
+                rows.append(r)
+                print(f"  pressure {r['grid']} {r['solver']}: {r['ms']:.1f} ms, "
+                      f"rel. divergence {r['relative_divergence']:.1e}", flush=True)
+        report["pressure"] = {"date": date, "rows": rows}
     if "couette" in sections:
         rows = bench_couette(arch)
-        report["couette"] = rows
         _plot_couette(rows, args.out / "couette_work_precision.png")
-        md += ["## Work-precision: start-up Couette\n", "![](couette_work_precision.png)\n",
-               "| ny | dt | steps | wall (s) | max error |", "|---|---|---|---|---|"]
-        md += [f"| {r['ny']} | {r['dt']:g} | {r['steps']} | {r['wall_s']:.3f} | {r['max_error']:.2e} |" for r in rows]
-        md.append("")
+        report["couette"] = {"date": date, "rows": rows}
         print("  couette work-precision done", flush=True)
-
     if "stability" in sections:
         nx, ny = (int(n) for n in args.stability_grid.split("x"))
         if args.stability_cases == "all":
@@ -355,17 +379,11 @@ def main(argv: list[str] | None = None) -> int:
         else:
             cases = [(L, G, kb) for G in SWEEP_G for L in (0.1, 0.3) for kb in (1e-4, 1.0)]
         rows = bench_stability(nx, ny, cases, args.stability_steps, arch)
-        report["stability"] = rows
         _plot_stability(rows, args.out / "stability_map.png")
-        md += [f"## Stability map at {nx}x{ny}\n",
-               f"Largest dt of the ladder {', '.join(f'{d:g}' for d in DT_LADDER)} (stopping below CFL 1) that runs "
-               f"{args.stability_steps} steps without tripping the divergence guard.\n", "![](stability_map.png)\n",
-               "| L | G | Kb | phi | implicit (default) | explicit |", "|---|---|---|---|---|---|"]
-        md += [f"| {r['L']} | {r['G']:g} | {r['Kb']:g} | {r['phi']:.3g} | {r['implicit']:g} | {r['explicit']:g} |"
-               for r in rows]
-        md.append("")
+        report["stability"] = {"date": date, "grid": f"{nx}x{ny}", "steps": args.stability_steps, "rows": rows}
 
-    (args.out / "bench.md").write_text("\n".join(md) + "\n")
-    (args.out / "bench.json").write_text(json.dumps(report, indent=2))
-    print("\n".join(md))
+    path.write_text(json.dumps(report, indent=2))
+    text = render_markdown(report)
+    (args.out / "bench.md").write_text(text + "\n")
+    print(text)
     return 0

@@ -62,7 +62,11 @@ def main(argv: list[str] | None = None) -> int:
 
     from . import backend
 
-    arch = backend.init(scene.backend.arch, scene.backend.precision)
+    try:
+        arch = backend.init(scene.backend.arch, scene.backend.precision)
+    except backend.BackendError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_SCENE
     from .simulation import Simulation
 
     out = args.out or DEFAULT_ROOT / scene.name

@@ -46,6 +46,7 @@ from .fluid.spectral import SpectralSolver
 from .grid import Grid
 from .ib import delta as delta_kernels
 from .ib import filament, implicit, transfer
+from .validation import taylor_green
 
 
 class TwoStageIB:
@@ -89,6 +90,7 @@ class TwoStageIB:
             self._dX = np.empty_like(self.X)
             self.implicit = scene.ib.coupling == "implicit"
             self._implicit_update = None  # built at the first step, when dt is known
+            self._implicit_dt = None
         else:
             self.layout = None
             self.fu = self.fv = np.zeros((1, 1), dtype=self.dtype)  # unused: forcing compiled out
@@ -100,10 +102,9 @@ class TwoStageIB:
         if flow.initial == "shear":
             if g.walls:
                 self.u[...] = flow.shear_rate * (yu - 0.5 * g.ly)
-        elif flow.initial == "taylor-green":
-            kx, ky = 2 * np.pi / g.lx, 2 * np.pi / g.ly
-            self.u[...] = flow.amplitude * np.sin(kx * xu) * np.cos(ky * yu)
-            self.v[...] = -flow.amplitude * (kx / ky) * np.cos(kx * xv) * np.sin(ky * yv)
+        elif flow.initial == "taylor-green":  # a square periodic box (checked by the scene)
+            self.u[...] = taylor_green(xu, yu, 0.0, g.lx, self.nu, flow.amplitude)[0]
+            self.v[...] = taylor_green(xv, yv, 0.0, g.lx, self.nu, flow.amplitude)[1]
         if g.walls:
             self.v[:, 0] = self.v[:, -1] = 0.0
 

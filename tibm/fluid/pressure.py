@@ -122,37 +122,41 @@ class CGPressure(_TaichiIterative):
             s[RZ] = 0.0
             s[RR] = 0.0
             ti.loop_config(serialize=SERIAL)
-            for i, j in x:
-                x[i, j] = 0.0
-                r[i, j] = b[i, j]
-                z[i, j] = b[i, j] / diag(j)
-                d[i, j] = z[i, j]
-                s[RZ] += r[i, j] * z[i, j]
-                s[RR] += r[i, j] * r[i, j]
+            for i in range(nx):
+                for j in range(ny):
+                    x[i, j] = 0.0
+                    r[i, j] = b[i, j]
+                    z[i, j] = b[i, j] / diag(j)
+                    d[i, j] = z[i, j]
+                    s[RZ] += r[i, j] * z[i, j]
+                    s[RR] += r[i, j] * r[i, j]
 
         @ti.kernel
         def iterate():
             dad = 0.0
             ti.loop_config(serialize=SERIAL)
-            for i, j in d:
-                ad[i, j] = apply_a(d, i, j)
-                dad += d[i, j] * ad[i, j]
+            for i in range(nx):
+                for j in range(ny):
+                    ad[i, j] = apply_a(d, i, j)
+                    dad += d[i, j] * ad[i, j]
             alpha = s[RZ] / dad
             rz_new = 0.0
             rr = 0.0
             ti.loop_config(serialize=SERIAL)
-            for i, j in x:
-                x[i, j] += alpha * d[i, j]
-                r[i, j] -= alpha * ad[i, j]
-                z[i, j] = r[i, j] / diag(j)
-                rz_new += r[i, j] * z[i, j]
-                rr += r[i, j] * r[i, j]
+            for i in range(nx):
+                for j in range(ny):
+                    x[i, j] += alpha * d[i, j]
+                    r[i, j] -= alpha * ad[i, j]
+                    z[i, j] = r[i, j] / diag(j)
+                    rz_new += r[i, j] * z[i, j]
+                    rr += r[i, j] * r[i, j]
             beta = rz_new / s[RZ]
             s[RZ] = rz_new
             s[RR] = rr
             ti.loop_config(serialize=SERIAL)
-            for i, j in d:
-                d[i, j] = z[i, j] + beta * d[i, j]
+            for i in range(nx):
+                for j in range(ny):
+                    d[i, j] = z[i, j] + beta * d[i, j]
 
         self._start, self._iterate = start, iterate
 
@@ -180,6 +184,7 @@ class JacobiPressure(_TaichiIterative):
     def __init__(self, grid: Grid, tolerance: float, max_iterations: int, **kw):
         super().__init__(grid, tolerance, max_iterations)
         SERIAL = backend.serial_loops()
+        nx, ny = grid.nx, grid.ny
         self.y = ti.field(ti.f64, shape=(grid.nx, grid.ny))
         apply_a, diag = self._apply_a, self._diag
         x, y, b, r, s = self.x, self.y, self.b, self.r, self.scalars
@@ -188,19 +193,22 @@ class JacobiPressure(_TaichiIterative):
         @ti.kernel
         def sweep():
             ti.loop_config(serialize=SERIAL)
-            for i, j in x:
-                y[i, j] = x[i, j] + w * (b[i, j] - apply_a(x, i, j)) / diag(j)
+            for i in range(nx):
+                for j in range(ny):
+                    y[i, j] = x[i, j] + w * (b[i, j] - apply_a(x, i, j)) / diag(j)
             ti.loop_config(serialize=SERIAL)
-            for i, j in x:
-                x[i, j] = y[i, j]
+            for i in range(nx):
+                for j in range(ny):
+                    x[i, j] = y[i, j]
 
         @ti.kernel
         def residual_norm2() -> ti.f64:
             total = 0.0
             ti.loop_config(serialize=SERIAL)
-            for i, j in x:
-                res = b[i, j] - apply_a(x, i, j)
-                total += res * res
+            for i in range(nx):
+                for j in range(ny):
+                    res = b[i, j] - apply_a(x, i, j)
+                    total += res * res
             return total
 
         self._sweep, self._residual_norm2 = sweep, residual_norm2
