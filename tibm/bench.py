@@ -14,6 +14,10 @@ Sections (all by default; ``--only`` picks some):
   time and the max divergence left, relative to max|u| / h.
 * ``couette``: work-precision of start-up Couette flow, the error against the analytic series
   against the wall time, over grids and time steps (PNG).
+* ``rigid``: work-precision of a near-rigid filament (the Jeffery test's set-up): the time to
+  turn from 80 to 40 degrees against the finest run, over grids and time steps.
+* ``cshape``: work-precision of the paper's C-shape case: F1's shape at t = 0.6 against the
+  finest run (512x128, dt = 5e-5), over three grids and three time steps.
 * ``stability``: the largest stable dt of a ladder, default (implicit) scheme and explicit
   forces, for (L, G, Kb) cases at a grid (``--stability-grid``; ``--stability-cases all``
   for the whole 144-case sweep: long).
@@ -123,7 +127,7 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
                                 + t(lambda: s._implicit_update.displacement(s.X, s._U, dt, s._dX))),
     }
     parts["other (copies, Python)"] = max(step - sum(parts.values()), 0.0)
-    out_cost = median_time(lambda: sim._output(None), 20)
+    out_cost = median_time(lambda: sim.record(None), 20)
     parts["output (amortised)"] = out_cost / sim.output_every
     ref = numpy_laplacian_time(nx, ny)
     return {"grid": f"{nx}x{ny}", "ms_per_step": 1e3 * step, "numpy_laplacian_ms": 1e3 * ref,
@@ -189,6 +193,73 @@ def bench_couette(arch) -> list[dict]:
     return rows
 
 
+# ------------------------------------------------------- filaments: speed against error
+
+
+def _timed_run(scene, arch, t_end, probe=None):
+    """Run ``scene`` to t_end; returns (wall seconds, stepper). probe(stepper) after every step."""
+    from .timestep import TwoStageIB
+
+    s = TwoStageIB(scene, arch=arch)
+    dt = float(scene.time.dt)
+    n = int(round(t_end / dt))
+    start = time.perf_counter()
+    for _ in range(n):
+        s.step(dt)
+        if probe is not None:
+            probe(s)
+    return time.perf_counter() - start, s
+
+
+def bench_rigid(arch) -> list[dict]:
+    """Near-rigid filament (phi = 1, Stokes, the Jeffery test's set-up): the time G t it takes to
+    turn from 80 to 40 degrees, against the finest run (n = 80, dt = 7.5e-5)."""
+    from .config import validate_scene
+    from .validation import orientation
+
+    rows = []
+    for n in (20, 40, 80):
+        for dt in (6e-4, 3e-4, 1.5e-4, 7.5e-5):
+            scene = validate_scene({
+                "name": "rigid", "domain": {"lx": 1.0, "ly": 1.0, "nx": n, "ny": n},
+                "fluid": {"rho": 1.0, "mu": 10.0, "model": "stokes"}, "ib": {"delta": "peskin4"},
+                "flow": {"shear_rate": 4.0},
+                "filaments": [{"center": [0.5, 0.5], "length": 0.3, "angle": 80.0, "points": 12 * n // 20 + 1,
+                               "bending": 1.08, "stretching": 5.0e3}],
+                "time": {"t_end": 0.45, "dt": dt}, "backend": {"arch": arch},
+            })
+            seen = []
+
+            def probe(s):
+                seen.append((4.0 * s.t, orientation(s.X)))
+
+            wall, _ = _timed_run(scene, arch, 0.45, probe)
+            gt, th = np.array(seen).T
+            th = np.unwrap(2 * th) / 2
+            i = int(np.argmax(th < np.radians(40.0)))
+            turn = float(np.interp(np.radians(40.0), [th[i], th[i - 1]], [gt[i], gt[i - 1]])) if i > 0 else np.nan
+            rows.append({"n": n, "dt": dt, "wall_s": wall, "G_t_80_to_40": turn})
+    ref = rows[-1]["G_t_80_to_40"]
+    for r in rows:
+        r["error"] = abs(r["G_t_80_to_40"] - ref) / ref
+    return rows
+
+
+def bench_cshape(arch) -> list[dict]:
+    """The paper's C-shape case (L = 0.3, G = 16, Kb = 0.01): the shape of F1 at t = 0.6 against
+    the finest run (512x128, dt = 5e-5), as the largest point distance over L."""
+    rows, shapes = [], []
+    for nx, ny in ((128, 32), (256, 64), (512, 128)):
+        for dt in (2e-4, 1e-4, 5e-5):
+            wall, s = _timed_run(paper_pair(nx, ny, dt=dt, arch=arch), arch, 0.6)
+            shapes.append(s.X[:100].astype(np.float64).copy())
+            rows.append({"grid": f"{nx}x{ny}", "dt": dt, "wall_s": wall})
+            print(f"    c-shape {nx}x{ny} dt={dt:g}: {wall:.1f} s", flush=True)
+    for r, X in zip(rows, shapes):
+        r["error"] = float(np.max(np.linalg.norm(X - shapes[-1], axis=1)) / 0.3)
+    return rows
+
+
 # ------------------------------------------------------------------------- stability
 
 
@@ -207,7 +278,7 @@ def stable(scene, steps: int) -> bool:
         for k in range(steps):
             sim.stepper.step(sim.dt)
             if k % 10 == 9 or k == steps - 1:
-                sim._output(None)
+                sim.record(None)
     except Diverged:
         return False
     return True
@@ -275,6 +346,14 @@ def _plot_couette(rows, path: Path):
             "Start-up Couette: error against work (dt 4e-3 ... 2.5e-4)")
 
 
+def _plot_work_precision(rows, key, path: Path, ylabel: str, title: str):
+    series = []
+    for level in dict.fromkeys(r[key] for r in rows):
+        rr = [r for r in rows if r[key] == level and r["error"] > 0]
+        series.append(([r["wall_s"] for r in rr], [r["error"] for r in rr], "o-", f"{key} = {level}"))
+    _loglog(path, series, "wall time (s)", ylabel, title)
+
+
 def _plot_stability(rows, path: Path):
     phi = [r["phi"] for r in rows]
     series = [(phi, [max(r[c], 1e-8) for r in rows], m, c) for c, m in (("implicit", "o"), ("explicit", "x"))]
@@ -312,6 +391,15 @@ def render_markdown(report: dict) -> str:
                "| ny | dt | steps | wall (s) | max error |", "|---|---|---|---|---|"]
         md += [f"| {r['ny']} | {r['dt']:g} | {r['steps']} | {r['wall_s']:.3f} | {r['max_error']:.2e} |" for r in sec["rows"]]
         md.append("")
+    for name, key, what in (("rigid", "n", "relative error of G t to turn 80 -> 40 deg"),
+                             ("cshape", "grid", "max distance of F1's points at t = 0.6, over L")):
+        if name in report:
+            sec = report[name]
+            md += [f"## Work-precision: {'near-rigid filament' if name == 'rigid' else 'C-shape case'} ({sec['date']})\n",
+                   f"Error: {what}, against the finest run (the last row).\n", f"![]({name}_work_precision.png)\n",
+                   f"| {key} | dt | wall (s) | error |", "|---|---|---|---|"]
+            md += [f"| {r[key]} | {r['dt']:g} | {r['wall_s']:.2f} | {r['error']:.2e} |" for r in sec["rows"]]
+            md.append("")
     if "stability" in report:
         sec = report["stability"]
         md += [f"## Stability map at {sec['grid']} ({sec['date']})\n",
@@ -331,7 +419,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--precision", default="f64", choices=("f64", "f32"))
     p.add_argument("--steps", type=int, default=100, help="timed steps per grid")
     p.add_argument("--grids", default="256x64,512x128,1024x256", help="comma-separated NXxNY")
-    p.add_argument("--only", default="step,pressure,couette,stability", help="sections to run")
+    p.add_argument("--only", default="step,pressure,couette,rigid,cshape,stability", help="sections to run")
     p.add_argument("--stability-grid", default="512x128")
     p.add_argument("--stability-cases", default="corners", choices=("corners", "all"),
                    help="corners: L and Kb extremes at each G (12 cases); all: the 144-case sweep")
@@ -372,6 +460,17 @@ def main(argv: list[str] | None = None) -> int:
         _plot_couette(rows, args.out / "couette_work_precision.png")
         report["couette"] = {"date": date, "rows": rows}
         print("  couette work-precision done", flush=True)
+    if "rigid" in sections:
+        rows = bench_rigid(arch)
+        _plot_work_precision(rows, "n", args.out / "rigid_work_precision.png", "relative error of G t (80 -> 40 deg)",
+                             "Near-rigid filament, phi = 1 (grids n x n, dt 6e-4 ... 7.5e-5)")
+        report["rigid"] = {"date": date, "rows": rows}
+        print("  near-rigid work-precision done", flush=True)
+    if "cshape" in sections:
+        rows = bench_cshape(arch)
+        _plot_work_precision(rows, "grid", args.out / "cshape_work_precision.png", "max |X - X_finest| / L at t = 0.6",
+                             "C-shape case L = 0.3, G = 16, Kb = 0.01 (dt 2e-4 ... 5e-5)")
+        report["cshape"] = {"date": date, "rows": rows}
     if "stability" in sections:
         nx, ny = (int(n) for n in args.stability_grid.split("x"))
         if args.stability_cases == "all":

@@ -12,7 +12,6 @@ time step is the scene's, or with ``time.dt: auto`` the one :mod:`tibm.stability
 
 from __future__ import annotations
 
-import logging
 import math
 import sys
 import time as wallclock
@@ -26,7 +25,6 @@ from .io import RunWriter
 from .stability import choose_dt
 from .timestep import TwoStageIB
 
-log = logging.getLogger("tibm")
 
 MAX_LENGTH_CHANGE = 0.10  # a 10 % length change: the filament forces have gone unstable
 MAX_COILS = 5  # elastic energy above that of a filament wound 5 times (at 10 % strain) is unphysical
@@ -65,7 +63,8 @@ class Simulation:
         self._energy_bound = np.array([elastic_energy_bound(f.length, f.stretching, f.bending) for f in scene.filaments])
 
     # -- outputs ------------------------------------------------------------------------
-    def _output(self, writer: RunWriter | None):
+    def record(self, writer: RunWriter | None):
+        """Diagnostics of the current state, through the guard, appended to run.h5 (with a writer)."""
         s = self.stepper
         div = s.max_divergence()
         self._max_div = max(self._max_div, div)
@@ -153,7 +152,7 @@ class Simulation:
         start = wallclock.perf_counter()
         status, message = "finished", ""
         try:
-            self._output(writer)
+            self.record(writer)
             self._fields(writer)
             if writer:
                 writer.write_summary(self.summary("running", 0.0))
@@ -162,7 +161,7 @@ class Simulation:
                 n = s.step_count
                 last = n == self.n_steps
                 if n % self.output_every == 0 or last:
-                    self._output(writer)
+                    self.record(writer)
                     if writer:
                         writer.write_summary(self.summary("running", wallclock.perf_counter() - start))
                 if self.field_every and (n % self.field_every == 0 or last):
