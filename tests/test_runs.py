@@ -44,7 +44,8 @@ def test_every_shipped_scene_runs(path, tmp_path):
 
 def test_run_folder_layout_and_load_run(tmp_path, scenes_dir):
     code = main([str(scenes_dir / "demo.yaml"), "--out", str(tmp_path), "--quiet",
-                 "--set", "time.t_end=0.004", "--set", "output.interval=0.001", "--set", "output.field_interval=0.002"])
+                 "--set", "time.t_end=0.004", "--set", "time.dt=5e-5", "--set", "output.interval=0.001",
+                 "--set", "output.field_interval=0.002"])
     assert code == 0
     assert {p.name for p in tmp_path.iterdir()} == {"scene.yaml", "run.h5", "summary.json"}
     run = tibm.load_run(tmp_path)
@@ -71,7 +72,7 @@ def test_run_folder_layout_and_load_run(tmp_path, scenes_dir):
 
 
 def test_interrupted_run_keeps_its_outputs(tmp_path, scenes_dir, monkeypatch):
-    scene = load_scene(scenes_dir / "demo.yaml", ["output.interval=5e-4", "time.t_end=0.01"])
+    scene = load_scene(scenes_dir / "demo.yaml", ["output.interval=5e-4", "time.t_end=0.01", "time.dt=5e-5"])
     sim = Simulation(scene)
     real_step, calls = sim.stepper.step, []
 
