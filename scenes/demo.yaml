@@ -1,6 +1,7 @@
 # Two filaments side by side in wall-driven shear (the paper's C-shape case, Fig. 2c),
-# on a coarse 128x32 grid so that it finishes in well under a minute on a 2-core CPU.
-domain: {lx: 2.0, ly: 0.5, nx: 128, ny: 32}
+# on a 256x64 grid so that it finishes in about a minute on a 2-core CPU. (At 128x32 the two
+# filaments, which slide past each other less than a cell apart, grow grid-scale wiggles.)
+domain: {lx: 2.0, ly: 0.5, nx: 256, ny: 64}
 fluid: {rho: 1.0, mu: 10.0, model: navier-stokes}
 flow: {shear_rate: 16.0}
 filaments:

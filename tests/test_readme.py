@@ -12,7 +12,9 @@ README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 
 def scene_keys():
     for name, field in Scene.model_fields.items():
-        sub = getattr(field.annotation, "model_fields", None)
+        ann = field.annotation
+        models = [a for a in getattr(ann, "__args__", ()) if hasattr(a, "model_fields")]  # Optional[Section]
+        sub = getattr(models[0] if models else ann, "model_fields", None)
         if name == "filaments":
             yield name, field.default
             for fname, ffield in Filament.model_fields.items():
@@ -20,6 +22,8 @@ def scene_keys():
         elif sub is None:
             yield name, field.default
         else:
+            if models:
+                yield name, "on"
             for sname, sfield in sub.items():
                 yield f"{name}.{sname}", sfield.default
 

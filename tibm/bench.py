@@ -18,6 +18,8 @@ Sections (all by default; ``--only`` picks some):
   turn from 80 to 40 degrees against the finest run, over grids and time steps.
 * ``cshape``: work-precision of the paper's C-shape case: F1's shape at t = 0.6 against the
   finest run (512x128, dt = 5e-5), over three grids and three time steps.
+* ``render``: live rendering's share of the wall time at the default render settings.
+* ``hard``: every scene of ``scenes/hard/`` run to its t_end (status, length change, wall time).
 * ``stability``: the largest stable dt of a ladder, default (implicit) scheme and explicit
   forces, for (L, G, Kb) cases at a grid (``--stability-grid``; ``--stability-cases all``
   for the whole 144-case sweep: long).
@@ -260,6 +262,61 @@ def bench_cshape(arch) -> list[dict]:
     return rows
 
 
+# ---------------------------------------------------------------------------- render
+
+
+def bench_render(arch, out: Path) -> list[dict]:
+    """Live rendering's share of the wall time at the default render settings: the paper's
+    two-filament case to t = 0.4 at 128x32 and 512x128, with and without frames."""
+    from .config import Render
+    from .render.live import LiveRenderer
+    from .simulation import Simulation
+
+    rows = []
+    for nx, ny in ((128, 32), (512, 128)):
+        walls = {}
+        for on in (False, True):
+            scene = paper_pair(nx, ny, arch=arch, t_end=0.4)
+            scene = scene.model_copy(update={"render": Render() if on else None})
+            sim = Simulation(scene, arch=arch)
+            renderer = LiveRenderer(scene, out / f"render_{nx}x{ny}") if on else None
+            start = time.perf_counter()
+            sim.run(None, progress=False, renderer=renderer)
+            walls[on] = time.perf_counter() - start
+        rows.append({"grid": f"{nx}x{ny}", "wall_off_s": walls[False], "wall_on_s": walls[True],
+                     "frames": int(round(0.4 / Render().interval)) + 1,
+                     "overhead": walls[True] / walls[False] - 1.0})
+        print(f"  render {nx}x{ny}: {100 * rows[-1]['overhead']:.1f} % of the run", flush=True)
+    return rows
+
+
+# ------------------------------------------------------------------------- hard cases
+
+
+def bench_hard(scene_dir: Path, out: Path) -> list[dict]:
+    """Run every scene in ``scene_dir`` (the hard cases) to its t_end; status and length change.
+
+    f32 scenes run in their own process: Taichi has one default float type per process.
+    """
+    import subprocess
+    import sys
+
+    rows = []
+    for path in sorted(Path(scene_dir).glob("*.yaml")):
+        run_dir = out / "hard" / path.stem
+        start = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "tibm", str(path), "--out", str(run_dir), "--quiet"],
+                              capture_output=True, text=True)
+        wall = time.perf_counter() - start
+        summary = json.loads((run_dir / "summary.json").read_text()) if (run_dir / "summary.json").exists() else {}
+        lc = summary.get("max_length_change") or [float("nan")]
+        rows.append({"scene": path.stem, "exit": proc.returncode, "status": summary.get("status", "?"),
+                     "steps": summary.get("steps"), "final_time": summary.get("final_time"),
+                     "max_length_change": max(lc), "wall_s": wall})
+        print(f"    {path.stem}: {rows[-1]['status']}, max length change {100 * max(lc):.3g} %, {wall:.0f} s", flush=True)
+    return rows
+
+
 # ------------------------------------------------------------------------- stability
 
 
@@ -400,6 +457,23 @@ def render_markdown(report: dict) -> str:
                    f"| {key} | dt | wall (s) | error |", "|---|---|---|---|"]
             md += [f"| {r[key]} | {r['dt']:g} | {r['wall_s']:.2f} | {r['error']:.2e} |" for r in sec["rows"]]
             md.append("")
+    if "render" in report:
+        sec = report["render"]
+        md += [f"## Live rendering cost ({sec['date']})\n",
+               "The paper's case to t = 0.4 (dt = 1e-4) with the default render section (960x320 vorticity "
+               "frames with streamlines every 0.02, mp4) against the same run without frames.\n",
+               "| grid | frames | wall without (s) | wall with (s) | overhead |", "|---|---|---|---|---|"]
+        md += [f"| {r['grid']} | {r['frames']} | {r['wall_off_s']:.1f} | {r['wall_on_s']:.1f} | "
+               f"{100 * r['overhead']:.1f} % |" for r in sec["rows"]]
+        md.append("")
+    if "hard" in report:
+        sec = report["hard"]
+        md += [f"## Hard cases, full runs ({sec['date']})\n",
+               "Each scene of `scenes/hard/` run to its t_end in its own process (`python -m tibm SCENE`).\n",
+               "| scene | status | steps | t | max length change | wall (s) |", "|---|---|---|---|---|---|"]
+        md += [f"| {r['scene']} | {r['status']} | {r['steps']} | {r['final_time']:.3g} | "
+               f"{100 * r['max_length_change']:.3g} % | {r['wall_s']:.0f} |" for r in sec["rows"]]
+        md.append("")
     if "stability" in report:
         sec = report["stability"]
         md += [f"## Stability map at {sec['grid']} ({sec['date']})\n",
@@ -419,11 +493,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--precision", default="f64", choices=("f64", "f32"))
     p.add_argument("--steps", type=int, default=100, help="timed steps per grid")
     p.add_argument("--grids", default="256x64,512x128,1024x256", help="comma-separated NXxNY")
-    p.add_argument("--only", default="step,pressure,couette,rigid,cshape,stability", help="sections to run")
+    p.add_argument("--only", default="step,pressure,couette,rigid,cshape,render,stability,hard",
+                   help="sections to run")
     p.add_argument("--stability-grid", default="512x128")
     p.add_argument("--stability-cases", default="corners", choices=("corners", "all"),
                    help="corners: L and Kb extremes at each G (12 cases); all: the 144-case sweep")
     p.add_argument("--stability-steps", type=int, default=200)
+    p.add_argument("--hard-dir", type=Path, default=Path("scenes/hard"), help="scenes for the hard section")
     p.add_argument("--out", type=Path, default=Path("renders/bench"))
     args = p.parse_args(argv)
     from . import backend
@@ -471,6 +547,10 @@ def main(argv: list[str] | None = None) -> int:
         _plot_work_precision(rows, "grid", args.out / "cshape_work_precision.png", "max |X - X_finest| / L at t = 0.6",
                              "C-shape case L = 0.3, G = 16, Kb = 0.01 (dt 2e-4 ... 5e-5)")
         report["cshape"] = {"date": date, "rows": rows}
+    if "render" in sections:
+        report["render"] = {"date": date, "rows": bench_render(arch, args.out)}
+    if "hard" in sections:
+        report["hard"] = {"date": date, "rows": bench_hard(args.hard_dir, args.out)}
     if "stability" in sections:
         nx, ny = (int(n) for n in args.stability_grid.split("x"))
         if args.stability_cases == "all":
@@ -481,6 +561,10 @@ def main(argv: list[str] | None = None) -> int:
         _plot_stability(rows, args.out / "stability_map.png")
         report["stability"] = {"date": date, "grid": f"{nx}x{ny}", "steps": args.stability_steps, "rows": rows}
 
+    # merge into the file as it is now: another bench run may have written sections meanwhile
+    latest = json.loads(path.read_text()) if path.exists() else {}
+    if latest.get("arch") == arch and latest.get("precision") == args.precision:
+        report = {**latest, **{k: v for k, v in report.items() if k in sections or k in ("machine", "arch", "precision")}}
     path.write_text(json.dumps(report, indent=2))
     text = render_markdown(report)
     (args.out / "bench.md").write_text(text + "\n")

@@ -2,6 +2,8 @@
 
     python -m tibm SCENE.yaml [--out DIR] [--set key.path=value ...] [--arch ...]   run a scene
     python -m tibm run SCENE.yaml ...                                               the same
+    python -m tibm render RUN_DIR [--field ...] [--zoom ...] [--formats ...]         frames, movie
+    python -m tibm figures RUN_DIR --times 0.3,0.5                                 paper figures
     python -m tibm bench [--arch ...]                                               benchmark
 
 Exit status: 0 finished; 2 bad scene or usage (one line per problem, no traceback);
@@ -44,6 +46,14 @@ def main(argv: list[str] | None = None) -> int:
         from .bench import main as bench_main
 
         return bench_main(argv[1:])
+    if argv[:1] == ["render"]:
+        from .render.cli import render_main
+
+        return render_main(argv[1:])
+    if argv[:1] == ["figures"]:
+        from .render.cli import figures_main
+
+        return figures_main(argv[1:])
     if argv[:1] == ["run"]:
         argv = argv[1:]
     args = _parser().parse_args(argv)
@@ -74,10 +84,19 @@ def main(argv: list[str] | None = None) -> int:
     print(f"[tibm] {scene.name}: {sim.stepper.grid.nx}x{sim.stepper.grid.ny}, {len(scene.filaments)} filament(s), "
           f"{sim.n_steps} steps of dt = {sim.dt:g} on {arch}/{scene.backend.precision} -> {out}", file=sys.stderr)
     previous = signal.signal(signal.SIGTERM, _terminate)  # kill stops like Ctrl-C: outputs kept
+    # Ctrl-C always stops the run cleanly, even where SIGINT was inherited as ignored
+    # (a shell without job control starts background commands so)
+    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
-        result = sim.run(out, progress=not args.quiet)
+        renderer = None
+        if scene.render is not None:
+            from .render.live import LiveRenderer
+
+            renderer = LiveRenderer(scene, out)
+        result = sim.run(out, progress=not args.quiet, renderer=renderer)
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
     s = result.summary
     if result.status == "finished":
         lc = s["max_length_change"]

@@ -15,10 +15,10 @@ from __future__ import annotations
 import math
 import re
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal, Optional, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 PRESSURE_SOLVERS = ("fft", "cg", "jacobi")
 DELTA_KERNELS = ("cosine4", "peskin4")
@@ -135,6 +135,28 @@ class Output(_Section):
     log_interval: float = Field(10.0, gt=0, description="wall seconds between log lines off a terminal")
 
 
+class Render(_Section):
+    """Frames drawn during the run (``render: off`` for none); ``python -m tibm render`` redraws."""
+
+    interval: float = Field(0.02, gt=0, description="sim time between frames")
+    field: Literal["vorticity", "speed", "pressure"] = "vorticity"
+    zoom: Union[None, Literal["auto"], Annotated[list[float], Field(min_length=4, max_length=4)]] = Field(
+        None, description="null: the whole channel; auto: a box around the filaments; [x0, x1, y0, y1]"
+    )
+    size: Annotated[list[int], Field(min_length=2, max_length=2)] = Field(
+        [960, 320], description="frame [width, height] in pixels"
+    )
+    fps: int = Field(20, gt=0, description="movie frames per second")
+    formats: list[Literal["png", "mp4", "gif"]] = Field(["mp4"], description="png frames, mp4 (H.264), gif")
+    points: bool = Field(False, description="mark the Lagrangian points")
+
+    @model_validator(mode="after")
+    def _size(self):
+        if min(self.size) < 64:
+            raise ValueError(f"render.size: got {self.size}; width and height must be >= 64 pixels")
+        return self
+
+
 class Backend(_Section):
     arch: Literal["cpu", "cuda", "auto"] = "cpu"
     precision: Literal["f64", "f32"] = "f64"
@@ -151,7 +173,14 @@ class Scene(_Section):
     solver: Solver = Solver()
     ib: IB = IB()
     output: Output = Output()
+    render: Optional[Render] = Render()
     backend: Backend = Backend()
+
+    @field_validator("render", mode="before")
+    @classmethod
+    def _render_off(cls, value):
+        """``render: off`` (YAML reads it as false), ``render: none`` or null: no frames."""
+        return None if value in (False, None, "off", "none") else value
 
     @model_validator(mode="after")
     def _consistent(self):

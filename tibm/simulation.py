@@ -12,8 +12,11 @@ time step is the scene's, or with ``time.dt: auto`` the one :mod:`tibm.stability
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
 import sys
+import threading
 import time as wallclock
 from dataclasses import dataclass
 from pathlib import Path
@@ -58,6 +61,7 @@ class Simulation:
         self.output_every = max(1, int(round(scene.output.interval / dt)))
         fi = scene.output.field_interval
         self.field_every = max(1, int(round(fi / dt))) if fi > 0 else 0
+        self.render_every = max(1, int(round(scene.render.interval / dt))) if scene.render else 0
         self._max_div = 0.0
         self._max_len = None
         self._energy_bound = np.array([elastic_energy_bound(f.length, f.stretching, f.bending) for f in scene.filaments])
@@ -140,8 +144,13 @@ class Simulation:
         return out
 
     # -- the loop -----------------------------------------------------------------------
-    def run(self, out_dir: Path | None = None, progress: bool | None = None) -> RunResult:
-        """Advance to t_end. With ``out_dir``, write the run folder as the run goes."""
+    def run(self, out_dir: Path | None = None, progress: bool | None = None, renderer=None) -> RunResult:
+        """Advance to t_end. With ``out_dir``, write the run folder as the run goes.
+
+        renderer: optional callable(stepper) with a close() method, called at the first step,
+        every ``render.interval`` and at the last step, and closed however the run ends (the
+        CLI passes :class:`tibm.render.live.LiveRenderer`; the core does not import rendering).
+        """
         s = self.stepper
         writer = None
         if out_dir is not None:
@@ -154,6 +163,8 @@ class Simulation:
         try:
             self.record(writer)
             self._fields(writer)
+            if renderer is not None:
+                renderer(s)
             if writer:
                 writer.write_summary(self.summary("running", 0.0))
             while s.step_count < self.n_steps:
@@ -166,6 +177,8 @@ class Simulation:
                         writer.write_summary(self.summary("running", wallclock.perf_counter() - start))
                 if self.field_every and (n % self.field_every == 0 or last):
                     self._fields(writer)
+                if renderer is not None and (n % self.render_every == 0 or last):
+                    renderer(s)
                 reporter.update(n)
         except KeyboardInterrupt:
             status = "interrupted"
@@ -173,13 +186,32 @@ class Simulation:
         except Diverged as exc:
             status, message = "diverged", str(exc)
         finally:
-            reporter.close()
-            wall = wallclock.perf_counter() - start
-            summary = self.summary(status, wall, message)
-            if writer:
-                writer.write_summary(summary)
-                writer.close()
+            with _interrupts_deferred():  # a second Ctrl-C must not cut the clean-up short
+                reporter.close()
+                if renderer is not None:
+                    try:
+                        renderer.close()  # a run stopped early still leaves a playable movie
+                    except Exception as exc:  # never let the movie hide how the run ended
+                        print(f"[tibm] warning: closing the movie failed: {exc}", file=sys.stderr)
+                wall = wallclock.perf_counter() - start
+                summary = self.summary(status, wall, message)
+                if writer:
+                    writer.write_summary(summary)
+                    writer.close()
         return RunResult(status, summary, message)
+
+
+@contextlib.contextmanager
+def _interrupts_deferred():
+    """Hold SIGINT while the run folder is closed (main thread only; elsewhere a no-op)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 class _Progress:

@@ -1,0 +1,132 @@
+"""Headless frames, streamlines from the stream function, movies, and the render commands."""
+
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+import tibm
+from tibm.cli import main
+from tibm.config import load_scene
+from tibm.render.frames import FrameDrawer, Geometry, stream_function
+from tibm.render.live import LiveRenderer
+from tibm.render.movie import MovieWriter
+from tibm.simulation import Simulation
+
+GEOM = Geometry(2.0, 0.5, 64, 16, True)
+
+
+def vortex_fields(geom=GEOM, x0=1.0, y0=0.25, sigma=0.06):
+    """A discretely divergence-free field from psi = exp(-r^2 / sigma^2) at the corners."""
+    x = np.arange(geom.nx)[:, None] * geom.dx
+    y = np.arange(geom.ny + 1)[None, :] * geom.dy
+    psi = np.exp(-((x - x0) ** 2 + (y - y0) ** 2) / sigma**2)
+    psi -= psi[:, :1]  # zero on the bottom wall
+    u = np.diff(psi, axis=1) / geom.dy  # u = dpsi/dy on x-faces
+    v = -(np.roll(psi, -1, axis=0) - psi) / geom.dx  # v = -dpsi/dx on y-faces
+    v[:, [0, -1]] = 0.0
+    vort = np.zeros((geom.nx, geom.ny + 1))
+    return {"u": u, "v": v, "p": np.zeros((geom.nx, geom.ny)), "vorticity": vort}, psi
+
+
+def test_frame_has_the_requested_size():
+    fields, _ = vortex_fields()
+    d = FrameDrawer(GEOM, size=(321, 163))
+    img = d.draw(fields, None, 0.0)
+    assert img.shape == (163, 321, 3) and img.dtype == np.uint8
+
+
+def test_filament_pixels_are_where_the_filament_is():
+    fields, _ = vortex_fields()
+    fields["u"][:] = 0.0
+    d = FrameDrawer(GEOM, size=(800, 260))
+    xs = np.linspace(0.4, 1.6, 50)
+    points = np.stack([np.column_stack([xs, np.full(50, 0.2)])])  # one filament: a horizontal line
+    img = d.draw(fields, points, 0.0).astype(int)
+    to_px = d.ax.transData.transform
+    for x in (0.5, 1.0, 1.5):
+        px, py = to_px((x, 0.2))
+        row, col = int(round(d.height - py)), int(round(px))
+        assert img[row - 1:row + 2, col].min() < 60  # black line (F1)
+    px, py = to_px((1.0, 0.4))  # away from the filament: the colour map's light centre
+    assert img[int(round(d.height - py)), int(round(px))].min() > 150
+
+
+def test_stream_function_recovers_psi_and_its_contours_close_around_a_vortex():
+    fields, psi = vortex_fields()
+    rec = stream_function(fields["u"], GEOM.dy)
+    assert np.max(np.abs(rec - psi)) < 1e-12
+    import contourpy
+
+    x = np.arange(GEOM.nx) * GEOM.dx
+    y = np.arange(GEOM.ny + 1) * GEOM.dy
+    lines = contourpy.contour_generator(x, y, rec.T).lines(0.5 * rec.max())
+    assert len(lines) == 1
+    loop = lines[0]
+    assert np.allclose(loop[0], loop[-1])  # a closed contour
+    assert np.all(np.hypot(loop[:, 0] - 1.0, loop[:, 1] - 0.25) < 0.1)  # around the vortex
+
+
+def test_psi_is_constant_on_each_wall_for_a_simulated_flow(scenes_dir):
+    sim = Simulation(load_scene(scenes_dir / "demo.yaml", ["time.t_end=0.005", "render=off"]))
+    sim.run(None, progress=False)
+    s = sim.stepper
+    psi = stream_function(s.u, s.grid.dy)
+    assert np.all(psi[:, 0] == 0.0)
+    top = psi[:, -1]
+    assert np.max(np.abs(top - top.mean())) < 1e-10 * np.max(np.abs(psi))
+
+
+@pytest.mark.parametrize("fmt", ["mp4", "gif"])
+def test_movie_reads_back_with_every_frame(tmp_path, fmt):
+    w = MovieWriter(tmp_path, [fmt, "png"], fps=10)
+    for k in range(7):
+        w.append(np.full((101, 151, 3), 30 * k, np.uint8))  # odd sizes: padded for H.264
+    w.close()
+    frames = iio.imread(w.paths[fmt], index=None, **({"plugin": "pyav"} if fmt == "mp4" else {}))
+    assert frames.shape[0] == 7
+    assert len(list((tmp_path / "frames").glob("*.png"))) == 7
+
+
+def test_interrupted_run_still_leaves_a_playable_movie(tmp_path, scenes_dir, monkeypatch):
+    scene = load_scene(scenes_dir / "demo.yaml", ["time.t_end=0.01", "time.dt=1e-4", "render.interval=1e-3"])
+    sim = Simulation(scene)
+    real_step, calls = sim.stepper.step, []
+
+    def step(dt):
+        calls.append(1)
+        if len(calls) == 36:
+            raise KeyboardInterrupt
+        real_step(dt)
+
+    monkeypatch.setattr(sim.stepper, "step", step)
+    result = sim.run(tmp_path, progress=False, renderer=LiveRenderer(scene, tmp_path))
+    assert result.status == "interrupted"
+    frames = iio.imread(tmp_path / "movie.mp4", index=None, plugin="pyav")
+    assert frames.shape[0] == 4  # t = 0, 0.001, 0.002, 0.003
+    assert frames.shape[1:3] == (scene.render.size[1], scene.render.size[0])
+
+
+def test_run_then_render_and_figures_from_the_saved_run(tmp_path, scenes_dir, capsys):
+    run_dir = tmp_path / "run"
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(run_dir), "--quiet", "--set", "time.t_end=0.02",
+                 "--set", "output.field_interval=0.005", "--set", "render.formats=[mp4,png]"]) == 0
+    live = len(list((run_dir / "frames").glob("*.png")))
+    assert live == 2 and (run_dir / "movie.mp4").exists()  # t = 0 and t = 0.02 at render.interval 0.02
+    out = tmp_path / "redrawn"
+    assert main(["render", str(run_dir), "--out", str(out), "--formats", "gif", "--zoom", "auto", "--quiet"]) == 0
+    n_fields = len(tibm.load_run(run_dir).field_time)
+    assert iio.imread(out / "movie.gif", index=None).shape[0] == n_fields == 5
+    assert main(["figures", str(run_dir), "--times", "0,0.01,0.02", "--out", str(out)]) == 0
+    assert (out / "shapes.png").exists() and (out / "streamlines.png").exists()
+    assert iio.imread(out / "streamlines.png").shape[0] == 3 * 320  # three close-ups stacked
+
+
+def test_render_of_a_folder_that_is_not_a_run_exits_2(tmp_path, capsys):
+    assert main(["render", str(tmp_path)]) == 2
+    assert "not a run folder" in capsys.readouterr().err
+    (tmp_path / "scene.yaml").write_text("domain: {lx: 1}\n")
+    (tmp_path / "run.h5").write_text("not hdf5")
+    assert main(["figures", str(tmp_path), "--times", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "error:" in err and "Traceback" not in err

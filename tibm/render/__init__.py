@@ -1,0 +1,1 @@
+"""Headless rendering: frames, movies and the paper's figures (matplotlib Agg; no Taichi)."""

@@ -1,0 +1,67 @@
+"""Frames drawn during a run, from the live fields, and frames redrawn from a saved run.
+
+Both paths use one :class:`~tibm.render.frames.FrameDrawer` and one
+:class:`~tibm.render.movie.MovieWriter`, so a live movie and ``python -m tibm render RUN_DIR``
+look the same. This module does not import Taichi: the live renderer only reads the stepper's
+NumPy arrays.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .frames import FrameDrawer, Geometry, colour_range, title_for
+from .movie import MovieWriter
+
+
+def drawer_for(scene) -> FrameDrawer:
+    d, r = scene.domain, scene.render
+    geom = Geometry(d.lx, d.ly, d.nx, d.ny, scene.boundary.y == "walls")
+    shear = scene.flow.shear_rate if scene.boundary.y == "walls" else 0.0
+    clim = colour_range(r.field, shear, d.ly, scene.fluid.mu)
+    return FrameDrawer(geom, size=r.size, field=r.field, zoom=r.zoom, points=r.points, clim=clim)
+
+
+class LiveRenderer:
+    """Called by the simulation every ``render.interval``: draws and appends a frame."""
+
+    def __init__(self, scene, out_dir: Path):
+        self.scene = scene
+        self.drawer = drawer_for(scene)
+        self.writer = MovieWriter(out_dir, scene.render.formats, scene.render.fps)
+
+    def __call__(self, stepper) -> None:
+        fields = {"u": stepper.u, "v": stepper.v, "p": stepper.p, "vorticity": stepper.vorticity()}
+        points = stepper.layout.padded(stepper.X) if stepper.has_filaments else None
+        self.writer.append(self.drawer.draw(fields, points, stepper.t, title_for(self.scene, stepper.t)))
+
+    def close(self) -> None:
+        self.writer.close()
+        self.drawer.close()
+
+
+def render_run(run, out_dir: Path | None = None, progress: bool = True) -> MovieWriter:
+    """Redraw a saved run's frames (one per field output) into ``out_dir`` (default: the run)."""
+    from tqdm import tqdm
+
+    scene = run.scene
+    if scene.render is None:
+        scene = scene.model_copy(update={"render": type(scene).model_fields["render"].default})
+    if run.field_time is None or len(run.field_time) == 0:
+        raise ValueError(f"{run.path}: run.h5 holds no flow fields (output.field_interval was 0)")
+    drawer = drawer_for(scene)
+    writer = MovieWriter(out_dir or run.path, scene.render.formats, scene.render.fps)
+    try:
+        for k in tqdm(range(len(run.field_time)), desc="frames", disable=not progress, unit="frame"):
+            t = float(run.field_time[k])
+            fields = {name: run.fields[name][k] for name in ("u", "v", "p", "vorticity")}
+            points = None
+            if run.points is not None:
+                points = run.points[int(np.argmin(np.abs(run.time - t)))]
+            writer.append(drawer.draw(fields, points, t, title_for(scene, t)))
+    finally:
+        writer.close()
+        drawer.close()
+    return writer

@@ -1,0 +1,63 @@
+"""Movies and frame files: mp4 (H.264 through imageio's PyAV plugin), GIF (Pillow), PNG frames.
+
+No system ffmpeg is needed: PyAV's wheels carry their own FFmpeg with libx264. H.264 in
+yuv420p needs even frame sizes, so frames are padded by one white row or column where needed.
+The mp4 is written frame by frame; :meth:`MovieWriter.close` (called from the simulation's
+``finally``) finishes it, so a run stopped by the divergence guard or Ctrl-C still leaves a
+playable movie, and the PNG frames are on disk as they are drawn.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def pad_even(frame: np.ndarray) -> np.ndarray:
+    h, w = frame.shape[:2]
+    if h % 2 == 0 and w % 2 == 0:
+        return frame
+    return np.pad(frame, ((0, h % 2), (0, w % 2), (0, 0)), constant_values=255)
+
+
+class MovieWriter:
+    """Appends frames to the requested formats under ``out_dir`` (movie.mp4, movie.gif, frames/)."""
+
+    def __init__(self, out_dir: Path, formats, fps: int, stem: str = "movie"):
+        self.dir = Path(out_dir)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.formats, self.fps, self.stem = set(formats), int(fps), stem
+        self.count = 0
+        self._mp4 = None
+        self._gif: list[np.ndarray] = []
+        if "png" in self.formats:
+            (self.dir / "frames").mkdir(exist_ok=True)
+
+    @property
+    def paths(self) -> dict[str, Path]:
+        return {"mp4": self.dir / f"{self.stem}.mp4", "gif": self.dir / f"{self.stem}.gif", "png": self.dir / "frames"}
+
+    def append(self, frame: np.ndarray) -> None:
+        import imageio.v3 as iio
+
+        if "png" in self.formats:
+            iio.imwrite(self.dir / "frames" / f"frame_{self.count:05d}.png", frame)
+        if "mp4" in self.formats:
+            if self._mp4 is None:
+                self._mp4 = iio.imopen(self.paths["mp4"], "w", plugin="pyav")
+                self._mp4.init_video_stream("libx264", fps=self.fps)
+            self._mp4.write_frame(pad_even(frame))
+        if "gif" in self.formats:
+            self._gif.append(frame)
+        self.count += 1
+
+    def close(self) -> None:
+        import imageio.v3 as iio
+
+        if self._mp4 is not None:
+            self._mp4.close()
+            self._mp4 = None
+        if self._gif:
+            iio.imwrite(self.paths["gif"], np.stack(self._gif), duration=1000.0 / self.fps, loop=0)
+            self._gif = []
