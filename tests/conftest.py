@@ -18,3 +18,21 @@ def pytest_configure(config):
 @pytest.fixture
 def scenes_dir() -> Path:
     return SCENES
+
+
+@pytest.fixture
+def interrupt_after(monkeypatch):
+    """interrupt_after(sim, n): the simulation's n-th step raises KeyboardInterrupt (a Ctrl-C)."""
+
+    def arm(sim, n: int):
+        real_step, calls = sim.stepper.step, []
+
+        def step(dt):
+            calls.append(1)
+            if len(calls) == n:
+                raise KeyboardInterrupt
+            real_step(dt)
+
+        monkeypatch.setattr(sim.stepper, "step", step)
+
+    return arm

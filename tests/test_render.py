@@ -88,18 +88,10 @@ def test_movie_reads_back_with_every_frame(tmp_path, fmt):
     assert len(list((tmp_path / "frames").glob("*.png"))) == 7
 
 
-def test_interrupted_run_still_leaves_a_playable_movie(tmp_path, scenes_dir, monkeypatch):
+def test_interrupted_run_still_leaves_a_playable_movie(tmp_path, scenes_dir, interrupt_after):
     scene = load_scene(scenes_dir / "demo.yaml", ["time.t_end=0.01", "time.dt=1e-4", "render.interval=1e-3"])
     sim = Simulation(scene)
-    real_step, calls = sim.stepper.step, []
-
-    def step(dt):
-        calls.append(1)
-        if len(calls) == 36:
-            raise KeyboardInterrupt
-        real_step(dt)
-
-    monkeypatch.setattr(sim.stepper, "step", step)
+    interrupt_after(sim, 36)
     result = sim.run(tmp_path, progress=False, renderer=LiveRenderer(scene, tmp_path))
     assert result.status == "interrupted"
     frames = iio.imread(tmp_path / "movie.mp4", index=None, plugin="pyav")

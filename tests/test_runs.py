@@ -71,18 +71,10 @@ def test_run_folder_layout_and_load_run(tmp_path, scenes_dir):
         assert key in text
 
 
-def test_interrupted_run_keeps_its_outputs(tmp_path, scenes_dir, monkeypatch):
+def test_interrupted_run_keeps_its_outputs(tmp_path, scenes_dir, interrupt_after):
     scene = load_scene(scenes_dir / "demo.yaml", ["output.interval=5e-4", "time.t_end=0.01", "time.dt=5e-5"])
     sim = Simulation(scene)
-    real_step, calls = sim.stepper.step, []
-
-    def step(dt):
-        calls.append(1)
-        if len(calls) == 33:
-            raise KeyboardInterrupt
-        real_step(dt)
-
-    monkeypatch.setattr(sim.stepper, "step", step)
+    interrupt_after(sim, 33)
     result = sim.run(tmp_path, progress=False)
     assert result.status == "interrupted" and "step 32" in result.message
     run = tibm.load_run(tmp_path)

@@ -417,6 +417,12 @@ def _plot_stability(rows, path: Path):
     _loglog(path, series, "phi = mu G L^3 / Kb", "largest stable dt of the ladder")
 
 
+def _table(title: str, intro: str, columns: list[str], rows: list[str]) -> list[str]:
+    """A markdown section: heading, a sentence, a table."""
+    return [f"## {title}\n", f"{intro}\n", "| " + " | ".join(columns) + " |", "|---" * len(columns) + "|",
+            *rows, ""]
+
+
 def render_markdown(report: dict) -> str:
     """bench.md from the report (every section present in it)."""
     md = [f"# tibm benchmark\n\nMachine: {report['machine']}; backend {report['arch']}, {report['precision']}; "
@@ -435,45 +441,41 @@ def render_markdown(report: dict) -> str:
         md.append("")
     if "pressure" in report:
         sec = report["pressure"]
-        md += [f"## Pressure solvers ({sec['date']})\n",
-               "Random velocity, one projection; divergence left relative to max|u|/h (cg and jacobi capped at "
-               "5000 and 20000 iterations, tolerance 1e-10).\n",
-               "| grid | solver | ms | iterations | converged | max div / (max|u|/h) |", "|---|---|---|---|---|---|"]
-        md += [f"| {r['grid']} | {r['solver']} | {r['ms']:.1f} | {r['iterations']} | {r['converged']} | "
-               f"{r['relative_divergence']:.1e} |" for r in sec["rows"]]
-        md.append("")
+        md += _table(f"Pressure solvers ({sec['date']})",
+                     "Random velocity, one projection; divergence left relative to max|u|/h (cg and jacobi capped "
+                     "at 5000 and 20000 iterations, tolerance 1e-10).",
+                     ["grid", "solver", "ms", "iterations", "converged", "max div / (max|u|/h)"],
+                     [f"| {r['grid']} | {r['solver']} | {r['ms']:.1f} | {r['iterations']} | {r['converged']} | "
+                      f"{r['relative_divergence']:.1e} |" for r in sec["rows"]])
     if "couette" in report:
         sec = report["couette"]
-        md += [f"## Work-precision: start-up Couette ({sec['date']})\n", "![](couette_work_precision.png)\n",
-               "| ny | dt | steps | wall (s) | max error |", "|---|---|---|---|---|"]
-        md += [f"| {r['ny']} | {r['dt']:g} | {r['steps']} | {r['wall_s']:.3f} | {r['max_error']:.2e} |" for r in sec["rows"]]
-        md.append("")
-    for name, key, what in (("rigid", "n", "relative error of G t to turn 80 -> 40 deg"),
-                             ("cshape", "grid", "max distance of F1's points at t = 0.6, over L")):
+        md += _table(f"Work-precision: start-up Couette ({sec['date']})", "![](couette_work_precision.png)",
+                     ["ny", "dt", "steps", "wall (s)", "max error"],
+                     [f"| {r['ny']} | {r['dt']:g} | {r['steps']} | {r['wall_s']:.3f} | {r['max_error']:.2e} |"
+                      for r in sec["rows"]])
+    for name, key, label, what in (("rigid", "n", "near-rigid filament", "relative error of G t to turn 80 -> 40 deg"),
+                                   ("cshape", "grid", "C-shape case", "max distance of F1's points at t = 0.6, over L")):
         if name in report:
             sec = report[name]
-            md += [f"## Work-precision: {'near-rigid filament' if name == 'rigid' else 'C-shape case'} ({sec['date']})\n",
-                   f"Error: {what}, against the finest run (the last row).\n", f"![]({name}_work_precision.png)\n",
-                   f"| {key} | dt | wall (s) | error |", "|---|---|---|---|"]
-            md += [f"| {r[key]} | {r['dt']:g} | {r['wall_s']:.2f} | {r['error']:.2e} |" for r in sec["rows"]]
-            md.append("")
+            md += _table(f"Work-precision: {label} ({sec['date']})",
+                         f"Error: {what}, against the finest run (the last row).\n\n![]({name}_work_precision.png)",
+                         [key, "dt", "wall (s)", "error"],
+                         [f"| {r[key]} | {r['dt']:g} | {r['wall_s']:.2f} | {r['error']:.2e} |" for r in sec["rows"]])
     if "render" in report:
         sec = report["render"]
-        md += [f"## Live rendering cost ({sec['date']})\n",
-               "The paper's case to t = 0.4 (dt = 1e-4) with the default render section (960x320 vorticity "
-               "frames with streamlines every 0.02, mp4) against the same run without frames.\n",
-               "| grid | frames | wall without (s) | wall with (s) | overhead |", "|---|---|---|---|---|"]
-        md += [f"| {r['grid']} | {r['frames']} | {r['wall_off_s']:.1f} | {r['wall_on_s']:.1f} | "
-               f"{100 * r['overhead']:.1f} % |" for r in sec["rows"]]
-        md.append("")
+        md += _table(f"Live rendering cost ({sec['date']})",
+                     "The paper's case to t = 0.4 (dt = 1e-4) with the default render section (960x320 vorticity "
+                     "frames with streamlines every 0.02, mp4) against the same run without frames.",
+                     ["grid", "frames", "wall without (s)", "wall with (s)", "overhead"],
+                     [f"| {r['grid']} | {r['frames']} | {r['wall_off_s']:.1f} | {r['wall_on_s']:.1f} | "
+                      f"{100 * r['overhead']:.1f} % |" for r in sec["rows"]])
     if "hard" in report:
         sec = report["hard"]
-        md += [f"## Hard cases, full runs ({sec['date']})\n",
-               "Each scene of `scenes/hard/` run to its t_end in its own process (`python -m tibm SCENE`).\n",
-               "| scene | status | steps | t | max length change | wall (s) |", "|---|---|---|---|---|---|"]
-        md += [f"| {r['scene']} | {r['status']} | {r['steps']} | {r['final_time']:.3g} | "
-               f"{100 * r['max_length_change']:.3g} % | {r['wall_s']:.0f} |" for r in sec["rows"]]
-        md.append("")
+        md += _table(f"Hard cases, full runs ({sec['date']})",
+                     "Each scene of `scenes/hard/` run to its t_end in its own process (`python -m tibm SCENE`).",
+                     ["scene", "status", "steps", "t", "max length change", "wall (s)"],
+                     [f"| {r['scene']} | {r['status']} | {r['steps']} | {r['final_time']:.3g} | "
+                      f"{100 * r['max_length_change']:.3g} % | {r['wall_s']:.0f} |" for r in sec["rows"]])
     if "stability" in report:
         sec = report["stability"]
         md += [f"## Stability map at {sec['grid']} ({sec['date']})\n",
