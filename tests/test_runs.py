@@ -94,7 +94,7 @@ def test_divergence_guard_stops_with_a_remedy(tmp_path, scenes_dir, capsys):
     assert np.all(np.isfinite(run.points[:-1]))
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL])
 def test_killed_process_leaves_a_readable_run(tmp_path, scenes_dir, sig):
     proc = subprocess.Popen(
         [sys.executable, "-m", "tibm", str(scenes_dir / "demo.yaml"), "--out", str(tmp_path), "--quiet",
@@ -115,7 +115,7 @@ def test_killed_process_leaves_a_readable_run(tmp_path, scenes_dir, sig):
         assert n >= 2 and h5["filaments/points"].shape[0] == n
         assert np.all(np.isfinite(h5["filaments/points"][...]))
     s = json.loads(summary.read_text())
-    if sig == signal.SIGINT:
+    if sig in (signal.SIGINT, signal.SIGTERM):  # stops after the step in progress, cleanly
         assert proc.returncode == 130 and s["status"] == "interrupted"
     else:
         assert s["status"] == "running" and s["steps"] >= 20  # says how far it got

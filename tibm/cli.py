@@ -14,7 +14,6 @@ Whatever happens, the run folder keeps every output written before the stop.
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 from pathlib import Path
 
@@ -34,10 +33,6 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--arch", choices=("cpu", "cuda", "auto"), help="override backend.arch")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     return p
-
-
-def _terminate(signum, frame):
-    raise KeyboardInterrupt
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -83,20 +78,13 @@ def main(argv: list[str] | None = None) -> int:
     sim = Simulation(scene, arch=arch)
     print(f"[tibm] {scene.name}: {sim.stepper.grid.nx}x{sim.stepper.grid.ny}, {len(scene.filaments)} filament(s), "
           f"{sim.n_steps} steps of dt = {sim.dt:g} on {arch}/{scene.backend.precision} -> {out}", file=sys.stderr)
-    previous = signal.signal(signal.SIGTERM, _terminate)  # kill stops like Ctrl-C: outputs kept
-    # Ctrl-C always stops the run cleanly, even where SIGINT was inherited as ignored
-    # (a shell without job control starts background commands so)
-    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        renderer = None
-        if scene.render is not None:
-            from .render.live import LiveRenderer
+    renderer = None
+    if scene.render is not None:
+        from .render.live import LiveRenderer
 
-            renderer = LiveRenderer(scene, out)
-        result = sim.run(out, progress=not args.quiet, renderer=renderer)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-        signal.signal(signal.SIGINT, previous_int)
+        renderer = LiveRenderer(scene, out)
+    # Ctrl-C and SIGTERM stop the run after the step in progress (Simulation.run catches them)
+    result = sim.run(out, progress=not args.quiet, renderer=renderer)
     s = result.summary
     if result.status == "finished":
         lc = s["max_length_change"]

@@ -160,7 +160,9 @@ class Simulation:
         reporter = _Progress(self, progress)
         start = wallclock.perf_counter()
         status, message = "finished", ""
+        stop: list[int] = []  # signals received; the loop stops after the step in progress
         try:
+            _catch_stop_signals(stop)
             self.record(writer)
             self._fields(writer)
             if renderer is not None:
@@ -180,12 +182,15 @@ class Simulation:
                 if renderer is not None and (n % self.render_every == 0 or last):
                     renderer(s)
                 reporter.update(n)
+                if stop:
+                    raise KeyboardInterrupt
         except KeyboardInterrupt:
             status = "interrupted"
             message = f"interrupted at step {s.step_count}, t = {s.t:.6g}; run.h5 holds every output up to there"
         except Diverged as exc:
             status, message = "diverged", str(exc)
         finally:
+            _release_stop_signals()
             with _interrupts_deferred():  # a second Ctrl-C must not cut the clean-up short
                 reporter.close()
                 if renderer is not None:
@@ -199,6 +204,35 @@ class Simulation:
                     writer.write_summary(summary)
                     writer.close()
         return RunResult(status, summary, message)
+
+
+_saved_handlers: dict = {}
+
+
+def _catch_stop_signals(stop: list) -> None:
+    """SIGINT and SIGTERM ask the loop to stop after the current step (main thread only).
+
+    A flag, not an exception raised wherever the signal lands: Python drops exceptions raised
+    inside weakref callbacks and finalisers ("Exception ignored in ..."), and a Ctrl-C that hit
+    the garbage collector was lost that way here, the run going on to its end. A second signal
+    before the loop has stopped raises KeyboardInterrupt at once, for a run stuck in one step.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return
+
+    def handler(signum, frame):
+        if stop:
+            raise KeyboardInterrupt
+        stop.append(signum)
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        _saved_handlers[sig] = signal.signal(sig, handler)
+
+
+def _release_stop_signals() -> None:
+    while _saved_handlers:
+        sig, previous = _saved_handlers.popitem()
+        signal.signal(sig, previous)
 
 
 @contextlib.contextmanager
