@@ -8,12 +8,13 @@ import pytest
 import tibm
 from tibm.cli import main
 from tibm.config import load_scene
-from tibm.render.frames import FrameDrawer, Geometry, stream_function
+from tibm.grid import Grid
+from tibm.render.frames import FrameDrawer, stream_function
 from tibm.render.live import LiveRenderer
 from tibm.render.movie import MovieWriter
 from tibm.simulation import Simulation
 
-GEOM = Geometry(2.0, 0.5, 64, 16, True)
+GEOM = Grid(2.0, 0.5, 64, 16, True)
 
 
 def vortex_fields(geom=GEOM, x0=1.0, y0=0.25, sigma=0.06):
@@ -145,3 +146,13 @@ def test_vtk_export_holds_the_fields_and_filaments(tmp_path, scenes_dir):
     vtp = ET.parse(run_dir / "vtk/filaments_00002.vtp").getroot()
     pts = np.array(vtp.find(".//Points/DataArray").text.split(), float).reshape(-1, 3)
     assert np.allclose(pts[:, :2], run.points[-1].reshape(-1, 2), rtol=1e-8)
+
+
+def test_rendering_and_io_do_not_import_taichi():
+    import subprocess
+    import sys
+
+    code = ("import sys, tibm, tibm.io, tibm.render.live, tibm.render.figures, tibm.render.vtk; "
+            "tibm.load_run; print('taichi' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

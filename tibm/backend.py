@@ -90,11 +90,6 @@ def _has_cuda() -> bool:
         return False
 
 
-def current() -> tuple[str, str] | None:
-    """(arch, precision) in force, or None before init()."""
-    return _current
-
-
 def real_dtype(precision: str):
     return np.float64 if precision == "f64" else np.float32
 

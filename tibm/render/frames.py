@@ -19,14 +19,14 @@ imports Taichi or needs a display.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+
+from ..grid import Grid  # noqa: E402  (geometry only: no Taichi)
 
 FIELDS = ("vorticity", "speed", "pressure")
 FILAMENT_COLOURS = ("black", "tab:green", "tab:orange", "tab:purple")
@@ -41,28 +41,11 @@ def stream_function(u: np.ndarray, dy: float) -> np.ndarray:
     return psi
 
 
-def centred_speed(u: np.ndarray, v: np.ndarray, walls: bool) -> np.ndarray:
-    """|u| at cell centres from the face velocities."""
+def centred_velocity(u: np.ndarray, v: np.ndarray, walls: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(u, v) at cell centres, each the mean of the two faces around the centre."""
     uc = 0.5 * (u + np.roll(u, -1, axis=0))
     vc = 0.5 * (v[:, :-1] + v[:, 1:]) if walls else 0.5 * (v + np.roll(v, -1, axis=1))
-    return np.hypot(uc, vc)
-
-
-@dataclass(frozen=True)
-class Geometry:
-    lx: float
-    ly: float
-    nx: int
-    ny: int
-    walls: bool
-
-    @property
-    def dx(self):
-        return self.lx / self.nx
-
-    @property
-    def dy(self):
-        return self.ly / self.ny
+    return uc, vc
 
 
 def title_for(scene, t: float) -> str:
@@ -86,7 +69,7 @@ def wrap_filaments(points: np.ndarray, lx: float) -> np.ndarray:
     return out
 
 
-def auto_zoom(points: np.ndarray, geom: Geometry) -> tuple[float, float, float, float]:
+def auto_zoom(points: np.ndarray, geom: Grid) -> tuple[float, float, float, float]:
     """A box around all (wrapped) filaments (points (F, N, 2), NaN-padded), inside the channel."""
     P = points.reshape(-1, 2)
     P = P[np.all(np.isfinite(P), axis=1)]
@@ -136,7 +119,7 @@ class FrameDrawer:
     ``zoom: auto`` the box moves and every frame is drawn whole.
     """
 
-    def __init__(self, geom: Geometry, size=(960, 320), field="vorticity", zoom=None, points=False,
+    def __init__(self, geom: Grid, size=(960, 320), field="vorticity", zoom=None, points=False,
                  clim: tuple[float, float] = (-1.0, 1.0)):
         if field not in FIELDS:
             raise ValueError(f"render.field: got {field!r}; allowed: {', '.join(FIELDS)}")
@@ -161,7 +144,7 @@ class FrameDrawer:
             data = fields["p"]
             extent = (0.0, g.lx, 0.0, g.ly)
         else:
-            data = centred_speed(fields["u"], fields["v"], g.walls)
+            data = np.hypot(*centred_velocity(fields["u"], fields["v"], g.walls))
             extent = (0.0, g.lx, 0.0, g.ly)
         return data, extent
 

@@ -12,13 +12,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .frames import FrameDrawer, Geometry, colour_range, title_for
+from ..grid import Grid
+from .frames import FrameDrawer, colour_range, title_for
 from .movie import MovieWriter
 
 
 def drawer_for(scene) -> FrameDrawer:
     d, r = scene.domain, scene.render
-    geom = Geometry(d.lx, d.ly, d.nx, d.ny, scene.boundary.y == "walls")
+    geom = Grid.from_scene(scene)
     shear = scene.flow.shear_rate if scene.boundary.y == "walls" else 0.0
     clim = colour_range(r.field, shear, d.ly, scene.fluid.mu)
     return FrameDrawer(geom, size=r.size, field=r.field, zoom=r.zoom, points=r.points, clim=clim)

@@ -26,9 +26,10 @@ def _array(name: str, values: np.ndarray, components: int = 1) -> str:
 
 def centred(fields: dict, walls: bool) -> dict[str, np.ndarray]:
     """Cell-centre values (nx, ny) of u, v, p and vorticity from their MAC locations."""
-    u, v, p, w = fields["u"], fields["v"], fields["p"], fields["vorticity"]
-    uc = 0.5 * (u + np.roll(u, -1, axis=0))
-    vc = 0.5 * (v[:, :-1] + v[:, 1:]) if walls else 0.5 * (v + np.roll(v, -1, axis=1))
+    from .frames import centred_velocity
+
+    p, w = fields["p"], fields["vorticity"]
+    uc, vc = centred_velocity(fields["u"], fields["v"], walls)
     wy = 0.5 * (w[:, :-1] + w[:, 1:]) if walls else 0.5 * (w + np.roll(w, -1, axis=1))
     wc = 0.5 * (wy + np.roll(wy, -1, axis=0))
     return {"u": uc, "v": vc, "pressure": p, "vorticity": wc}
