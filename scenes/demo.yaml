@@ -5,7 +5,7 @@ domain: {lx: 2.0, ly: 0.5, nx: 256, ny: 64}
 fluid: {rho: 1.0, mu: 10.0, model: navier-stokes}
 flow: {shear_rate: 16.0}
 filaments:
-  - {center: [0.85, 0.25], length: 0.3, angle: 5.0, points: 40, bending: 0.01, stretching: 5.0e3}
-  - {center: [1.15, 0.25], length: 0.3, angle: 5.0, points: 40, bending: 0.01, stretching: 5.0e3}
+  - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: 40, bending: 0.01, stretching: 5.0e3}
+  - {center: [1.15, 0.25], length: 0.3, angle: -5.0, points: 40, bending: 0.01, stretching: 5.0e3}
 time: {t_end: 1.5, dt: 1.0e-4}
 output: {interval: 0.01, field_interval: 0.05}

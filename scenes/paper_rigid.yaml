@@ -1,12 +1,13 @@
 # The paper's Fig. 2 case "rigid": L = 0.3, G = 8, Kb = 0.5 (phi = mu G L^3 / Kb), two filaments
-# side by side on the centre line, midpoints D = 0.3 apart, both inclined 5 degrees; 512x128, t = 3.
+# side by side on the centre line, midpoints D = 0.3 apart, both inclined 5 degrees against the shear
+# (angle -5: into the compressional quadrant, see the README on the initial angle); 512x128, t = 3.
 domain: {lx: 2.0, ly: 0.5, nx: 512, ny: 128}
 boundary: {y: walls}
 fluid: {rho: 1.0, mu: 10.0, model: navier-stokes}
 flow: {shear_rate: 8, initial: shear}
 filaments:
-  - {center: [0.85, 0.25], length: 0.3, angle: 5.0, points: 100, bending: 0.5, stretching: 1.0e4}
-  - {center: [1.15, 0.25], length: 0.3, angle: 5.0, points: 100, bending: 0.5, stretching: 1.0e4}
+  - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.5, stretching: 1.0e4}
+  - {center: [1.15, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.5, stretching: 1.0e4}
 time: {t_end: 3.0, dt: 1.0e-4}
 solver: {pressure: fft}
 ib: {delta: cosine4}

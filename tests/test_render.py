@@ -148,11 +148,12 @@ def test_vtk_export_holds_the_fields_and_filaments(tmp_path, scenes_dir):
     assert np.allclose(pts[:, :2], run.points[-1].reshape(-1, 2), rtol=1e-8)
 
 
-def test_rendering_and_io_do_not_import_taichi():
+def test_rendering_analysis_and_io_do_not_import_taichi():
     import subprocess
     import sys
 
-    code = ("import sys, tibm, tibm.io, tibm.render.live, tibm.render.figures, tibm.render.vtk; "
+    code = ("import sys, tibm, tibm.io, tibm.render.live, tibm.render.figures, tibm.render.vtk, "
+            "tibm.analysis, tibm.analysis.cli, tibm.analysis.figures; "
             "tibm.load_run; print('taichi' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
