@@ -5,6 +5,7 @@
     python -m tibm render RUN_DIR [--field ...] [--zoom ...] [--formats ...]         frames, movie
     python -m tibm figures RUN_DIR --times 0.3,0.5                                 paper figures
     python -m tibm analyze RUN_DIR [RUN_DIR ...]                                    orbit class, tumbles
+    python -m tibm sweep SWEEP.yaml [--tier ...] [--workers N | --dask-local N]      parametric study
     python -m tibm bench [--arch ...]                                               benchmark
 
 Exit status: 0 finished; 2 bad scene or usage (one line per problem, no traceback);
@@ -54,6 +55,10 @@ def main(argv: list[str] | None = None) -> int:
         from .analysis.cli import analyze_main
 
         return analyze_main(argv[1:])
+    if argv[:1] == ["sweep"]:
+        from .sweep import main as sweep_main
+
+        return sweep_main(argv[1:])
     if argv[:1] == ["run"]:
         argv = argv[1:]
     args = _parser().parse_args(argv)

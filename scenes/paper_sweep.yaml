@@ -1,0 +1,18 @@
+# The paper's parametric study: 3 lengths x 3 shear rates x 16 bending rigidities = 144
+# two-filament cases (numerics.md, section 1), on the Fig. 2 set-up of paper_cshape.yaml.
+#   python -m tibm sweep scenes/paper_sweep.yaml --tier quick --workers 2
+name: paper
+base: paper_cshape.yaml
+grid:
+  filaments.*.length: [0.1, 0.2, 0.3]
+  flow.shear_rate: [8, 16, 32]
+  filaments.*.bending: [1.0e-4, 2.5e-4, 5.0e-4, 1.0e-3, 2.5e-3, 5.0e-3, 7.5e-3, 0.01, 0.025, 0.05,
+                        0.075, 0.1, 0.25, 0.5, 0.75, 1.0]
+tiers:
+  # 256x64 at dt = 2e-4: the grid the orbit-class rule was calibrated on (README, analysis)
+  quick: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
+          output.field_interval: 0, render: off}
+  # the paper's grid, 512x128, at dt = 1e-4
+  full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
+         output.field_interval: 0, render: off}
+tier: quick

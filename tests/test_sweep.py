@@ -1,0 +1,130 @@
+"""python -m tibm sweep: cases in their own processes, resumable, on a local pool or dask."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from tibm.sweep import DATASET_COLUMNS, MARKER_FILE, SweepError, load_sweep, main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+TINY = {  # 32x16, two filaments of 12 points, 100 steps: a few seconds a case
+    "domain": {"lx": 1.0, "ly": 0.5, "nx": 32, "ny": 16},
+    "fluid": {"rho": 1.0, "mu": 10.0, "model": "navier-stokes"},
+    "flow": {"shear_rate": 16.0},
+    "filaments": [{"center": [0.35, 0.25], "length": 0.3, "angle": -5.0, "points": 12, "bending": 0.1},
+                  {"center": [0.65, 0.25], "length": 0.3, "angle": -5.0, "points": 12, "bending": 0.1}],
+    "time": {"t_end": 0.1, "dt": 1.0e-3},
+    "output": {"interval": 0.01, "field_interval": 0},
+    "render": "off",
+}
+
+
+def sweep_file(tmp_path, grid=None, **extra) -> Path:
+    data = {"name": "tiny", "base": TINY,
+            "grid": grid or {"flow.shear_rate": [8, 16], "filaments.*.bending": [0.1, 1.0]},
+            "tiers": {"coarse": {"domain.nx": 16, "domain.ny": 8}}, **extra}
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def read_dataset(out: Path) -> list[dict]:
+    with open(out / "dataset.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def markers(out: Path) -> dict[str, str]:
+    return {p.parent.name: p.read_text() for p in sorted((out / "cases").glob(f"*/{MARKER_FILE}"))}
+
+
+def test_sweep_file_resolves_cases_and_ids():
+    sweep = load_sweep(ROOT / "scenes/paper_sweep.yaml")
+    assert len(sweep.cases) == 144 and sweep.tier == "quick"
+    c = sweep.cases[17]
+    assert c.scene.domain.nx == 256 and c.scene.render is None
+    assert c.scene.filaments[0].bending == c.scene.filaments[1].bending == c.params["filaments.*.bending"]
+    assert len({c.id for c in sweep.cases}) == 144
+    full = load_sweep(ROOT / "scenes/paper_sweep.yaml", "full")
+    assert full.cases[17].scene.domain.nx == 512 and full.cases[17].id != c.id
+
+
+def test_local_pool_and_dask_give_the_same_dataset(tmp_path):
+    pytest.importorskip("dask.distributed")
+    path = sweep_file(tmp_path)
+    assert main([str(path), "--out", str(tmp_path / "pool"), "--workers", "2"]) == 0
+    assert main([str(path), "--out", str(tmp_path / "dask"), "--dask-local", "2"]) == 0
+    pool, dask = read_dataset(tmp_path / "pool"), read_dataset(tmp_path / "dask")
+    assert list(pool[0]) == list(DATASET_COLUMNS) and len(pool) == 8
+    assert pool == dask  # same ids (hash of the scene), same classes
+    assert {r["status"] for r in pool} == {"finished"} and all(r["orbit_class"] for r in pool)
+    for r in pool:
+        assert float(r["phi"]) == pytest.approx(float(r["mu"]) * float(r["G"]) * float(r["L"]) ** 3 / float(r["Kb"]),
+                                                rel=1e-5)
+    record = json.loads((tmp_path / "pool/sweep.json").read_text())
+    assert record["counts"] == {"finished": 4, "failed": 0, "not run": 0}
+    case_dir = next((tmp_path / "pool/cases").iterdir())
+    assert {"case.yaml", "scene.yaml", "run.h5", "summary.json", "analysis.json", "done.json", "log.txt",
+            "angle.png"} <= {p.name for p in case_dir.iterdir()}
+
+
+def test_interrupted_sweep_resumes_without_running_a_case_twice(tmp_path):
+    path, out = sweep_file(tmp_path), tmp_path / "out"
+    cmd = [sys.executable, "-m", "tibm", "sweep", str(path), "--out", str(out), "--workers", "1"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 240
+    while len(markers(out) if (out / "cases").exists() else {}) < 2 and time.time() < deadline:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    first = markers(out)
+    assert 2 <= len(first) < 4
+    logs = {cid: (out / "cases" / cid / "log.txt").stat().st_mtime_ns for cid in first}
+    assert subprocess.run(cmd, cwd=ROOT, capture_output=True).returncode == 0
+    second = markers(out)
+    assert len(second) == 4
+    for cid, text in first.items():  # finished cases were not run again
+        assert second[cid] == text and (out / "cases" / cid / "log.txt").stat().st_mtime_ns == logs[cid]
+    assert [r["status"] for r in read_dataset(out)] == ["finished"] * 8
+
+
+def test_diverging_case_is_marked_failed_and_the_sweep_goes_on(tmp_path, capsys):
+    # explicit forces with Ks = 1e6 at dt = 1e-3: far past the stretching limit 8 mu h / (pi Ks)
+    path = sweep_file(tmp_path, grid={"ib.coupling": ["implicit", "explicit"], "filaments.*.stretching": [1.0e6]})
+    assert main([str(path), "--out", str(tmp_path / "out"), "--workers", "2"]) == 0
+    rows = read_dataset(tmp_path / "out")
+    assert [r["status"] for r in rows] == ["finished", "finished", "failed", "failed"]
+    assert rows[2]["orbit_class"] == ""
+    record = json.loads((tmp_path / "out/sweep.json").read_text())
+    assert "diverged at step" in record["cases"][1]["message"]
+    assert "1 failed" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("edit, expected", [
+    ({"grids": {}}, "grids: unknown key"),
+    ({"tier": "huge"}, "tier: got 'huge'; this sweep's tiers are coarse"),
+    ({"grid": {"flow.shear_rat": [8]}}, "flow.shear_rat"),
+    ({"grid": {"flow.shear_rate": "fast"}}, "grid.flow.shear_rate: got 'fast'"),
+    ({"grid": {"domain.nx": [-4]}}, "domain.nx"),
+    ({"base": "missing.yaml"}, "base: got 'missing.yaml'; no such scene file"),
+])
+def test_bad_sweep_file_gets_a_clear_message_and_exit_2(tmp_path, capsys, edit, expected):
+    path = sweep_file(tmp_path)
+    data = yaml.safe_load(path.read_text())
+    data.update(edit)
+    path.write_text(yaml.safe_dump(data))
+    assert main([str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert expected in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+    with pytest.raises(SweepError):
+        load_sweep(path)

@@ -1,0 +1,454 @@
+"""Parametric sweeps: one command, resumable, on a local pool or a dask cluster.
+
+A sweep file (YAML)::
+
+    name: paper
+    base: paper_cshape.yaml          # a scene file (relative to the sweep file) or a mapping
+    grid:                            # every combination is a case, in this order
+      filaments.*.length: [0.1, 0.2, 0.3]      # "*": every filament
+      flow.shear_rate: [8, 16, 32]
+      filaments.*.bending: [1.0e-4, 0.01, 1.0]
+    tiers:                           # named overrides applied to every case
+      quick: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4}
+      full: {}
+    tier: quick                      # the default tier
+
+Each case is the base scene with the tier's and the grid's keys set, validated as a scene. Its
+folder ``OUT/cases/<id>/`` is named by ``id`` = the first 12 hex digits of the SHA-256 of the
+resolved scene (every default filled in, the name left out), so the same physics always lands in
+the same folder whatever the sweep file's order. In it: ``case.yaml`` (the scene to run), the run
+folder's files (scene.yaml, run.h5, summary.json; ``python -m tibm run`` in its own process, so a
+crash or divergence stays in that case), ``log.txt``, the analysis (analysis.json and figures,
+``python -m tibm analyze``, own process) and last the completion marker ``done.json`` (status
+finished or failed, exit status, wall time, message). Every file the sweep writes is written to a
+temporary name and renamed. A case with a marker is skipped on rerun; an interrupted case has none
+and runs again (from the start) next time.
+
+After the cases, ``OUT/dataset.csv`` has one row per case and filament (DATASET_COLUMNS) and
+``OUT/sweep.json`` the cases, their parameters, statuses and wall times.
+
+Execution: a local pool of ``workers`` threads, each waiting on its case's processes (the
+default; needs nothing beyond the core install), or dask.distributed (optional extra ``dask``)
+through its concurrent.futures executor: ``--dask ADDRESS`` (a running scheduler, e.g. one that
+dask-jobqueue started on SLURM; the workers must see OUT on a shared file system) or
+``--dask-local N`` (a LocalCluster of N single-threaded worker processes).
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import hashlib
+import io
+import itertools
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from concurrent.futures import FIRST_COMPLETED, Executor, ThreadPoolExecutor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .config import SceneError, Scene, _set_path, parse_yaml, scene_to_yaml, validate_scene
+from .io import write_json_atomic
+
+SWEEP_KEYS = ("name", "base", "grid", "tiers", "tier")
+CASE_FILE, MARKER_FILE, LOG_FILE = "case.yaml", "done.json", "log.txt"
+DATASET_COLUMNS = ("case_id", "status", "filament", "L", "Kb", "G", "mu", "phi", "orbit_class", "tumbles",
+                   "peak_turning_deg")
+EXIT_INTERRUPTED = (130, -signal.SIGINT, -signal.SIGTERM, 143)
+
+
+class SweepError(Exception):
+    """A sweep file that cannot be used; ``problems`` holds one line per problem."""
+
+    def __init__(self, problems: list[str]):
+        super().__init__("\n".join(problems))
+        self.problems = problems
+
+
+@dataclass
+class Case:
+    index: int
+    id: str
+    params: dict[str, Any]
+    scene: Scene
+
+    @property
+    def label(self) -> str:
+        return ", ".join(f"{k}={v}" for k, v in self.params.items())
+
+
+@dataclass
+class Sweep:
+    name: str
+    tier: str | None
+    cases: list[Case] = field(default_factory=list)
+
+
+# ------------------------------------------------------------------------------ sweep file
+
+
+def _expand(key: str, data: dict) -> list[str]:
+    """'filaments.*.length' -> ['filaments.0.length', 'filaments.1.length', ...]."""
+    if "*" not in key.split("."):
+        return [key]
+    head, _, tail = key.partition(".*.")
+    node: Any = data
+    for part in head.split("."):
+        node = node.get(part) if isinstance(node, dict) else None
+    if not isinstance(node, list) or not node:
+        raise SweepError([f"{key}: '{head}' is not a non-empty list in the base scene, so '*' matches nothing"])
+    return [f"{head}.{i}.{tail}" for i in range(len(node))]
+
+
+def _set(data: dict, key: str, value: Any, where: str) -> None:
+    try:
+        for k in _expand(key, data):
+            _set_path(data, k, copy.deepcopy(value))
+    except SceneError as exc:
+        raise SweepError([f"{where}: {line.removeprefix('--set ')}" for line in exc.problems]) from None
+
+
+def case_id(scene: Scene) -> str:
+    """SHA-256 (12 hex digits) of the resolved scene without its name: same physics, same id."""
+    data = scene.model_dump(mode="json")
+    data.pop("name", None)
+    return hashlib.sha256(yaml.safe_dump(data, sort_keys=True).encode()).hexdigest()[:12]
+
+
+def load_sweep(path, tier: str | None = None) -> Sweep:
+    """Read a sweep file and resolve every case; SweepError lists what is wrong."""
+    path = Path(path)
+    try:
+        raw = parse_yaml(path.read_text(), str(path))
+    except FileNotFoundError:
+        raise SweepError([f"{path}: no such sweep file"]) from None
+    except SceneError as exc:
+        raise SweepError(exc.problems) from None
+    if not isinstance(raw, dict):
+        raise SweepError([f"{path}: the sweep file must hold a mapping with keys {', '.join(SWEEP_KEYS)}"])
+    problems = [f"{k}: unknown key; allowed keys: {', '.join(SWEEP_KEYS)}" for k in raw if k not in SWEEP_KEYS]
+    base = raw.get("base")
+    if isinstance(base, str):
+        base_path = (path.parent / base).resolve()
+        try:
+            base = parse_yaml(base_path.read_text(), str(base_path))
+        except FileNotFoundError:
+            problems.append(f"base: got {raw['base']!r}; no such scene file ({base_path})")
+            base = None
+        except SceneError as exc:
+            problems.extend(exc.problems)
+            base = None
+    elif not isinstance(base, dict):
+        problems.append(f"base: got {base!r}; a scene file name or a scene mapping is required")
+        base = None
+    grid = raw.get("grid")
+    if not isinstance(grid, dict) or not grid:
+        problems.append(f"grid: got {grid!r}; a mapping of scene keys to lists of values is required")
+        grid = {}
+    for key, values in grid.items():
+        if not isinstance(values, list) or not values:
+            problems.append(f"grid.{key}: got {values!r}; a non-empty list of values is required")
+    tiers = raw.get("tiers") or {}
+    if not isinstance(tiers, dict) or not all(isinstance(v, dict) or v is None for v in tiers.values()):
+        problems.append(f"tiers: got {tiers!r}; a mapping of tier names to mappings of scene keys is required")
+        tiers = {}
+    tier = tier if tier is not None else raw.get("tier")
+    if tier is not None and tier not in tiers:
+        problems.append(f"tier: got {tier!r}; this sweep's tiers are {', '.join(map(str, tiers)) or '(none)'}")
+    if problems or base is None:
+        raise SweepError(problems)
+
+    name = str(raw.get("name") or path.stem)
+    sweep = Sweep(name, tier)
+    keys = list(grid)
+    for index, values in enumerate(itertools.product(*(grid[k] for k in keys))):
+        data = copy.deepcopy(base)
+        for k, v in (tiers.get(tier) or {}).items() if tier else ():
+            _set(data, k, v, f"tiers.{tier}.{k}")
+        params = dict(zip(keys, values))
+        for k, v in params.items():
+            _set(data, k, v, f"grid.{k}")
+        try:
+            scene = validate_scene(data, name=name)
+        except SceneError as exc:
+            raise SweepError([f"case {index} ({', '.join(f'{k}={v}' for k, v in params.items())}): {line}"
+                              for line in exc.problems]) from None
+        cid = case_id(scene)
+        sweep.cases.append(Case(index, cid, params, scene.model_copy(update={"name": f"{name}-{cid}"})))
+    ids = [c.id for c in sweep.cases]
+    if len(set(ids)) != len(ids):
+        raise SweepError(["grid: two combinations give the same scene (a key listed twice, or a value repeated)"])
+    return sweep
+
+
+# -------------------------------------------------------------------------------- one case
+
+
+_RUNNING: set[subprocess.Popen] = set()
+_RUNNING_LOCK = threading.Lock()
+
+
+def _run_logged(cmd: list[str], log, cwd: Path | None = None) -> int:
+    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=cwd, start_new_session=True)
+    with _RUNNING_LOCK:
+        _RUNNING.add(proc)
+    try:
+        return proc.wait()
+    finally:
+        with _RUNNING_LOCK:
+            _RUNNING.discard(proc)
+
+
+def stop_running_cases() -> None:
+    """Ctrl-C for every case process this process started (they stop after their step)."""
+    with _RUNNING_LOCK:
+        procs = list(_RUNNING)
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    for p in procs:
+        try:
+            p.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            p.kill()
+
+
+def read_marker(case_dir: Path) -> dict | None:
+    try:
+        return json.loads((Path(case_dir) / MARKER_FILE).read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return None
+
+
+def run_case(case_dir: str, arch: str | None = None) -> dict:
+    """Run one case folder (its case.yaml) and analyse it; returns its marker (or, if it was
+    interrupted, a status without one). Module-level so that dask can ship it to workers."""
+    case_dir = Path(case_dir)
+    done = read_marker(case_dir)
+    if done is not None:
+        return {**done, "skipped": True}
+    start = time.perf_counter()
+    cmd = [sys.executable, "-m", "tibm", "run", str(case_dir / CASE_FILE), "--out", str(case_dir), "--quiet"]
+    if arch:
+        cmd += ["--arch", arch]
+    with open(case_dir / LOG_FILE, "w") as log:
+        code = _run_logged(cmd, log)
+        if code in EXIT_INTERRUPTED:
+            return {"status": "interrupted", "exit_code": code, "skipped": False}
+        message = ""
+        if code == 0:
+            log.flush()
+            acode = _run_logged([sys.executable, "-m", "tibm", "analyze", str(case_dir)], log)
+            if acode in EXIT_INTERRUPTED:
+                return {"status": "interrupted", "exit_code": acode, "skipped": False}
+            status = "finished" if acode == 0 else "failed"
+            message = "" if acode == 0 else f"analysis failed with exit status {acode} (see {LOG_FILE})"
+        else:
+            status = "failed"
+            summary = {}
+            try:
+                summary = json.loads((case_dir / "summary.json").read_text())
+            except (FileNotFoundError, json.JSONDecodeError):
+                pass
+            message = summary.get("message") or f"python -m tibm run exited with status {code} (see {LOG_FILE})"
+    marker = {"status": status, "exit_code": code, "wall_s": time.perf_counter() - start, "message": message}
+    write_json_atomic(case_dir / MARKER_FILE, marker)
+    return {**marker, "skipped": False}
+
+
+# ------------------------------------------------------------------------------- the sweep
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
+    tmp = path.with_suffix(f"{path.suffix}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def prepare(sweep: Sweep, out: Path) -> list[Path]:
+    """Create the case folders (case.yaml in each) and return them in sweep order."""
+    dirs = []
+    for case in sweep.cases:
+        d = out / "cases" / case.id
+        d.mkdir(parents=True, exist_ok=True)
+        if not (d / CASE_FILE).exists():
+            _write_text_atomic(d / CASE_FILE, f"# {sweep.name} case {case.index}: {case.label}\n"
+                               + scene_to_yaml(case.scene))
+        dirs.append(d)
+    return dirs
+
+
+def _fmt_eta(seconds: float) -> str:
+    return f"{seconds / 60:.0f} min" if seconds >= 60 else f"{seconds:.0f} s"
+
+
+def run_sweep(sweep: Sweep, out, executor: Executor, workers: int, arch: str | None = None,
+              retry_failed: bool = False, log=sys.stderr) -> dict:
+    """Run every case without a marker on ``executor``; returns the sweep's record (sweep.json).
+
+    Raises KeyboardInterrupt after stopping the running cases if interrupted (what finished keeps
+    its marker)."""
+    out = Path(out)
+    dirs = prepare(sweep, out)
+    if retry_failed:
+        for d in dirs:
+            m = read_marker(d)
+            if m and m["status"] == "failed":
+                (d / MARKER_FILE).unlink()
+    todo = [d for d in dirs if read_marker(d) is None]
+    n_total, n_before = len(dirs), len(dirs) - len(todo)
+    print(f"[tibm sweep] {sweep.name} (tier {sweep.tier or '-'}): {n_total} cases, {n_before} already done, "
+          f"{len(todo)} to run on {workers} worker(s) -> {out}", file=log, flush=True)
+    start = time.perf_counter()
+    futures = {executor.submit(run_case, str(d), arch): d for d in todo}
+    pending, done_now, failed, walls = set(futures), 0, 0, []
+    try:
+        while pending:
+            finished, pending = wait(pending, timeout=30, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                result = fut.result()
+                if result["status"] == "interrupted":
+                    raise KeyboardInterrupt
+                done_now += 1
+                failed += result["status"] == "failed"
+                walls.append(result.get("wall_s", 0.0))
+            if finished:
+                left = len(pending)
+                eta = sum(walls) / len(walls) * left / max(1, workers) if walls else float("nan")
+                print(f"[tibm sweep] {n_before + done_now}/{n_total} done, {min(workers, left)} running, "
+                      f"{failed} failed" + (f", ETA {_fmt_eta(eta)}" if left else ""), file=log, flush=True)
+    except KeyboardInterrupt:
+        for fut in pending:
+            fut.cancel()
+        stop_running_cases()
+        raise
+    record = write_outputs(sweep, out, dirs)
+    record["wall_s_this_invocation"] = time.perf_counter() - start
+    write_json_atomic(out / "sweep.json", record)
+    return record
+
+
+def dataset_rows(case: Case, case_dir: Path, marker: dict | None) -> list[dict]:
+    """The dataset rows of one case: one per filament."""
+    status = marker["status"] if marker else "not run"
+    analysis = None
+    if status == "finished":
+        try:
+            analysis = json.loads((case_dir / "analysis.json").read_text())
+        except (FileNotFoundError, json.JSONDecodeError):
+            status = "failed"
+    from .analysis.run import offset_ratio
+
+    rows = []
+    for i, fil in enumerate(case.scene.filaments):
+        G, mu = case.scene.flow.shear_rate, case.scene.fluid.mu
+        a = analysis["filaments"][i] if analysis else {}
+        rows.append({"case_id": case.id, "status": status, "filament": f"F{i + 1}", "L": fil.length,
+                     "Kb": fil.bending, "G": G, "mu": mu, "phi": offset_ratio(mu, G, fil.length, fil.bending),
+                     "orbit_class": a.get("orbit_class", ""), "tumbles": a.get("tumbles", {}).get("count", ""),
+                     "peak_turning_deg": a.get("orbit", {}).get("evidence", {}).get("peak_turning_deg", "")})
+    return rows
+
+
+def write_outputs(sweep: Sweep, out: Path, dirs: list[Path]) -> dict:
+    """dataset.csv and the sweep record from the case folders as they are now."""
+    rows, cases = [], []
+    for case, d in zip(sweep.cases, dirs):
+        marker = read_marker(d)
+        rows.extend(dataset_rows(case, d, marker))
+        cases.append({"index": case.index, "id": case.id, "params": case.params,
+                      "status": marker["status"] if marker else "not run",
+                      "wall_s": marker.get("wall_s") if marker else None,
+                      "message": marker.get("message", "") if marker else ""})
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=DATASET_COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    for r in rows:
+        writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    _write_text_atomic(out / "dataset.csv", buf.getvalue())
+    counts = {s: sum(c["status"] == s for c in cases) for s in ("finished", "failed", "not run")}
+    walls = [c["wall_s"] for c in cases if c["wall_s"] is not None]
+    return {"name": sweep.name, "tier": sweep.tier, "cases": cases, "counts": counts,
+            "case_wall_s_total": sum(walls), "case_wall_s_median": float(sorted(walls)[len(walls) // 2]) if walls else None}
+
+
+# ------------------------------------------------------------------------------------- CLI
+
+
+def _terminate(signum, frame):
+    raise KeyboardInterrupt
+
+
+def main(argv: list[str]) -> int:
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python -m tibm sweep", description="Run a parametric sweep of scenes.")
+    p.add_argument("sweep", type=Path, help="sweep file (YAML; see scenes/paper_sweep.yaml)")
+    p.add_argument("--out", type=Path, help="sweep folder (default: renders/sweep/<name>-<tier>)")
+    p.add_argument("--tier", help="named overrides from the sweep file's tiers")
+    p.add_argument("--workers", type=int, default=1, help="cases at a time on the local pool (default 1)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler at ADDRESS")
+    g.add_argument("--dask-local", type=int, metavar="N", help="run on a local dask cluster of N workers")
+    p.add_argument("--arch", choices=("cpu", "cuda", "auto"), help="override every case's backend.arch")
+    p.add_argument("--retry-failed", action="store_true", help="run failed cases again")
+    args = p.parse_args(argv)
+    try:
+        sweep = load_sweep(args.sweep, args.tier)
+    except SweepError as exc:
+        print(f"error: sweep {args.sweep} is not valid:", file=sys.stderr)
+        for line in exc.problems:
+            print(f"  {line}", file=sys.stderr)
+        return 2
+    if args.workers < 1 or (args.dask_local is not None and args.dask_local < 1):
+        print("error: --workers and --dask-local: got a number below 1; at least 1 worker is needed", file=sys.stderr)
+        return 2
+    out = args.out or Path("renders/sweep") / f"{sweep.name}-{sweep.tier or 'base'}"
+    previous_term = signal.signal(signal.SIGTERM, _terminate)  # a kill stops the cases too, as Ctrl-C does
+    client = cluster = None
+    try:
+        if args.dask or args.dask_local:
+            try:
+                from dask.distributed import Client, LocalCluster
+            except ImportError:
+                print("error: --dask/--dask-local need dask.distributed: pip install 'tibm[dask]'", file=sys.stderr)
+                return 2
+            if args.dask_local:
+                cluster = LocalCluster(n_workers=args.dask_local, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+                client = Client(cluster)
+                workers = args.dask_local
+            else:
+                client = Client(args.dask)
+                workers = max(1, len(client.scheduler_info().get("workers", {})))
+            executor = client.get_executor()
+        else:
+            workers = args.workers
+            executor = ThreadPoolExecutor(max_workers=workers)
+        try:
+            record = run_sweep(sweep, out, executor, workers, arch=args.arch, retry_failed=args.retry_failed)
+        except KeyboardInterrupt:
+            write_outputs(sweep, Path(out), prepare(sweep, Path(out)))
+            print(f"[tibm sweep] interrupted; finished cases keep their markers, rerun the same command to go on",
+                  file=sys.stderr)
+            return 130
+        finally:
+            if isinstance(executor, ThreadPoolExecutor):
+                executor.shutdown(wait=False, cancel_futures=True)
+    finally:
+        signal.signal(signal.SIGTERM, previous_term)
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    c = record["counts"]
+    print(f"[tibm sweep] {c['finished']} finished, {c['failed']} failed -> {out / 'dataset.csv'}", file=sys.stderr)
+    return 0
