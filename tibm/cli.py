@@ -6,6 +6,8 @@
     python -m tibm figures RUN_DIR --times 0.3,0.5                                 paper figures
     python -m tibm analyze RUN_DIR [RUN_DIR ...]                                    orbit class, tumbles
     python -m tibm sweep SWEEP.yaml [--tier ...] [--workers N | --dask-local N]      parametric study
+    python -m tibm ml DATASET.csv [--out DIR]                                       classifiers, Table 2
+    python -m tibm predict --length 0.2 --bending 0.01 --shear-rate 16               predicted class
     python -m tibm bench [--arch ...]                                               benchmark
 
 Exit status: 0 finished; 2 bad scene or usage (one line per problem, no traceback);
@@ -59,6 +61,14 @@ def main(argv: list[str] | None = None) -> int:
         from .sweep import main as sweep_main
 
         return sweep_main(argv[1:])
+    if argv[:1] == ["ml"]:
+        from .ml.cli import ml_main
+
+        return ml_main(argv[1:])
+    if argv[:1] == ["predict"]:
+        from .ml.cli import predict_main
+
+        return predict_main(argv[1:])
     if argv[:1] == ["run"]:
         argv = argv[1:]
     args = _parser().parse_args(argv)

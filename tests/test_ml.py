@@ -1,0 +1,139 @@
+"""tibm.ml: metrics against a hand computation, accuracy on a synthetic phi-threshold dataset,
+the ml and predict commands, and bad datasets."""
+
+import csv
+import itertools
+import json
+import time
+
+import numpy as np
+import pytest
+
+from tibm.cli import main
+from tibm.ml.data import Dataset, load_dataset
+from tibm.ml.evaluate import evaluate_nested, evaluate_paper, metrics, wilson_interval
+from tibm.ml.models import honest_search, paper_pipeline
+
+KB = [1.0e-4, 2.5e-4, 5.0e-4, 1.0e-3, 2.5e-3, 5.0e-3, 7.5e-3, 0.01, 0.025, 0.05, 0.075, 0.1, 0.25, 0.5, 0.75, 1.0]
+THRESHOLDS = (6.0, 20.0, 200.0, 1000.0)  # rigid | springy | c-shape | s-shape | complex
+NAMES = ("rigid", "springy", "c-shape", "s-shape", "complex")
+
+
+def code(phi, shift=1.0):
+    return int(np.searchsorted(np.array(THRESHOLDS) * shift, phi, side="right"))
+
+
+def write_dataset(path, kb=KB, drop=()):
+    """The paper's grid (3 L x 3 G x Kb), labelled by phi thresholds; F2's are 30 % higher."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["case_id", "status", "filament", "L", "Kb", "G", "mu", "phi", "orbit_class", "tumbles"])
+        for i, (L, G, Kb) in enumerate(itertools.product([0.1, 0.2, 0.3], [8, 16, 32], kb)):
+            phi = 10 * G * L**3 / Kb
+            for fil, shift in (("F1", 1.0), ("F2", 1.3)):
+                label = NAMES[code(phi, shift)]
+                if label not in drop:
+                    w.writerow([f"c{i}", "finished", fil, L, Kb, G, 10, phi, label, 1])
+    return path
+
+
+def test_metrics_match_a_hand_computation():
+    y = np.array([0, 0, 0, 1, 1, 2])
+    y_pred = np.array([0, 0, 1, 1, 2, 2])
+    proba = np.array([[.8, .1, .1], [.6, .3, .1], [.3, .6, .1], [.2, .7, .1], [.1, .4, .5], [.1, .2, .7]])
+    m = metrics(y, y_pred, proba)
+    # per class (P, R): c0 (2/2, 2/3), c1 (1/2, 1/2), c2 (1/2, 1/1); weights 3, 2, 1 of 6
+    assert m["accuracy"] == pytest.approx(4 / 6)
+    assert m["precision"] == pytest.approx((3 * 1 + 2 * 0.5 + 1 * 0.5) / 6)
+    assert m["recall"] == pytest.approx(m["accuracy"])  # weighted recall is accuracy
+    f = [2 * 1 * (2 / 3) / (1 + 2 / 3), 0.5, 2 * 0.5 * 1 / 1.5]
+    assert m["f1"] == pytest.approx((3 * f[0] + 2 * f[1] + 1 * f[2]) / 6)
+    assert m["macro_f1"] == pytest.approx(sum(f) / 3)
+    assert m["balanced_accuracy"] == pytest.approx((2 / 3 + 1 / 2 + 1) / 3)
+
+    def auc(c):  # Mann-Whitney: P(score of a c sample > score of another), ties half
+        pos, neg = proba[y == c, c], proba[y != c, c]
+        return np.mean([(p > q) + 0.5 * (p == q) for p in pos for q in neg])
+
+    assert m["roc_area"] == pytest.approx((3 * auc(0) + 2 * auc(1) + 1 * auc(2)) / 6)
+    low, high = wilson_interval(121, 144)  # ml-protocol.md: [0.77, 0.89]
+    assert (round(low, 2), round(high, 2)) == (0.77, 0.89)
+
+
+def synthetic(n_kb):
+    kb = np.geomspace(1e-4, 1.0, n_kb)
+    L, G, Kb = np.array(list(itertools.product([0.1, 0.2, 0.3], [8, 16, 32], kb))).T
+    phi = 10 * G * L**3 / Kb
+    return Dataset("F1", L, Kb, G, np.full_like(L, 10.0), np.array([code(p) for p in phi]), [])
+
+
+def test_knn_and_the_phi_model_learn_phi_thresholds():
+    d = synthetic(48)
+    knn, _ = evaluate_paper(paper_pipeline("KNN k=1", 3, 5), d.features("raw"), d.y)
+    assert knn["accuracy"] >= 0.9, knn
+    for name in ("NB", "KNN", "DT"):
+        m = evaluate_nested(honest_search(name, 1, 5), d.features("logphi"), d.y, repeats=1)
+        assert m["accuracy"] >= 0.9, (name, m)
+    # on raw inputs a linear SVM cannot draw phi's curved boundaries: the physics feature helps
+    raw = evaluate_nested(honest_search("SVM", 3, 5), d.features("raw"), d.y, repeats=1)
+    phi = evaluate_nested(honest_search("SVM", 1, 5), d.features("logphi"), d.y, repeats=1)
+    assert phi["accuracy"] > raw["accuracy"] + 0.05
+
+
+def test_ml_and_predict_commands(tmp_path, capsys):
+    data = write_dataset(tmp_path / "dataset.csv")
+    start = time.perf_counter()
+    assert main(["ml", str(data), "--out", str(tmp_path / "ml"), "--repeats", "1"]) == 0
+    assert time.perf_counter() - start < 60
+    out = tmp_path / "ml"
+    for name in ("table2.md", "table2.csv", "honest.md", "honest.csv", "accuracy.png", "confusion_F1.png",
+                 "confusion_F2.png", "model.joblib", "results.json"):
+        assert (out / name).stat().st_size > 100, name
+    res = json.loads((out / "results.json").read_text())
+    for f in ("F1", "F2"):
+        rows = res["paper_protocol"][f]["rows"]
+        assert rows["KNN"]["chosen"] in ("KNN k=1", "KNN k=2", "KNN k=3")
+        for r in rows.values():
+            assert r["recall"] == pytest.approx(r["accuracy"])
+        best = res["saved_models"][f]
+        assert best["cv_accuracy"] >= 0.9
+    table = (out / "table2.md").read_text()
+    assert "0.889" in table and "0.929" in table  # the paper's KNN F2 beside ours
+    capsys.readouterr()
+    assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16",
+                 "--model", str(out / "model.joblib")]) == 0
+    printed = capsys.readouterr().out
+    assert "phi = 128" in printed
+    # phi = 128: c-shape for both filaments by the thresholds the data were made with
+    assert "F1: c-shape" in printed and "F2: c-shape" in printed
+
+
+@pytest.mark.parametrize("edit, expected", [
+    (lambda rows: [r[:8] + r[9:] for r in rows], "missing column(s) orbit_class"),
+    (lambda rows: rows[:1] + [rows[1][:8] + ["wobbly"] + rows[1][9:]] + rows[2:], "orbit_class: got 'wobbly'"),
+    (lambda rows: rows[:1] + [r for r in rows[1:] if r[8] != "springy" or r[0] == "c7"], "too few samples"),
+    (lambda rows: rows[:1] + [rows[1][:3] + ["-0.1"] + rows[1][4:]] + rows[2:], "column L: got '-0.1'"),
+])
+def test_bad_datasets_exit_2_with_a_message(tmp_path, capsys, edit, expected):
+    path = write_dataset(tmp_path / "dataset.csv")
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    with open(path, "w", newline="") as f:
+        csv.writer(f).writerows(edit(rows))
+    assert main(["ml", str(path), "--out", str(tmp_path / "ml")]) == 2
+    err = capsys.readouterr().err
+    assert expected in err and "Traceback" not in err
+
+
+def test_drop_rare_and_predict_without_a_model(tmp_path, capsys):
+    path = write_dataset(tmp_path / "dataset.csv")
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    kept = rows[:1] + [r for r in rows[1:] if r[8] != "springy" or r[0] == "c7"]
+    with open(path, "w", newline="") as f:
+        csv.writer(f).writerows(kept)
+    data = load_dataset(path, drop_rare=True)
+    assert all("springy" not in d.labels for d in data.values())
+    assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16",
+                 "--model", str(tmp_path / "none.joblib")]) == 2
+    assert "no such model" in capsys.readouterr().err

@@ -1,0 +1,134 @@
+"""The ML dataset: a sweep's dataset.csv read, checked and turned into features.
+
+Rows are (case, filament) pairs; the columns needed are ``filament, L, Kb, G, orbit_class``
+(``mu`` defaults to 10 where absent, ``status`` other than ``finished`` drops the row). Classes
+are coded as integers in the physical order of :data:`tibm.analysis.orbits.CLASSES` (rigid <
+springy < c-shape < s-shape < complex): scikit-learn breaks a tied KNN vote toward the smallest
+code, so the order is part of the protocol (ml-protocol.md).
+
+Feature sets (every pipeline scales its inputs to [0, 1] inside itself, as the paper does):
+
+* ``raw``: (L, Kb, G), the paper's inputs;
+* ``logphi``: log phi, phi = mu G L^3 / Kb (Eq. 24), the one physical group;
+* ``raw+logphi``: both.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis.orbits import CLASSES
+
+REQUIRED_COLUMNS = ("filament", "L", "Kb", "G", "orbit_class")
+FEATURE_SETS = ("raw", "logphi", "raw+logphi")
+MIN_PER_CLASS = 2  # a class needs this many samples to be in both sides of a stratified split
+DEFAULT_MU = 10.0
+
+
+class DatasetError(ValueError):
+    """A dataset the ML stage cannot use; the message names the file, the column or class, the
+    value and what is allowed."""
+
+
+@dataclass
+class Dataset:
+    """One filament's rows: inputs, labels (codes into CLASSES) and case ids."""
+
+    filament: str
+    L: np.ndarray
+    Kb: np.ndarray
+    G: np.ndarray
+    mu: np.ndarray
+    y: np.ndarray
+    case_id: list[str]
+
+    @property
+    def phi(self) -> np.ndarray:
+        return self.mu * self.G * self.L**3 / self.Kb
+
+    def features(self, kind: str) -> np.ndarray:
+        return make_features(kind, self.L, self.Kb, self.G, self.mu)
+
+    @property
+    def labels(self) -> list[str]:
+        return [CLASSES[i] for i in self.y]
+
+    @property
+    def present(self) -> np.ndarray:
+        """The class codes that occur, ascending."""
+        return np.unique(self.y)
+
+
+def make_features(kind: str, L, Kb, G, mu=DEFAULT_MU) -> np.ndarray:
+    """Feature matrix (n, d) of the named set from the inputs (arrays or scalars)."""
+    L, Kb, G, mu = (np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in (L, Kb, G, mu))
+    logphi = np.log(mu * np.abs(G) * L**3 / Kb)
+    if kind == "raw":
+        return np.column_stack([L, Kb, G])
+    if kind == "logphi":
+        return logphi[:, None]
+    if kind == "raw+logphi":
+        return np.column_stack([L, Kb, G, logphi])
+    raise ValueError(f"feature set {kind!r}; allowed: {', '.join(FEATURE_SETS)}")
+
+
+def _float(path, line, column, text) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise DatasetError(f"{path}, line {line}: column {column}: got {text!r}; a number is required") from None
+    if not np.isfinite(value) or value <= 0:
+        raise DatasetError(f"{path}, line {line}: column {column}: got {text!r}; a finite positive number is required")
+    return value
+
+
+def load_dataset(path, min_per_class: int = MIN_PER_CLASS, drop_rare: bool = False) -> dict[str, Dataset]:
+    """Read dataset.csv into one :class:`Dataset` per filament (F1, F2, ...)."""
+    path = Path(path)
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            columns = reader.fieldnames or []
+            rows = list(reader)
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: no such dataset file") from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise DatasetError(f"{path}: unreadable as CSV ({exc})") from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in columns]
+    if missing:
+        raise DatasetError(f"{path}: missing column(s) {', '.join(missing)}; needed: {', '.join(REQUIRED_COLUMNS)} "
+                           f"(found: {', '.join(columns) or 'none'})")
+    by_filament: dict[str, list] = {}
+    for line, row in enumerate(rows, start=2):
+        if row.get("status", "finished") != "finished":
+            continue
+        label = row["orbit_class"].strip()
+        if label not in CLASSES:
+            raise DatasetError(f"{path}, line {line}: orbit_class: got {label!r}; allowed: {', '.join(CLASSES)}")
+        mu = _float(path, line, "mu", row["mu"]) if row.get("mu") not in (None, "") else DEFAULT_MU
+        by_filament.setdefault(row["filament"], []).append(
+            (_float(path, line, "L", row["L"]), _float(path, line, "Kb", row["Kb"]),
+             _float(path, line, "G", row["G"]), mu, CLASSES.index(label), row.get("case_id", str(line))))
+    if not by_filament:
+        raise DatasetError(f"{path}: no finished rows")
+    out = {}
+    for name, items in sorted(by_filament.items()):
+        L, Kb, G, mu, y, ids = zip(*items)
+        y = np.array(y)
+        codes, counts = np.unique(y, return_counts=True)
+        rare = {CLASSES[c]: int(n) for c, n in zip(codes, counts) if n < min_per_class}
+        if rare and not drop_rare:
+            raise DatasetError(f"{path}: filament {name}: too few samples of class(es) "
+                               + ", ".join(f"{k} ({v})" for k, v in rare.items())
+                               + f"; each class needs at least {min_per_class} (or pass --drop-rare)")
+        keep = ~np.isin(y, [CLASSES.index(k) for k in rare])
+        if len(np.unique(y[keep])) < 2:
+            raise DatasetError(f"{path}: filament {name}: fewer than 2 classes with at least {min_per_class} "
+                               f"samples; a classifier needs two")
+        arr = lambda v: np.asarray(v, dtype=np.float64)[keep]  # noqa: E731
+        out[name] = Dataset(name, arr(L), arr(Kb), arr(G), arr(mu), y[keep], [i for i, k in zip(ids, keep) if k])
+    return out

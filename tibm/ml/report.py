@@ -1,0 +1,193 @@
+"""The ML stage end to end: Table 2, the honest evaluation, Figs. 19-21 and the saved model.
+
+``run_ml(datasets, out)`` writes into ``out``:
+
+* ``table2.md`` / ``table2.csv``: the paper's protocol on the paper's inputs (L, Kb, G), per model
+  and filament, beside the paper's numbers; KNN as the paper reports it (the best of k = 1, 2, 3
+  on the test folds) and each k;
+* ``honest.md`` / ``honest.csv``: nested, repeated CV for every model and feature set
+  (raw, log phi, raw + log phi), with Wilson intervals, balanced accuracy and macro F1;
+* ``accuracy.png`` (Fig. 19), ``confusion_F1.png`` and ``confusion_F2.png`` (Figs. 20-21, the
+  paper's KNN);
+* ``model.joblib``: per filament the best model of the honest evaluation, refitted on all rows,
+  with its feature set (``python -m tibm predict`` reads it); ``results.json``: every number.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import joblib  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..analysis.orbits import CLASSES  # noqa: E402
+from .data import FEATURE_SETS, Dataset  # noqa: E402
+from .evaluate import evaluate_nested, evaluate_paper  # noqa: E402
+from .models import HONEST_MODELS, PAPER_MODELS, honest_search, paper_pipeline  # noqa: E402
+
+METRICS = ("accuracy", "precision", "recall", "f1", "roc_area")
+# Table 2 of the paper (ml-protocol.md): model -> filament -> metric
+PAPER_TABLE2 = {
+    "NB": {"F1": (0.583, 0.640, 0.583, 0.545, 0.844), "F2": (0.479, 0.511, 0.479, 0.433, 0.763)},
+    "SVM": {"F1": (0.465, 0.560, 0.465, 0.475, 0.619), "F2": (0.431, 0.398, 0.431, 0.354, 0.567)},
+    "ANN": {"F1": (0.701, 0.700, 0.701, 0.678, 0.895), "F2": (0.597, 0.601, 0.597, 0.596, 0.802)},
+    "KNN": {"F1": (0.861, 0.864, 0.861, 0.859, 0.915), "F2": (0.889, 0.878, 0.875, 0.875, 0.929)},
+    "DT": {"F1": (0.819, 0.819, 0.819, 0.818, 0.903), "F2": (0.757, 0.754, 0.757, 0.755, 0.866)},
+}
+TABLE2_MODELS = ("NB", "SVM", "ANN", "KNN", "DT")
+MODEL_FILE = "model.joblib"
+
+
+def _paper_rows(data: Dataset) -> dict:
+    X = data.features("raw")
+    n_classes = data.present.size
+    rows, confusions = {}, {}
+    for name in PAPER_MODELS:
+        rows[name], confusions[name] = evaluate_paper(paper_pipeline(name, X.shape[1], n_classes), X, data.y)
+    best_k = max((n for n in PAPER_MODELS if n.startswith("KNN")), key=lambda n: rows[n]["accuracy"])
+    rows["KNN"] = {**rows[best_k], "chosen": best_k}
+    confusions["KNN"] = confusions[best_k]
+    return {"rows": rows, "confusion": {k: v.tolist() for k, v in confusions.items()},
+            "classes": [CLASSES[c] for c in data.present]}
+
+
+def _honest_row(data: Dataset, kind: str, name: str, repeats: int) -> dict:
+    X = data.features(kind)
+    m = evaluate_nested(honest_search(name, X.shape[1], data.present.size), X, data.y, repeats)
+    return {"filament": data.filament, "features": kind, "model": name, **m}
+
+
+def _fmt(v) -> str:
+    return f"{v:.3f}" if isinstance(v, float) else str(v)
+
+
+def _table(header: list[str], rows: list[list]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(_fmt(v) for v in r) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _csv(header: list[str], rows: list[list]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows([[_fmt(v) for v in r] for r in rows])
+    return buf.getvalue()
+
+
+def table2(paper: dict[str, dict]) -> tuple[list[str], list[list]]:
+    """Table 2: rows metric, columns model x filament, ours beside the paper's."""
+    fils = sorted(paper)
+    header = ["metric"] + [f"{m} {f} ({src})" for m in TABLE2_MODELS for f in fils for src in ("ours", "paper")]
+    rows = []
+    for i, metric in enumerate(METRICS):
+        row = [metric.replace("_", " ")]
+        for m in TABLE2_MODELS:
+            for f in fils:
+                row.append(paper[f]["rows"][m][metric])
+                row.append(PAPER_TABLE2[m].get(f, (None,) * 5)[i] if f in PAPER_TABLE2[m] else "")
+        rows.append(row)
+    rows.append(["balanced accuracy"] + [x for m in TABLE2_MODELS for f in fils
+                                         for x in (paper[f]["rows"][m]["balanced_accuracy"], "")])
+    rows.append(["accuracy 95 % interval"] + [x for m in TABLE2_MODELS for f in fils
+                                              for x in (f"[{paper[f]['rows'][m]['accuracy_low']:.2f}, "
+                                                        f"{paper[f]['rows'][m]['accuracy_high']:.2f}]", "")])
+    return header, rows
+
+
+def accuracy_figure(paper: dict, path: Path) -> Path:
+    """Fig. 19: accuracy per model and filament (ours with Wilson intervals, the paper's hatched)."""
+    fils = sorted(paper)
+    fig, ax = plt.subplots(figsize=(7, 3.4))
+    width = 0.8 / (2 * len(fils))
+    x = np.arange(len(TABLE2_MODELS))
+    colours = ("black", "tab:green", "tab:blue", "tab:red")
+    for j, f in enumerate(fils):
+        acc = [paper[f]["rows"][m]["accuracy"] for m in TABLE2_MODELS]
+        err = [[a - paper[f]["rows"][m]["accuracy_low"] for a, m in zip(acc, TABLE2_MODELS)],
+               [paper[f]["rows"][m]["accuracy_high"] - a for a, m in zip(acc, TABLE2_MODELS)]]
+        ax.bar(x + (2 * j) * width, acc, width, yerr=err, color=colours[j % 4], capsize=2, label=f"{f} ours")
+        ref = [PAPER_TABLE2[m][f][0] if f in PAPER_TABLE2[m] else np.nan for m in TABLE2_MODELS]
+        ax.bar(x + (2 * j + 1) * width, ref, width, color="white", edgecolor=colours[j % 4], hatch="//",
+               label=f"{f} paper")
+    ax.set_xticks(x + width * (len(fils) - 0.5))
+    ax.set_xticklabels(TABLE2_MODELS)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("accuracy (10-fold CV)")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def confusion_figure(paper_f: dict, filament: str, path: Path) -> Path:
+    """Figs. 20-21: the confusion matrix of the paper's KNN for one filament."""
+    cm = np.asarray(paper_f["confusion"]["KNN"])
+    names = paper_f["classes"]
+    fig, ax = plt.subplots(figsize=(3.8, 3.4))
+    ax.imshow(cm, cmap="Blues")
+    for i in range(cm.shape[0]):
+        for j in range(cm.shape[1]):
+            ax.text(j, i, str(cm[i, j]), ha="center", va="center", color="white" if cm[i, j] > cm.max() / 2 else "black")
+    ax.set_xticks(range(len(names)))
+    ax.set_xticklabels(names, rotation=45, ha="right", fontsize=7)
+    ax.set_yticks(range(len(names)))
+    ax.set_yticklabels(names, fontsize=7)
+    ax.set_xlabel("predicted")
+    ax.set_ylabel("true")
+    ax.set_title(f"{filament}: {paper_f['rows']['KNN']['chosen']}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def fit_best(data: Dataset, honest: list[dict]) -> dict:
+    """The best honest model (accuracy, then macro F1) refitted on all of one filament's rows."""
+    mine = [r for r in honest if r["filament"] == data.filament]
+    best = max(mine, key=lambda r: (round(r["accuracy"], 6), r["macro_f1"]))
+    X = data.features(best["features"])
+    search = honest_search(best["model"], X.shape[1], data.present.size).fit(X, data.y)
+    fitted = getattr(search, "best_estimator_", search)
+    return {"estimator": fitted, "features": best["features"], "model": best["model"],
+            "params": getattr(search, "best_params_", {}), "cv_accuracy": best["accuracy"],
+            "classes": [CLASSES[c] for c in fitted.classes_]}
+
+
+def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1) -> dict:
+    """Everything in the module docstring; returns results.json's content."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    paper = {f: _paper_rows(d) for f, d in datasets.items()}
+    tasks = [(d, kind, name) for d in datasets.values() for kind in FEATURE_SETS for name in HONEST_MODELS]
+    honest = joblib.Parallel(n_jobs=jobs)(joblib.delayed(_honest_row)(d, k, n, repeats) for d, k, n in tasks)
+    header, rows = table2(paper)
+    (out / "table2.md").write_text(_table(header, rows))
+    (out / "table2.csv").write_text(_csv(header, rows))
+    hcols = ["filament", "features", "model", "accuracy", "accuracy_low", "accuracy_high", "accuracy_std",
+             "precision", "recall", "f1", "roc_area", "balanced_accuracy", "macro_f1"]
+    hrows = [[r[c] for c in hcols] for r in honest]
+    (out / "honest.md").write_text(_table(hcols, hrows))
+    (out / "honest.csv").write_text(_csv(hcols, hrows))
+    figures = [accuracy_figure(paper, out / "accuracy.png")]
+    figures += [confusion_figure(paper[f], f, out / f"confusion_{f}.png") for f in sorted(paper)]
+    models = {f: fit_best(d, honest) for f, d in datasets.items()}
+    joblib.dump({"models": models, "classes": list(CLASSES)}, out / MODEL_FILE)
+    results = {"samples": {f: int(d.y.size) for f, d in datasets.items()},
+               "class_counts": {f: {CLASSES[c]: int(n) for c, n in zip(*np.unique(d.y, return_counts=True))}
+                                for f, d in datasets.items()},
+               "paper_protocol": paper, "honest": honest, "repeats": repeats,
+               "saved_models": {f: {k: v for k, v in m.items() if k != "estimator"} for f, m in models.items()},
+               "wall_s": time.perf_counter() - start}
+    (out / "results.json").write_text(json.dumps(results, indent=2, default=str) + "\n")
+    return results
