@@ -72,8 +72,8 @@ def test_local_pool_and_dask_give_the_same_dataset(tmp_path):
     record = json.loads((tmp_path / "pool/sweep.json").read_text())
     assert record["counts"] == {"finished": 4, "failed": 0, "not run": 0}
     case_dir = next((tmp_path / "pool/cases").iterdir())
-    assert {"case.yaml", "scene.yaml", "run.h5", "summary.json", "analysis.json", "done.json", "log.txt",
-            "angle.png"} <= {p.name for p in case_dir.iterdir()}
+    assert {"case.yaml", "scene.yaml", "run.h5", "summary.json", "analysis.json", "done.json",
+            "log.txt"} <= {p.name for p in case_dir.iterdir()}
 
 
 def test_interrupted_sweep_resumes_without_running_a_case_twice(tmp_path):

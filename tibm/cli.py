@@ -8,6 +8,7 @@
     python -m tibm sweep SWEEP.yaml [--tier ...] [--workers N | --dask-local N]      parametric study
     python -m tibm ml DATASET.csv [--out DIR]                                       classifiers, Table 2
     python -m tibm predict --length 0.2 --bending 0.01 --shear-rate 16               predicted class
+    python -m tibm study SWEEP_DIR                                                  the paper's report
     python -m tibm bench [--arch ...]                                               benchmark
 
 Exit status: 0 finished; 2 bad scene or usage (one line per problem, no traceback);
@@ -69,6 +70,10 @@ def main(argv: list[str] | None = None) -> int:
         from .ml.cli import predict_main
 
         return predict_main(argv[1:])
+    if argv[:1] == ["study"]:
+        from .study import main as study_main
+
+        return study_main(argv[1:])
     if argv[:1] == ["run"]:
         argv = argv[1:]
     args = _parser().parse_args(argv)

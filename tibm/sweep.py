@@ -18,8 +18,8 @@ folder ``OUT/cases/<id>/`` is named by ``id`` = the first 12 hex digits of the S
 resolved scene (every default filled in, the name left out), so the same physics always lands in
 the same folder whatever the sweep file's order. In it: ``case.yaml`` (the scene to run), the run
 folder's files (scene.yaml, run.h5, summary.json; ``python -m tibm run`` in its own process, so a
-crash or divergence stays in that case), ``log.txt``, the analysis (analysis.json and figures,
-``python -m tibm analyze``, own process) and last the completion marker ``done.json`` (status
+crash or divergence stays in that case), ``log.txt``, the analysis (analysis.json,
+``python -m tibm analyze --no-figures``, own process) and last the completion marker ``done.json`` (status
 finished or failed, exit status, wall time, message). Every file the sweep writes is written to a
 temporary name and renamed. A case with a marker is skipped on rerun; an interrupted case has none
 and runs again (from the start) next time.
@@ -246,7 +246,8 @@ def run_case(case_dir: str, arch: str | None = None) -> dict:
         message = ""
         if code == 0:
             log.flush()
-            acode = _run_logged([sys.executable, "-m", "tibm", "analyze", str(case_dir)], log)
+            # figures per case on request later (python -m tibm analyze cases/*): they cost ~10 %
+            acode = _run_logged([sys.executable, "-m", "tibm", "analyze", str(case_dir), "--no-figures"], log)
             if acode in EXIT_INTERRUPTED:
                 return {"status": "interrupted", "exit_code": acode, "skipped": False}
             status = "finished" if acode == 0 else "failed"
@@ -412,7 +413,9 @@ def main(argv: list[str]) -> int:
         print("error: --workers and --dask-local: got a number below 1; at least 1 worker is needed", file=sys.stderr)
         return 2
     out = args.out or Path("renders/sweep") / f"{sweep.name}-{sweep.tier or 'base'}"
-    previous_term = signal.signal(signal.SIGTERM, _terminate)  # a kill stops the cases too, as Ctrl-C does
+    # a kill stops the cases too, as Ctrl-C does; and Ctrl-C works even where the shell started
+    # the sweep in the background with SIGINT ignored (nohup ... &), which Python would inherit
+    previous = {sig: signal.signal(sig, _terminate) for sig in (signal.SIGTERM, signal.SIGINT)}
     client = cluster = None
     try:
         if args.dask or args.dask_local:
@@ -444,7 +447,8 @@ def main(argv: list[str]) -> int:
             if isinstance(executor, ThreadPoolExecutor):
                 executor.shutdown(wait=False, cancel_futures=True)
     finally:
-        signal.signal(signal.SIGTERM, previous_term)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         if client is not None:
             client.close()
         if cluster is not None:

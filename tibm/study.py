@@ -1,0 +1,258 @@
+"""``python -m tibm study SWEEP_DIR``: the paper's results regenerated from a sweep, as one report.
+
+Reads the sweep folder's dataset.csv and case folders (``python -m tibm sweep`` wrote them) and
+writes ``SWEEP_DIR/report/`` (or --out): ``report.md`` with
+
+* orbit-class maps for F1 and F2 over G, L and Kb (Figs. 3-4);
+* time at each inclination for near-rigid and complex filaments at G = 8, 16, 32 (Figs. 7-8);
+* inclination against time for G = 32, Kb = 0.05 and three lengths (Figs. 9-10) and for
+  L = 0.1, Kb = 0.025 and three shear rates (Figs. 11-12);
+* FFT and spectrograms at L = 0.3 over G (Figs. 13-14) and, per G, a c-shape beside a complex
+  case (Figs. 15-17);
+* the ML stage (:mod:`tibm.ml.report`): Table 2 and Figs. 19-21 beside the paper's numbers, and
+  the honest evaluation;
+* a short discussion whose numbers are computed from the data.
+
+Cases the paper's figures name but the sweep lacks are skipped with a note in the report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+
+from .analysis.orbits import CLASSES  # noqa: E402
+
+CLASS_COLOURS = ("#4c72b0", "#55a868", "#dd8452", "#c44e52", "#8172b3")  # rigid ... complex
+EXIT_BAD_INPUT = 2
+
+
+def _read_rows(sweep_dir: Path) -> list[dict]:
+    path = sweep_dir / "dataset.csv"
+    if not path.exists():
+        raise ValueError(f"{sweep_dir}: no dataset.csv (run python -m tibm sweep first)")
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        for k in ("L", "Kb", "G", "phi"):
+            r[k] = float(r[k])
+    return rows
+
+
+def _case(rows, L, G, Kb):
+    for r in rows:
+        if np.isclose(r["L"], L) and np.isclose(r["G"], G) and np.isclose(r["Kb"], Kb) and r["status"] == "finished":
+            return r["case_id"]
+    return None
+
+
+def class_maps(rows: list[dict], out: Path) -> list[Path]:
+    """Figs. 3-4: per filament, the class over Kb (columns) and (G, L) (rows, G = 8 at the bottom)."""
+    Ls, Gs, Kbs = (sorted({r[k] for r in rows}) for k in ("L", "G", "Kb"))
+    paths = []
+    for fil in sorted({r["filament"] for r in rows}):
+        grid = np.full((len(Gs) * len(Ls), len(Kbs)), np.nan)
+        for r in rows:
+            if r["filament"] == fil and r["orbit_class"] in CLASSES:
+                i = Gs.index(r["G"]) * len(Ls) + Ls.index(r["L"])
+                grid[i, Kbs.index(r["Kb"])] = CLASSES.index(r["orbit_class"])
+        fig, ax = plt.subplots(figsize=(8, 3.8))
+        ax.imshow(grid, origin="lower", cmap=ListedColormap(CLASS_COLOURS), vmin=-0.5, vmax=4.5, aspect="auto")
+        ax.set_xticks(range(len(Kbs)))
+        ax.set_xticklabels([f"{k:g}" for k in Kbs], rotation=60, fontsize=7)
+        ax.set_yticks(range(len(Gs) * len(Ls)))
+        ax.set_yticklabels([f"G={g:g}, L={L:g}" for g in Gs for L in Ls], fontsize=7)
+        for j in range(1, len(Gs)):
+            ax.axhline(j * len(Ls) - 0.5, color="white", linewidth=2)
+        ax.set_xlabel("Kb")
+        handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in CLASS_COLOURS]
+        ax.legend(handles, CLASSES, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
+        ax.set_title(f"orbit class of {fil}", fontsize=9)
+        fig.tight_layout()
+        path = out / f"class_map_{fil}.png"
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def _figure_set(sweep_dir: Path, rows, picks: list[tuple[float, float, float]], out: Path) -> tuple[list, list]:
+    """combined figures for the cases (L, G, Kb) that exist; returns (written, missing)."""
+    from .analysis.figures import combined_figures
+    from .analysis.run import analyze_run, run_series
+    from .io import load_run
+
+    runs, missing = [], []
+    for L, G, Kb in picks:
+        cid = _case(rows, L, G, Kb)
+        if cid is None or not (sweep_dir / "cases" / cid / "run.h5").exists():
+            missing.append((L, G, Kb))
+            continue
+        run = load_run(sweep_dir / "cases" / cid, fields=False)
+        series = run_series(run)
+        runs.append((run.time, series, analyze_run(run, series)))
+    return (combined_figures(runs, out) if len(runs) >= 1 else []), missing
+
+
+def _first_of_class(rows, L, G, label):
+    """Kb of the stiffest case at (L, G) whose F1 has ``label``."""
+    kbs = sorted((r["Kb"] for r in rows if r["filament"] == "F1" and np.isclose(r["L"], L) and np.isclose(r["G"], G)
+                  and r["orbit_class"] == label), reverse=True)
+    return kbs[0] if kbs else None
+
+
+def _md_image(path: Path, base: Path, alt: str) -> str:
+    return f"![{alt}]({path.relative_to(base).as_posix()})\n"
+
+
+def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
+    sweep_dir, out = Path(sweep_dir), Path(out)
+    rows = _read_rows(sweep_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    md = [f"# The paper's study, regenerated from `{sweep_dir}`\n",
+          "Made by `python -m tibm study` from the sweep's dataset.csv and case folders; every number below is "
+          "computed from them. The paper's values are quoted beside ours where it gives them.\n"]
+    finished = [r for r in rows if r["status"] == "finished"]
+    n_cases = len({r["case_id"] for r in rows})
+    n_done = len({r["case_id"] for r in finished})
+    md.append(f"Cases: {n_cases}, finished {n_done}, failed or not run {n_cases - n_done}.\n")
+
+    md.append("\n## Orbit classes over G, L and Kb (Figs. 3-4)\n")
+    for p in class_maps(finished, out):
+        md.append(_md_image(p, out, p.stem))
+    counts = {f: {c: sum(1 for r in finished if r["filament"] == f and r["orbit_class"] == c) for c in CLASSES}
+              for f in sorted({r["filament"] for r in finished})}
+    md.append("\n| filament | " + " | ".join(CLASSES) + " |\n|---|" + "---|" * len(CLASSES) + "\n")
+    for f, c in counts.items():
+        md.append(f"| {f} | " + " | ".join(str(c[k]) for k in CLASSES) + " |\n")
+    by_case: dict[str, dict] = {}
+    for r in finished:
+        by_case.setdefault(r["case_id"], {})[r["filament"]] = r["orbit_class"]
+    same = sum(1 for v in by_case.values() if len(set(v.values())) == 1)
+    md.append(f"\nF1 and F2 have the same class in {same} of {len(by_case)} cases.\n")
+    md.append("\nphi range of each class (F1):\n\n| class | cases | phi min | phi max |\n|---|---|---|---|\n")
+    for c in CLASSES:
+        phis = [r["phi"] for r in finished if r["filament"] == "F1" and r["orbit_class"] == c]
+        if phis:
+            md.append(f"| {c} | {len(phis)} | {min(phis):.3g} | {max(phis):.3g} |\n")
+
+    sections = [
+        ("Time at each inclination, near-rigid filaments (Fig. 7: L = 0.1, Kb = 1)", "fig07",
+         [(0.1, g, 1.0) for g in (8, 16, 32)], ("time_at_angle_F1",)),
+        ("Time at each inclination, complex filaments (Fig. 8: L = 0.3, Kb = 1e-4)", "fig08",
+         [(0.3, g, 1e-4) for g in (8, 16, 32)], ("time_at_angle_F1",)),
+        ("Inclination against time, G = 32, Kb = 0.05, three lengths (Figs. 9-10)", "fig09_10",
+         [(L, 32, 0.05) for L in (0.1, 0.2, 0.3)], ("angle_F1", "angle_F2")),
+        ("Inclination against time, L = 0.1, Kb = 0.025, three shear rates (Figs. 11-12)", "fig11_12",
+         [(0.1, g, 0.025) for g in (8, 16, 32)], ("angle_F1", "angle_F2")),
+        ("Deformation spectra at L = 0.3, Kb = 0.01 over G (Figs. 13-14)", "fig13_14",
+         [(0.3, g, 0.01) for g in (8, 16, 32)], ("spectra_F1", "spectra_F2")),
+    ]
+    for g, fig in ((8, "15"), (16, "16"), (32, "17")):
+        picks = [(0.3, g, kb) for kb in (_first_of_class(finished, 0.3, g, "c-shape"),
+                                         _first_of_class(finished, 0.3, g, "complex")) if kb is not None]
+        sections.append((f"C-shape beside complex at G = {g}, L = 0.3 (Fig. {fig})", f"fig{fig}", picks,
+                         ("spectra_F1", "spectra_F2")))
+    for title, folder, picks, shown in sections:
+        md.append(f"\n## {title}\n")
+        written, missing = _figure_set(sweep_dir, finished, picks, out / folder)
+        for name in shown:
+            p = out / folder / f"{name}.png"
+            if p.exists():
+                md.append(_md_image(p, out, name))
+        if missing:
+            md.append("Not in this sweep: " + ", ".join(f"L = {a:g}, G = {b:g}, Kb = {c:g}" for a, b, c in missing) + ".\n")
+        tumbles = [(r["L"], r["G"], r["Kb"], r["filament"], r["tumbles"], r["orbit_class"]) for r in finished
+                   if any(np.isclose(r["L"], a) and np.isclose(r["G"], b) and np.isclose(r["Kb"], c) for a, b, c in picks)]
+        if tumbles:
+            md.append("\n| L | G | Kb | filament | tumbles | class |\n|---|---|---|---|---|---|\n")
+            md.extend(f"| {a:g} | {b:g} | {c:g} | {f} | {t} | {k} |\n" for a, b, c, f, t, k in tumbles)
+    md.append("\nThe paper counts 4, 2 and 1 rotations for F1 at L = 0.1, 0.2, 0.3 (G = 32, Kb = 0.05) over "
+              "t = 2, and 4, 2, 1 for G = 32, 16, 8 at L = 0.1 (Kb = 0.025); our tumbles are half turns "
+              "(passages through the vertical) over t = 3.\n")
+
+    md.append("\n## Predicting the orbit class (Table 2, Figs. 19-21)\n")
+    from .ml.data import DatasetError, load_dataset
+    from .ml.report import run_ml
+
+    try:
+        datasets = load_dataset(sweep_dir / "dataset.csv", drop_rare=True)
+    except DatasetError as exc:
+        md.append(f"The ML stage could not run on this dataset: {exc}\n")
+        datasets = None
+    if datasets:
+        res = run_ml(datasets, out / "ml", repeats=repeats)
+        md.append(f"Samples per filament: {res['samples']}; classes with fewer than 2 samples are left out "
+                  f"({res['class_counts']}).\n\n")
+        md.append("Paper's protocol (pooled 10-fold stratified CV, seed 1, inputs L, Kb, G scaled to [0, 1]); "
+                  "ours beside the paper's:\n\n")
+        md.append((out / "ml/table2.md").read_text())
+        md.append("\n" + _md_image(out / "ml/accuracy.png", out, "accuracy"))
+        for f in sorted(datasets):
+            md.append(_md_image(out / f"ml/confusion_{f}.png", out, f"confusion {f}"))
+        md.append("\nHonest evaluation (nested CV: hyper-parameters tuned inside each training fold; "
+                  f"{res['repeats']} repeats; 95 % Wilson intervals):\n\n")
+        md.append((out / "ml/honest.md").read_text())
+        md.append(_discussion(res, same, len(by_case), finished))
+    report = out / "report.md"
+    report.write_text("".join(md))
+    return report
+
+
+def _discussion(res: dict, same: int, n_cases: int, finished: list[dict]) -> str:
+    lines = ["\n## Discussion\n"]
+    for f, best in sorted(res["saved_models"].items()):
+        knn = res["paper_protocol"][f]["rows"]["KNN"]
+        honest = [r for r in res["honest"] if r["filament"] == f]
+        top = max(honest, key=lambda r: r["accuracy"])
+        raw_knn = next(r for r in honest if r["model"] == "KNN" and r["features"] == "raw")
+        lines.append(
+            f"* {f}: the paper's protocol gives KNN ({knn['chosen']}) accuracy {knn['accuracy']:.3f} "
+            f"[{knn['accuracy_low']:.2f}, {knn['accuracy_high']:.2f}] and ROC area {knn['roc_area']:.3f} (paper, "
+            f"KNN on F2: 0.889 and 0.929). With k chosen inside the training folds KNN on the same inputs reaches "
+            f"{raw_knn['accuracy']:.3f} [{raw_knn['accuracy_low']:.2f}, {raw_knn['accuracy_high']:.2f}]. The best "
+            f"honest model is {top['model']} on {top['features']}: {top['accuracy']:.3f} "
+            f"[{top['accuracy_low']:.2f}, {top['accuracy_high']:.2f}], "
+            + ("above" if top["accuracy_low"] > 0.889 else "not clearly above" if top["accuracy"] > 0.889 else "below")
+            + " the paper's best (0.889) once its interval is counted.\n")
+    if same == n_cases and n_cases:
+        lines.append(f"* F1 and F2 have the same class in all {n_cases} cases: in this set-up they are images of "
+                     "each other under a half turn about the channel centre, so the paper's F1/F2 differences "
+                     "cannot arise here, and the two filaments' models are the same model.\n")
+    else:
+        lines.append(f"* F1 and F2 have the same class in {same} of {n_cases} cases.\n")
+    for f in sorted(res["saved_models"]):
+        best = {kind: max((r["accuracy"] for r in res["honest"] if r["filament"] == f and r["features"] == kind),
+                          default=float("nan")) for kind in ("raw", "logphi", "raw+logphi")}
+        lines.append(f"* {f}, best honest accuracy by inputs: raw (L, Kb, G) {best['raw']:.3f}, log phi alone "
+                     f"{best['logphi']:.3f}, both {best['raw+logphi']:.3f}.\n")
+    counts = [int(r["tumbles"]) for r in finished if r["filament"] == "F1" and str(r["tumbles"]).isdigit()]
+    if counts:
+        values, n = np.unique(counts, return_counts=True)
+        lines.append("* Tumbles (half turns) of F1 over the run: " + ", ".join(f"{v}: {c} cases" for v, c in zip(values, n))
+                     + ". The paper counts up to 4-6 rotations over t = 2 for L = 0.1 at G = 32.\n")
+    return "".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(prog="python -m tibm study", description="The paper's results from a sweep.")
+    p.add_argument("sweep_dir", type=Path)
+    p.add_argument("--out", type=Path, help="report folder (default: SWEEP_DIR/report)")
+    p.add_argument("--repeats", type=int, default=2, help="repeats of the nested CV (default 2)")
+    args = p.parse_args(argv)
+    try:
+        report = build_report(args.sweep_dir, args.out or args.sweep_dir / "report", args.repeats)
+    except ValueError as exc:
+        print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(f"[tibm study] {report}", file=sys.stderr)
+    return 0
