@@ -18,7 +18,7 @@ from tibm.config import load_scene
 from tibm.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
-SHIPPED = sorted((ROOT / "scenes").rglob("*.yaml"))
+SHIPPED = sorted(p for p in (ROOT / "scenes").rglob("*.yaml") if not p.name.endswith("_sweep.yaml"))  # sweeps: test_sweep
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: str(p.relative_to(ROOT / "scenes")))
