@@ -148,6 +148,26 @@ class Run:
     fields: dict[str, np.ndarray] = field(default_factory=dict)
 
 
+class RunFolderError(ValueError):
+    """A folder that is not a readable run; the message is one line naming it and why."""
+
+
+def open_run_folder(path, fields: bool = True) -> Run:
+    """:func:`load_run` for command lines: RunFolderError (one line) for a folder that is not a
+    run, an invalid scene.yaml or an unreadable run.h5."""
+    path = Path(path)
+    if not (path / RUN_FILE).exists() or not (path / SCENE_FILE).exists():
+        raise RunFolderError(f"{path}: not a run folder (needs {SCENE_FILE} and {RUN_FILE}, as python -m tibm writes)")
+    from .config import SceneError
+
+    try:
+        return load_run(path, fields=fields)
+    except SceneError as exc:
+        raise RunFolderError(f"{path}/{SCENE_FILE}: {exc.problems[0]}") from None
+    except (OSError, KeyError) as exc:
+        raise RunFolderError(f"{path}/{RUN_FILE}: unreadable ({exc})") from None
+
+
 def load_run(path, fields: bool = True) -> Run:
     """Read a run folder written by ``python -m tibm``; ``fields=False`` skips the flow fields."""
     path = Path(path)

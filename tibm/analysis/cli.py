@@ -17,34 +17,22 @@ EXIT_BAD_INPUT = 2
 DEFAULT_COMBINED = Path("renders/analysis")
 
 
-class RunError(ValueError):
-    """A folder that cannot be analysed; the message is one line naming it and why."""
-
-
 def load_for_analysis(run_dir: Path, partial: bool = False):
-    """Load a run folder's filament data, refusing what cannot or should not be analysed."""
-    from ..config import SceneError
-    from ..io import RUN_FILE, SCENE_FILE, load_run
+    """Load a run folder's filament data, refusing (RunFolderError, one line) what cannot or
+    should not be analysed."""
+    from ..io import RunFolderError, open_run_folder
 
-    run_dir = Path(run_dir)
-    if not (run_dir / RUN_FILE).exists() or not (run_dir / SCENE_FILE).exists():
-        raise RunError(f"{run_dir}: not a run folder (needs {SCENE_FILE} and {RUN_FILE}, as python -m tibm writes)")
-    try:
-        run = load_run(run_dir, fields=False)
-    except SceneError as exc:
-        raise RunError(f"{run_dir}/{SCENE_FILE}: {exc.problems[0]}") from None
-    except (OSError, KeyError) as exc:
-        raise RunError(f"{run_dir}/{RUN_FILE}: unreadable ({exc})") from None
+    run = open_run_folder(run_dir, fields=False)
     if run.points is None or run.points.shape[1] == 0:
-        raise RunError(f"{run_dir}: the run has no filaments to analyse")
+        raise RunFolderError(f"{run_dir}: the run has no filaments to analyse")
     if run.time.size < 4:
-        raise RunError(f"{run_dir}: only {run.time.size} outputs; the analysis needs at least 4")
+        raise RunFolderError(f"{run_dir}: only {run.time.size} outputs; the analysis needs at least 4")
     status = run.summary.get("status", "unknown (no summary.json)")
     t_end = run.scene.time.t_end
     short = run.time[-1] < t_end - 1.5 * run.scene.output.interval
     if not partial and (status != "finished" or short):
         where = run.summary.get("message") or f"outputs stop at t = {run.time[-1]:.4g} of t_end = {t_end:g}"
-        raise RunError(f"{run_dir}: truncated run (status {status}; {where}); rerun it, or pass --partial")
+        raise RunFolderError(f"{run_dir}: truncated run (status {status}; {where}); rerun it, or pass --partial")
     return run
 
 
@@ -57,9 +45,11 @@ def analyze_main(argv: list[str]) -> int:
     p.add_argument("--partial", action="store_true", help="analyse runs that did not reach t_end too")
     p.add_argument("--no-figures", action="store_true", help="analysis.json only")
     args = p.parse_args(argv)
+    from ..io import RunFolderError
+
     try:
         runs = [load_for_analysis(d, args.partial) for d in args.run_dirs]
-    except RunError as exc:
+    except RunFolderError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     from ..io import write_json_atomic

@@ -34,8 +34,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .shape import lobes, orientation, self_approach, turning_angles
-from .tumbling import count_tumbles, unwrapped_orientation
+from .shape import lobes, self_approach, turning_angles
+from .tumbling import count_tumbles, unwrapped_orientation, wrap_half_turn
 
 CLASSES = ("rigid", "springy", "c-shape", "s-shape", "complex")  # in order of deformation
 
@@ -99,20 +99,23 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(edges[::2], edges[1::2] - 1))
 
 
-def classify(t, X, shear_rate: float | None = None) -> OrbitClass:
+def classify(t, X, shear_rate: float | None = None, series: dict | None = None) -> OrbitClass:
     """Orbit class of a filament with points X (T, N, 2) at times t (T,); see the module docstring.
 
-    ``shear_rate`` (G) enables the "bent for longer than MAX_EPISODE_STRAIN" test.
+    ``shear_rate`` (G) enables the "bent for longer than MAX_EPISODE_STRAIN" test; ``series`` is
+    X's :func:`tibm.analysis.run.filament_series` where it is already at hand (not recomputed).
     """
     t = np.asarray(t, dtype=np.float64)
     X = np.asarray(X, dtype=np.float64)
     if X.ndim != 3 or X.shape[0] != t.size:
         raise ValueError(f"X must have shape (T, N, 2) with T = len(t) = {t.size}; got {X.shape}")
-    b = turning_angles(X)
+    if series is None:
+        b, approach, theta = turning_angles(X), self_approach(X), unwrapped_orientation(X)
+    else:
+        b, approach, theta = series["turning_rad"], series["self_approach"], np.radians(series["theta_deg"])
     B = np.degrees(np.abs(b).sum(axis=-1))
     net = np.degrees(b.sum(axis=-1))
-    approach = self_approach(X)
-    aligned = np.abs(np.degrees(orientation(X))) < ALIGNED_DEG
+    aligned = np.abs(np.degrees(wrap_half_turn(theta))) < ALIGNED_DEG
 
     episodes = []
     for i0, i1 in _runs(B > RIGID_MAX_TURNING_DEG):
@@ -134,7 +137,7 @@ def classify(t, X, shear_rate: float | None = None) -> OrbitClass:
         return OrbitClass("rigid", f"total turning stays below {RIGID_MAX_TURNING_DEG:g} deg", evidence)
 
     # aligned with the flow again after a tumble that came after bending began
-    half_turns = count_tumbles(t, unwrapped_orientation(X)).times
+    half_turns = count_tumbles(t, theta).times
     after = half_turns[half_turns > episodes[0].start_time]
     late_aligned = aligned & (t > after[0]) if after.size else np.zeros_like(aligned)
     unrecovered = late_aligned & (B > NOT_RECOVERED_DEG)

@@ -15,7 +15,7 @@ import numpy as np
 from .orbits import classify
 from .shape import shape_series
 from .spectra import spectral_summary
-from .tumbling import count_tumbles, inclination_deg, jeffery_fit, time_at_angle, unwrapped_orientation
+from .tumbling import count_tumbles, inclination_deg, jeffery_fit, time_at_angle
 
 ANALYSIS_FILE = "analysis.json"
 JEFFERY_CLASSES = ("rigid", "springy")  # the Jeffery fit is made for near-rigid filaments only
@@ -27,9 +27,10 @@ def offset_ratio(mu: float, shear_rate: float, length: float, bending: float) ->
 
 
 def filament_series(t, X) -> dict[str, np.ndarray]:
-    """Every per-output series of one filament: the shape measures, theta unwrapped, alpha."""
+    """Every per-output series of one filament: the shape measures (theta unwrapped in time) and
+    alpha."""
     series = shape_series(X)
-    theta = unwrapped_orientation(X)
+    theta = np.unwrap(2 * np.radians(series["theta_deg"])) / 2  # a line is defined mod pi
     series["theta_deg"] = np.degrees(theta)
     series["alpha_deg"] = inclination_deg(theta)
     return series
@@ -41,7 +42,7 @@ def analyze_filament(t, X, *, shear_rate: float, mu: float | None = None, length
     t = np.asarray(t, dtype=np.float64)
     X = np.asarray(X, dtype=np.float64)
     s = series if series is not None else filament_series(t, X)
-    orbit = classify(t, X, shear_rate)
+    orbit = classify(t, X, shear_rate, series=s)
     tumbles = count_tumbles(t, np.radians(s["theta_deg"]))
     out = {
         "orbit_class": orbit.label,

@@ -139,10 +139,12 @@ def self_approach(X, gap_fraction: float = SELF_GAP_FRACTION) -> np.ndarray:
 
 
 def shape_series(X) -> dict[str, np.ndarray]:
-    """Every per-frame measure of X (T, N, 2), as arrays of length T (angles in degrees)."""
+    """Every per-frame measure of X (T, N, 2), as arrays of length T (angles in degrees), and the
+    turning angles themselves (``turning_rad``, (T, TURNING_SEGMENTS - 1))."""
     X = _points(X)
     b = turning_angles(X)
     return {
+        "turning_rad": b,
         "theta_deg": np.degrees(orientation(X)),
         "total_turning_deg": np.degrees(np.abs(b).sum(axis=-1)),
         "net_turning_deg": np.degrees(b.sum(axis=-1)),

@@ -17,17 +17,9 @@ EXIT_BAD_INPUT = 2
 
 
 def _load(run_dir: Path):
-    from ..config import SceneError
-    from ..io import load_run
+    from ..io import open_run_folder
 
-    if not (run_dir / "run.h5").exists() or not (run_dir / "scene.yaml").exists():
-        raise ValueError(f"{run_dir}: not a run folder (needs scene.yaml and run.h5, as python -m tibm writes)")
-    try:
-        return load_run(run_dir)
-    except SceneError as exc:
-        raise ValueError(f"{run_dir}/scene.yaml: {exc.problems[0]}") from None
-    except OSError as exc:
-        raise ValueError(f"{run_dir}/run.h5: unreadable ({exc})") from None
+    return open_run_folder(run_dir)
 
 
 def render_main(argv: list[str]) -> int:
