@@ -118,7 +118,7 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
     sweep_dir, out = Path(sweep_dir), Path(out)
     rows = _read_rows(sweep_dir)
     out.mkdir(parents=True, exist_ok=True)
-    md = [f"# The paper's study, regenerated from `{sweep_dir}`\n",
+    md = [f"# The paper's study, regenerated from `{sweep_dir}`\n\n",
           "Made by `python -m tibm study` from the sweep's dataset.csv and case folders; every number below is "
           "computed from them. The paper's values are quoted beside ours where it gives them.\n"]
     finished = [r for r in rows if r["status"] == "finished"]
@@ -126,7 +126,7 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
     n_done = len({r["case_id"] for r in finished})
     md.append(f"Cases: {n_cases}, finished {n_done}, failed or not run {n_cases - n_done}.\n")
 
-    md.append("\n## Orbit classes over G, L and Kb (Figs. 3-4)\n")
+    md.append("\n## Orbit classes over G, L and Kb (Figs. 3-4)\n\n")
     for p in class_maps(finished, out):
         md.append(_md_image(p, out, p.stem))
     counts = {f: {c: sum(1 for r in finished if r["filament"] == f and r["orbit_class"] == c) for c in CLASSES}
@@ -163,14 +163,14 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
         sections.append((f"C-shape beside complex at G = {g}, L = 0.3 (Fig. {fig})", f"fig{fig}", picks,
                          ("spectra_F1", "spectra_F2")))
     for title, folder, picks, shown in sections:
-        md.append(f"\n## {title}\n")
+        md.append(f"\n## {title}\n\n")
         written, missing = _figure_set(sweep_dir, finished, picks, out / folder)
         for name in shown:
             p = out / folder / f"{name}.png"
             if p.exists():
                 md.append(_md_image(p, out, name))
         if missing:
-            md.append("Not in this sweep: " + ", ".join(f"L = {a:g}, G = {b:g}, Kb = {c:g}" for a, b, c in missing) + ".\n")
+            md.append("\nNot in this sweep: " + ", ".join(f"L = {a:g}, G = {b:g}, Kb = {c:g}" for a, b, c in missing) + ".\n")
         tumbles = [(r["L"], r["G"], r["Kb"], r["filament"], r["tumbles"], r["orbit_class"]) for r in finished
                    if any(np.isclose(r["L"], a) and np.isclose(r["G"], b) and np.isclose(r["Kb"], c) for a, b, c in picks)]
         if tumbles:
@@ -180,7 +180,7 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
               "t = 2, and 4, 2, 1 for G = 32, 16, 8 at L = 0.1 (Kb = 0.025); our tumbles are half turns "
               "(passages through the vertical) over t = 3.\n")
 
-    md.append("\n## Predicting the orbit class (Table 2, Figs. 19-21)\n")
+    md.append("\n## Predicting the orbit class (Table 2, Figs. 19-21)\n\n")
     from .ml.data import DatasetError, load_dataset
     from .ml.report import run_ml
 
@@ -191,8 +191,9 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
         datasets = None
     if datasets:
         res = run_ml(datasets, out / "ml", repeats=repeats)
-        md.append(f"Samples per filament: {res['samples']}; classes with fewer than 2 samples are left out "
-                  f"({res['class_counts']}).\n\n")
+        md.append("Samples per class (classes with fewer than 2 samples would be left out): "
+                  + "; ".join(f"{f}: " + ", ".join(f"{c} {n}" for c, n in cc.items()) for f, cc in res["class_counts"].items())
+                  + ".\n\n")
         md.append("Paper's protocol (pooled 10-fold stratified CV, seed 1, inputs L, Kb, G scaled to [0, 1]); "
                   "ours beside the paper's:\n\n")
         md.append((out / "ml/table2.md").read_text())
@@ -209,7 +210,7 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
 
 
 def _discussion(res: dict, same: int, n_cases: int, finished: list[dict]) -> str:
-    lines = ["\n## Discussion\n"]
+    lines = ["\n## Discussion\n\n"]
     for f, best in sorted(res["saved_models"].items()):
         knn = res["paper_protocol"][f]["rows"]["KNN"]
         honest = [r for r in res["honest"] if r["filament"] == f]
@@ -223,7 +224,8 @@ def _discussion(res: dict, same: int, n_cases: int, finished: list[dict]) -> str
             f"honest model is {top['model']} on {top['features']}: {top['accuracy']:.3f} "
             f"[{top['accuracy_low']:.2f}, {top['accuracy_high']:.2f}], "
             + ("above" if top["accuracy_low"] > 0.889 else "not clearly above" if top["accuracy"] > 0.889 else "below")
-            + " the paper's best (0.889) once its interval is counted.\n")
+            + " the paper's best (0.889, on the paper's data) once its interval is counted; being the best of "
+            f"{len(honest)} configurations scored on the same folds, it is itself a little optimistic.\n")
     if same == n_cases and n_cases:
         lines.append(f"* F1 and F2 have the same class in all {n_cases} cases: in this set-up they are images of "
                      "each other under a half turn about the channel centre, so the paper's F1/F2 differences "

@@ -13,6 +13,8 @@ from pathlib import Path
 
 EXIT_BAD_INPUT = 2
 DEFAULT_OUT = Path("renders/ml")
+# the model of the committed study report: what predict uses until python -m tibm ml makes one
+STUDY_MODEL = Path("renders/sweep/paper-quick/report/ml/model.joblib")
 
 
 def ml_main(argv: list[str]) -> int:
@@ -66,10 +68,16 @@ def predict_main(argv: list[str]) -> int:
     p.add_argument("--bending", type=_positive("bending"), required=True, help="Kb")
     p.add_argument("--shear-rate", type=_positive("shear rate"), required=True, help="G")
     p.add_argument("--mu", type=_positive("mu"), default=10.0, help="viscosity (default 10)")
-    p.add_argument("--model", type=Path, default=DEFAULT_OUT / "model.joblib",
-                   help=f"saved model (default {DEFAULT_OUT}/model.joblib, written by python -m tibm ml)")
+    p.add_argument("--model", type=Path,
+                   help=f"saved model (default {DEFAULT_OUT}/model.joblib, written by python -m tibm ml, "
+                        f"else the committed study's {STUDY_MODEL})")
     args = p.parse_args(argv)
     import joblib
+
+    if args.model is None:
+        args.model = DEFAULT_OUT / "model.joblib"
+        if not args.model.exists() and STUDY_MODEL.exists():
+            args.model = STUDY_MODEL
 
     try:
         saved = joblib.load(args.model)

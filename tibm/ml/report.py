@@ -19,6 +19,7 @@ import csv
 import io
 import json
 import time
+import warnings
 from pathlib import Path
 
 import matplotlib
@@ -156,7 +157,9 @@ def fit_best(data: Dataset, honest: list[dict]) -> dict:
     mine = [r for r in honest if r["filament"] == data.filament]
     best = max(mine, key=lambda r: (round(r["accuracy"], 6), r["macro_f1"]))
     X = data.features(best["features"])
-    search = honest_search(best["model"], X.shape[1], data.present.size).fit(X, data.y)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # small classes in the inner folds, lbfgs iteration caps
+        search = honest_search(best["model"], X.shape[1], data.present.size).fit(X, data.y)
     fitted = getattr(search, "best_estimator_", search)
     return {"estimator": fitted, "features": best["features"], "model": best["model"],
             "params": getattr(search, "best_params_", {}), "cv_accuracy": best["accuracy"],
