@@ -19,11 +19,22 @@ Whatever happens, the run folder keeps every output written before the stop.
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from pathlib import Path
 
 EXIT_OK, EXIT_SCENE, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
 DEFAULT_ROOT = Path("renders")
+SUBCOMMANDS = {  # name: (module, function taking the remaining arguments)
+    "render": (".render.cli", "render_main"),
+    "figures": (".render.cli", "figures_main"),
+    "analyze": (".analysis.cli", "analyze_main"),
+    "sweep": (".sweep", "main"),
+    "ml": (".ml.cli", "ml_main"),
+    "predict": (".ml.cli", "predict_main"),
+    "study": (".study", "main"),
+    "bench": (".bench", "main"),
+}
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -42,38 +53,10 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["bench"]:
-        from .bench import main as bench_main
-
-        return bench_main(argv[1:])
-    if argv[:1] == ["render"]:
-        from .render.cli import render_main
-
-        return render_main(argv[1:])
-    if argv[:1] == ["figures"]:
-        from .render.cli import figures_main
-
-        return figures_main(argv[1:])
-    if argv[:1] == ["analyze"]:
-        from .analysis.cli import analyze_main
-
-        return analyze_main(argv[1:])
-    if argv[:1] == ["sweep"]:
-        from .sweep import main as sweep_main
-
-        return sweep_main(argv[1:])
-    if argv[:1] == ["ml"]:
-        from .ml.cli import ml_main
-
-        return ml_main(argv[1:])
-    if argv[:1] == ["predict"]:
-        from .ml.cli import predict_main
-
-        return predict_main(argv[1:])
-    if argv[:1] == ["study"]:
-        from .study import main as study_main
-
-        return study_main(argv[1:])
+    if argv[:1] and argv[0] in SUBCOMMANDS:
+        module, function = SUBCOMMANDS[argv[0]]
+        # imported on demand: a plain run does not load matplotlib, scikit-learn or dask
+        return getattr(importlib.import_module(module, __package__), function)(argv[1:])
     if argv[:1] == ["run"]:
         argv = argv[1:]
     args = _parser().parse_args(argv)
