@@ -194,6 +194,7 @@ def load_sweep(path, tier: str | None = None) -> Sweep:
 
 _RUNNING: set[subprocess.Popen] = set()
 _RUNNING_LOCK = threading.Lock()
+_STOPPING = threading.Event()  # set once the sweep stops its cases: whatever they exit with, no marker
 
 
 def _run_logged(cmd: list[str], log, cwd: Path | None = None) -> int:
@@ -209,6 +210,7 @@ def _run_logged(cmd: list[str], log, cwd: Path | None = None) -> int:
 
 def stop_running_cases() -> None:
     """Ctrl-C for every case process this process started (they stop after their step)."""
+    _STOPPING.set()
     with _RUNNING_LOCK:
         procs = list(_RUNNING)
     for p in procs:
@@ -241,14 +243,14 @@ def run_case(case_dir: str, arch: str | None = None) -> dict:
         cmd += ["--arch", arch]
     with open(case_dir / LOG_FILE, "w") as log:
         code = _run_logged(cmd, log)
-        if code in EXIT_INTERRUPTED:
+        if code in EXIT_INTERRUPTED or (code != 0 and _STOPPING.is_set()):
             return {"status": "interrupted", "exit_code": code, "skipped": False}
         message = ""
         if code == 0:
             log.flush()
             # figures per case on request later (python -m tibm analyze cases/*): they cost ~10 %
             acode = _run_logged([sys.executable, "-m", "tibm", "analyze", str(case_dir), "--no-figures"], log)
-            if acode in EXIT_INTERRUPTED:
+            if acode in EXIT_INTERRUPTED or (acode != 0 and _STOPPING.is_set()):
                 return {"status": "interrupted", "exit_code": acode, "skipped": False}
             status = "finished" if acode == 0 else "failed"
             message = "" if acode == 0 else f"analysis failed with exit status {acode} (see {LOG_FILE})"
@@ -298,6 +300,7 @@ def run_sweep(sweep: Sweep, out, executor: Executor, workers: int, arch: str | N
     Raises KeyboardInterrupt after stopping the running cases if interrupted (what finished keeps
     its marker)."""
     out = Path(out)
+    _STOPPING.clear()
     dirs = prepare(sweep, out)
     if retry_failed:
         for d in dirs:
