@@ -217,7 +217,7 @@ def bench_rigid(arch) -> list[dict]:
     """Near-rigid filament (phi = 1, Stokes, the Jeffery test's set-up): the time G t it takes to
     turn from 80 to 40 degrees, against the finest run (n = 80, dt = 7.5e-5)."""
     from .config import validate_scene
-    from .validation import orientation
+    from .analysis.shape import orientation
 
     rows = []
     for n in (20, 40, 80):

@@ -40,11 +40,3 @@ def jeffery_angle(gt, theta0, re):
     """Jeffery's orientation (radians, from the flow direction) after G t, starting at theta0."""
     psi0 = np.arctan(re * np.tan(theta0))
     return np.arctan(np.tan(psi0 - re * np.asarray(gt) / (re**2 + 1)) / re)
-
-
-def orientation(P):
-    """Principal-axis angle of a set of points (radians, in (-pi, pi]; a line is defined mod pi)."""
-    d = P - P.mean(axis=0)
-    _, V = np.linalg.eigh(d.T @ d)
-    e = V[:, -1]
-    return float(np.arctan2(e[1], e[0]))

@@ -25,7 +25,7 @@ turning, lobes, self-approach).
    rigid < springy < c-shape < s-shape < complex.
 
 The evidence (peak bending, recovery, lobes, self-approach, the episodes) goes with the label.
-Calibration: see ``CALIBRATION`` below and the README's analysis section.
+Calibration (the runs, their peak bending and the classes they got): the README's Analysis section.
 """
 
 from __future__ import annotations
@@ -47,8 +47,6 @@ NOT_RECOVERED_DEG = 30.0
 ALIGNED_DEG = 10.0
 MAX_EPISODE_STRAIN = 40.0
 SELF_CONTACT = 0.05
-
-CALIBRATION = """to be filled from the calibration runs"""
 
 
 @dataclass
