@@ -12,7 +12,8 @@ def test_bench_smoke(tmp_path):
     report = json.loads((tmp_path / "bench.json").read_text())
     step = report["step"]["rows"][0]
     assert step["grid"] == "32x8" and step["ms_per_step"] > 0 and step["ratio_to_laplacian"] > 0
-    assert set(step["parts_ms"]) >= {"advection", "viscous solve", "pressure", "IB coupling", "filament forces"}
+    assert set(step["parts_ms"]) >= {"advection", "FFTs (4 a stage)", "viscous + pressure solve (Fourier space)",
+                                     "IB spread + interpolation", "filament forces + implicit update", "output (amortised)"}
     assert {r["solver"] for r in report["pressure"]["rows"]} == {"fft", "cg", "jacobi"}
     assert all(r["relative_divergence"] < 1e-9 for r in report["pressure"]["rows"] if r["converged"])
     assert len(report["stability"]["rows"]) == 12 and (tmp_path / "stability_map.png").exists()

@@ -126,7 +126,6 @@ def test_scene_without_filaments_builds_no_ib_and_stokes_has_no_advection(scenes
 
     s = TwoStageIB(load_scene(scenes_dir / "verify/couette.yaml", ["fluid.model=stokes"]))
     assert not s.has_filaments and not hasattr(s, "ib") and not hasattr(s, "forces")
-    assert s.fu.shape == (1, 1)  # no force fields allocated
     assert not s.advection
 
 

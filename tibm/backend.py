@@ -33,6 +33,29 @@ def kernel_cache(builder):
     return cached
 
 
+def flat_arrays(kernel):
+    """Call ``kernel`` with every NumPy array argument flattened to 1-D (a view, C order).
+
+    Kernels index such arrays with compile-time row lengths (i * ny + j): a 2-D ndarray's
+    strides are run-time values that the generated code reloads at every access, which made
+    stencil kernels twice as slow here. A non-contiguous array would be copied by reshape and
+    the kernel's writes lost, so it is refused.
+    """
+
+    @functools.wraps(kernel)
+    def call(*args):
+        flat = []
+        for a in args:
+            if isinstance(a, np.ndarray):
+                if not a.flags.c_contiguous:
+                    raise ValueError("kernel arrays must be C-contiguous")
+                a = a.reshape(-1)
+            flat.append(a)
+        return kernel(*flat)
+
+    return call
+
+
 def init(arch: str = "cpu", precision: str = "f64") -> str:
     """Initialise Taichi; returns the architecture actually used ("cpu" or "cuda").
 

@@ -106,27 +106,25 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
     step = median_time(lambda: s.step(dt), steps)
     reps = max(20, steps // 2)
     t = lambda fn: median_time(fn, reps)  # noqa: E731
-    o = s.ops
-    rhs_args = (s.u, s.v, s._u_old, s._v_old, s.p, s.fu, s.fv, s._ru, s._rv, dt, 0.5, s.u_bottom, s.u_top)
-    stokes = operators.build(s.grid, s.nu, s.rho, advection=False, forcing=True)
-    rhs = t(lambda: o.momentum_rhs(*rhs_args))
+    grad_p = s.fluid.grad_p_in_rhs
+    rhs_args = (s.u, s.v, s._u_old, s._v_old, s._p_rhs, s._ru, s._rv, dt, 0.5, s.u_bottom, s.u_top, grad_p)
+    stokes = operators.build(s.grid, s.nu, s.rho, advection=False)
+    rhs = t(lambda: s.ops.momentum_rhs(*rhs_args))
     rhs_no_adv = t(lambda: stokes.momentum_rhs(*rhs_args))
+    fourier = s.fluid.solver  # the default scene (walls, fft) runs the fused Fourier-space stage
+    S = fourier.state.copy()
     scratch_u, scratch_v = s.u.copy(), s.v.copy()
-
-    def pressure():
-        np.copyto(scratch_u, s.u)
-        np.copyto(scratch_v, s.v)
-        s._remove_divergence(scratch_u, scratch_v)
-
-    copy_cost = t(lambda: (np.copyto(scratch_u, s.u), np.copyto(scratch_v, s.v)))
     parts = {
         "advection": 2 * max(rhs - rhs_no_adv, 0.0),
         "momentum rhs, rest": 2 * rhs_no_adv,
-        "viscous solve": 2 * t(lambda: s.spectral.helmholtz(s._ru, s._rv, 0.5 * dt * s.nu, scratch_u, scratch_v)),
-        "pressure": 2 * max(t(pressure) - copy_cost, 0.0),
-        "IB coupling": 2 * (t(lambda: s.ib.spread(s.X, s._F, s.fu, s.fv)) + t(lambda: s.ib.interpolate(s.X, s.u, s.v, s._U))),
-        "filament forces": 2 * (t(lambda: s.forces.forces(s.X, s._F))
-                                + t(lambda: s._implicit_update.displacement(s.X, s._U, dt, s._dX))),
+        "FFTs (4 a stage)": 2 * (t(lambda: fourier.forward(s._ru, s._rv, S))
+                                 + t(lambda: fourier.inverse(S, scratch_u, scratch_v))),
+        "viscous + pressure solve (Fourier space)": 2 * t(lambda: fourier.solve_in_fourier(S, dt, 0.5)),
+        "IB spread + interpolation": 2 * t(lambda: s.ib.spread_add(s.X, s._F, s._ru, s._rv, 0.0))
+        + t(lambda: s.ib.interpolate(s.X, s.u, s.v, s._U))
+        + t(lambda: s.ib.interpolate_mean(s.X, s._u_old, s._v_old, s.u, s.v, s._U)),
+        "filament forces + implicit update": 2 * (t(lambda: s.forces.forces(s.X, s._F))
+                                                  + t(lambda: s._implicit_update.displacement(s.X, s._U, dt, s._dX))),
     }
     parts["other (copies, Python)"] = max(step - sum(parts.values()), 0.0)
     out_cost = median_time(lambda: sim.record(None), 20)
@@ -154,11 +152,11 @@ def bench_pressure(nx, ny, arch, precision) -> list[dict]:
         s = TwoStageIB(scene, arch=arch)
         s.u[...], s.v[...] = u0, v0
         t0 = time.perf_counter()
-        s._remove_divergence(s.u, s.v)
+        s.remove_divergence(s.u, s.v)
         wall = time.perf_counter() - t0
         if name == "fft":  # a second, warm solve for the time
             s.u[...], s.v[...] = u0, v0
-            wall = median_time(lambda: (np.copyto(s.u, u0), np.copyto(s.v, v0), s._remove_divergence(s.u, s.v)), 20)
+            wall = median_time(lambda: (np.copyto(s.u, u0), np.copyto(s.v, v0), s.remove_divergence(s.u, s.v)), 20)
         rel = s.max_divergence() / (s.max_speed() / s.grid.h)
         info = s.pressure_solver.info
         rows.append({"grid": f"{nx}x{ny}", "solver": name, "ms": 1e3 * wall, "relative_divergence": rel,

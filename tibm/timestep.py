@@ -28,7 +28,11 @@ Eqs. 12-23 follow. Where we depart from the paper's text, and why:
   and interpolating at the same points keeps S = J^T, and the midpoint rule is what makes
   the Lagrangian update second order.
 Both Helmholtz problems have the same coefficient, tau theta nu = nu dt / 2, so one set of
-spectral factors serves both stages. With ``ib.coupling: explicit`` the filament forces are
+factors serves both stages. In the channel with the direct pressure solve (the default) each
+stage's Helmholtz solves and projection run fused in Fourier space (:class:`FourierFluid`,
+:mod:`tibm.fluid.fourier`): two forward and two inverse FFTs and one kernel; otherwise they
+run one after the other (:class:`SplitFluid`), which is also the reference the fused stage is
+tested against. The IB force is spread straight into the momentum right-hand side. With ``ib.coupling: explicit`` the filament forces are
 explicit, stable for dt below about 8 mu h^3 / (pi^3 Kb) and 8 mu h / (pi Ks) (numerics.md,
 section 2); the default linearly implicit update damps the stiff modes instead (c: a measured
 local mobility, K = -dF/dX), which lets the stiffest sweep case run at dt = 1e-4.
@@ -42,6 +46,7 @@ from .backend import real_dtype
 from .config import Scene
 from .fluid import operators
 from .fluid.pressure import make_pressure_solver
+from .fluid.fourier import FourierChannelSolver
 from .fluid.spectral import SpectralSolver
 from .grid import Grid
 from .ib import delta as delta_kernels
@@ -49,10 +54,59 @@ from .ib import filament, implicit, transfer
 from .validation import taylor_green
 
 
+class SplitFluid:
+    """The stage's solves one after the other in physical space: Helmholtz, then projection.
+
+    The viscous solve is direct (:mod:`tibm.fluid.spectral`); the projection uses the scene's
+    pressure solver (``fft``, ``cg`` or ``jacobi``). Used for ``solver.pressure: cg | jacobi``
+    and for periodic y; p is held at the cell centres.
+    """
+
+    grad_p_in_rhs = True  # momentum_rhs takes -G p / rho from self.p
+
+    def __init__(self, stepper: "TwoStageIB"):
+        self.s = stepper
+        self.p = np.zeros(stepper.grid.p_shape, dtype=stepper.dtype)
+
+    def solve(self, ru, rv, tau: float, theta: float, u, v):
+        s = self.s
+        s.spectral.helmholtz(ru, rv, tau * theta * s.nu, u, v)
+        self.p += (s.rho / tau) * s.remove_divergence(u, v)
+
+    def response(self, ru, rv, tau: float, u, v):
+        self.s.spectral.helmholtz(ru, rv, tau * self.s.nu, u, v)
+        self.s.remove_divergence(u, v)
+
+    def pressure(self) -> np.ndarray:
+        return self.p
+
+    def add_pressure(self, dp: np.ndarray):
+        self.p += dp
+
+
+class FourierFluid:
+    """The stage's viscous solve and projection fused in Fourier space (walls + ``fft``).
+
+    :class:`tibm.fluid.fourier.FourierChannelSolver`: two forward and two inverse real FFTs
+    and one kernel per stage; p is held in Fourier space.
+    """
+
+    grad_p_in_rhs = False  # the Fourier-space solver adds -G p / rho itself
+
+    def __init__(self, stepper: "TwoStageIB"):
+        self.solver = FourierChannelSolver(stepper.grid, stepper.nu, stepper.rho)
+        self.solve = self.solver.solve
+        self.response = self.solver.response
+        self.pressure = self.solver.pressure
+        self.add_pressure = self.solver.add_pressure
+
+
 class TwoStageIB:
     """Fluid + filaments state and the step that advances it. Built from a scene."""
 
-    def __init__(self, scene: Scene, arch: str = "cpu"):
+    def __init__(self, scene: Scene, arch: str = "cpu", fused: bool | None = None):
+        """fused: None picks by the scene (the Fourier-space stage for walls + fft); False forces
+        the split solves (the reference the fused stage is tested against)."""
         self.scene = scene
         self.grid = g = Grid.from_scene(scene)
         self.dtype = real_dtype(scene.backend.precision)
@@ -62,18 +116,24 @@ class TwoStageIB:
         self.has_filaments = len(scene.filaments) > 0
         self.advection = scene.fluid.model == "navier-stokes"
 
-        self.ops = operators.build(g, self.nu, self.rho, self.advection, self.has_filaments)
+        self.ops = operators.build(g, self.nu, self.rho, self.advection)
         self.spectral = SpectralSolver(g)
         self.pressure_solver = make_pressure_solver(
             scene.solver.pressure, g, self.spectral, scene.solver.tolerance, scene.solver.max_iterations
         )
+        can_fuse = g.walls and scene.solver.pressure == "fft"
+        if fused and not can_fuse:
+            raise ValueError("the fused Fourier-space stage needs walls in y and solver.pressure: fft")
+        fused = can_fuse if fused is None else fused
+        self.fluid = FourierFluid(self) if fused else SplitFluid(self)
 
         z = lambda shape: np.zeros(shape, dtype=self.dtype)  # noqa: E731
-        self.u, self.v, self.p = z(g.u_shape), z(g.v_shape), z(g.p_shape)
+        self.u, self.v = z(g.u_shape), z(g.v_shape)
         self._u_old, self._v_old = z(g.u_shape), z(g.v_shape)
         self._ru, self._rv = z(g.u_shape), z(g.v_shape)
-        self._u_half, self._v_half = z(g.u_shape), z(g.v_shape)
         self._div = z(g.p_shape)
+        # the pressure momentum_rhs reads: the split solver's; unread with the fused one
+        self._p_rhs = self.fluid.p if isinstance(self.fluid, SplitFluid) else self._div
         self.t, self.step_count = 0.0, 0
         self._init_flow()
 
@@ -82,18 +142,15 @@ class TwoStageIB:
             self.forces = filament.build(self.layout)
             ti_delta, _ = delta_kernels.get(scene.ib.delta)
             self.ib = transfer.build(g, ti_delta)
-            self.fu, self.fv = z(g.u_shape), z(g.v_shape)
             self._X_half = np.empty_like(self.X)
             self._F = np.empty_like(self.X)
             self._U = np.empty_like(self.X)
-            self._u_mid, self._v_mid = z(g.u_shape), z(g.v_shape)
             self._dX = np.empty_like(self.X)
             self.implicit = scene.ib.coupling == "implicit"
             self._implicit_update = None  # built at the first step, when dt is known
             self._implicit_dt = None
         else:
             self.layout = None
-            self.fu = self.fv = np.zeros((1, 1), dtype=self.dtype)  # unused: forcing compiled out
 
     def _init_flow(self):
         g, flow = self.grid, self.scene.flow
@@ -108,24 +165,33 @@ class TwoStageIB:
         if g.walls:
             self.v[:, 0] = self.v[:, -1] = 0.0
 
+    @property
+    def p(self) -> np.ndarray:
+        """The pressure at the cell centres."""
+        return self.fluid.pressure()
+
     # -- parts --------------------------------------------------------------------------
-    def _fluid_stage(self, u_adv, v_adv, tau: float, theta: float):
-        """u* from the momentum equation, then the projection; updates self.u, self.v, self.p."""
-        ops = self.ops
-        ops.momentum_rhs(
-            u_adv, v_adv, self._u_old, self._v_old, self.p, self.fu, self.fv,
-            self._ru, self._rv, tau, theta, self.u_bottom, self.u_top,
+    def _fluid_stage(self, u_adv, v_adv, X, tau: float, theta: float):
+        """u* from the momentum equation (force spread from X), then the projection.
+
+        Updates self.u, self.v and the pressure. u_adv, v_adv may be self.u, self.v: they are
+        read into the right-hand side before the solve overwrites them.
+        """
+        self.ops.momentum_rhs(
+            u_adv, v_adv, self._u_old, self._v_old, self._p_rhs, self._ru, self._rv,
+            tau, theta, self.u_bottom, self.u_top, self.fluid.grad_p_in_rhs,
         )
-        self.spectral.helmholtz(self._ru, self._rv, tau * theta * self.nu, self.u, self.v)
-        self.project(tau)
+        if X is not None:
+            self.forces.forces(X, self._F)
+            self.ib.spread_add(X, self._F, self._ru, self._rv, tau / self.rho)
+        self.fluid.solve(self._ru, self._rv, tau, theta, self.u, self.v)
 
     def project(self, tau: float):
-        """u <- u - G psi with D G psi = D u; p <- p + rho psi / tau."""
-        psi = self._remove_divergence(self.u, self.v)
-        self.p += (self.rho / tau) * psi
+        """u <- u - G psi with D G psi = D u; p <- p + rho psi / tau (the scene's pressure solver)."""
+        self.fluid.add_pressure((self.rho / tau) * self.remove_divergence(self.u, self.v))
 
-    def _remove_divergence(self, u, v) -> np.ndarray:
-        """u <- u - G psi with D G psi = D u, in place; returns psi."""
+    def remove_divergence(self, u, v) -> np.ndarray:
+        """u <- u - G psi with D G psi = D u, in place, by the scene's pressure solver; returns psi."""
         self.ops.divergence(u, v, self._div)
         psi = self.pressure_solver.solve(self._div).astype(self.dtype, copy=False)
         self.ops.subtract_gradient(u, v, psi)
@@ -142,8 +208,8 @@ class TwoStageIB:
         density because neighbouring points within a kernel width push the same fluid.
         """
         g, tau = self.grid, 0.5 * dt
-        fu, fv = np.zeros(g.u_shape, self.dtype), np.zeros(g.v_shape, self.dtype)
-        u, v = np.zeros_like(fu), np.zeros_like(fv)
+        ru, rv = np.zeros(g.u_shape, self.dtype), np.zeros(g.v_shape, self.dtype)
+        u, v = np.zeros_like(ru), np.zeros_like(rv)
         best = 0.0
         for f in range(self.layout.n_filaments):
             s, n = self.layout.start[f], self.layout.count[f]
@@ -155,9 +221,10 @@ class TwoStageIB:
             for d in range(2):
                 F = np.zeros_like(X)
                 F[:, d] = 1.0
-                self.ib.spread(X, F, fu, fv)
-                self.spectral.helmholtz(fu * (tau / self.rho), fv * (tau / self.rho), tau * self.nu, u, v)
-                self._remove_divergence(u, v)
+                ru[...] = 0.0
+                rv[...] = 0.0
+                self.ib.spread_add(X, F, ru, rv, tau / self.rho)
+                self.fluid.response(ru, rv, tau, u, v)
                 self.ib.interpolate(X, u, v, U)
                 best = max(best, float(U[centre, d]))
         return best
@@ -171,10 +238,6 @@ class TwoStageIB:
             np.multiply(U, tau, out=self._dX)
             np.add(X_from, self._dX, out=out)
 
-    def _spread_forces(self, X):
-        self.forces.forces(X, self._F)
-        self.ib.spread(X, self._F, self.fu, self.fv)
-
     # -- the step -----------------------------------------------------------------------
     def step(self, dt: float):
         np.copyto(self._u_old, self.u)
@@ -187,23 +250,15 @@ class TwoStageIB:
             self._implicit_dt = dt
 
         # stage 1: to n + 1/2
-        if fil:
-            self._spread_forces(self.X)
-        self._fluid_stage(self._u_old, self._v_old, half, 1.0)
+        self._fluid_stage(self._u_old, self._v_old, self.X if fil else None, half, 1.0)
         if fil:
             self.ib.interpolate(self.X, self.u, self.v, self._U)
             self._advance_points(self.X, self.X, self._U, half, self._X_half)
-            self._spread_forces(self._X_half)
 
-        # stage 2: to n + 1, advected by u^{n+1/2}
-        np.copyto(self._u_half, self.u)
-        np.copyto(self._v_half, self.v)
-        self._fluid_stage(self._u_half, self._v_half, dt, 0.5)
-        if fil:
-            np.add(self._u_old, self.u, out=self._u_mid)
-            np.add(self._v_old, self.v, out=self._v_mid)
-            self.ib.interpolate(self._X_half, self._u_mid, self._v_mid, self._U)
-            self._U *= 0.5  # J(X^{n+1/2}) (u^n + u^{n+1}) / 2
+        # stage 2: to n + 1, advected by u^{n+1/2} (self.u, read before it is overwritten)
+        self._fluid_stage(self.u, self.v, self._X_half if fil else None, dt, 0.5)
+        if fil:  # J(X^{n+1/2}) (u^n + u^{n+1}) / 2
+            self.ib.interpolate_mean(self._X_half, self._u_old, self._v_old, self.u, self.v, self._U)
             self._advance_points(self.X, self._X_half, self._U, dt, self.X)
         self.t += dt
         self.step_count += 1

@@ -11,7 +11,8 @@ two u's above and below, v from the two v's left and right). The viscous Laplaci
 so that the wall value is the average of the two.
 
 Kernels take NumPy arrays (``ti.types.ndarray``: zero-copy on the CPU backend). Terms a scene
-does not use (advection for Stokes flow, the IB force) are compiled out with ``ti.static``.
+does not use (advection for Stokes flow) are compiled out with ``ti.static``; the IB force is
+spread straight into the right-hand side by :mod:`tibm.ib.transfer`.
 Each kernel is built by :func:`build` for one grid, so sizes and spacings are constants.
 """
 
@@ -25,10 +26,10 @@ from ..grid import Grid
 
 
 @backend.kernel_cache
-def build(grid: Grid, nu: float, rho: float, advection: bool, forcing: bool) -> SimpleNamespace:
+def build(grid: Grid, nu: float, rho: float, advection: bool) -> SimpleNamespace:
     """Compile-time-specialised fluid kernels for ``grid``.
 
-    nu = mu / rho. ``advection`` False drops N (Stokes); ``forcing`` False drops the IB force.
+    nu = mu / rho. ``advection`` False drops N (Stokes).
     """
     SERIAL = backend.serial_loops()
     nx, ny = grid.nx, grid.ny
@@ -41,12 +42,26 @@ def build(grid: Grid, nu: float, rho: float, advection: bool, forcing: bool) -> 
     v_lo, v_hi = (1, ny) if walls else (0, ny)  # rows of v that are unknowns
 
     # -- pointwise accessors with the boundary conditions -----------------------------
+    # Arrays come in flattened (C order; backend.flat_arrays) and are indexed through cu/cv
+    # with the row lengths as compile-time constants: measured here, a two-array 5-point
+    # stencil at 512x128 took 0.47 ms on 2-D ndarrays and 0.22 ms flattened (a 2-D ndarray's
+    # strides are run-time values, reloaded at every access).
     # Stencils reach one cell past the edges. ``edge`` (compile time) says whether a cell may
     # be at one: interior cells index directly; edge cells wrap (x, periodic y) and use the
     # ghost row (walls) through selects. Splitting the loops so keeps the interior loop free of
     # index arithmetic. Loops are nested (i outer: parallel on a GPU, serial on the CPU):
     # a flattened ti.ndrange pays a division per cell (measured here: a 5-point stencil at
     # 512x128 on ndarrays, 369 us flattened, 222 us nested).
+    @ti.func
+    def cu(i, j):
+        """Flat index of (i, j) in a u- or p-shaped array, (nx, ny) in C order."""
+        return i * ny + j
+
+    @ti.func
+    def cv(i, j):
+        """Flat index of (i, j) in a v- or corner-shaped array, (nx, nyv) in C order."""
+        return i * nyv + j
+
     @ti.func
     def wrap(i, n: ti.template()):
         return ti.select(i < 0, i + n, ti.select(i >= n, i - n, i))
@@ -55,23 +70,23 @@ def build(grid: Grid, nu: float, rho: float, advection: bool, forcing: bool) -> 
     def U(u: ti.template(), i, j, ub, ut, edge: ti.template()):
         val = 0.0
         if ti.static(not edge):
-            val = u[i, j]
+            val = u[cu(i, j)]
         elif ti.static(walls):
-            val = u[wrap(i, nx), ti.min(ti.max(j, 0), ny - 1)]
+            val = u[cu(wrap(i, nx), ti.min(ti.max(j, 0), ny - 1))]
             val = ti.select(j < 0, 2.0 * ub - val, ti.select(j >= ny, 2.0 * ut - val, val))
         else:
-            val = u[wrap(i, nx), wrap(j, ny)]
+            val = u[cu(wrap(i, nx), wrap(j, ny))]
         return val
 
     @ti.func
     def V(v: ti.template(), i, j, edge: ti.template()):
         val = 0.0
         if ti.static(not edge):
-            val = v[i, j]
+            val = v[cv(i, j)]
         elif ti.static(walls):
-            val = v[wrap(i, nx), j]  # rows 0 and ny hold the walls' v = 0; stencils stay within 0..ny
+            val = v[cv(wrap(i, nx), j)]  # rows 0 and ny hold the walls' v = 0; stencils stay within 0..ny
         else:
-            val = v[wrap(i, nx), wrap(j, ny)]
+            val = v[cv(wrap(i, nx), wrap(j, ny))]
         return val
 
     @ti.func
@@ -124,40 +139,38 @@ def build(grid: Grid, nu: float, rho: float, advection: bool, forcing: bool) -> 
 
     @ti.func
     def u_rhs(u_adv: ti.template(), v_adv: ti.template(), u_old: ti.template(), p: ti.template(),
-              fu: ti.template(), ru: ti.template(), i, j, tau, theta: ti.template(), ub, ut, e: ti.template()):
-        r = u_old[i, j]
+              ru: ti.template(), i, j, tau, theta: ti.template(), ub, ut, e: ti.template(), grad_p: ti.template()):
+        r = u_old[cu(i, j)]
         if ti.static(theta < 1.0):  # Crank-Nicolson: the explicit half of the viscous term
             r += tau * (1.0 - theta) * nu * lap_u(u_old, i, j, ub, ut, e)
-        im = i - 1
-        if ti.static(e):
-            im = wrap(i - 1, nx)
-        r -= tau * inv_rho * (p[i, j] - p[im, j]) * inv_dx
+        if ti.static(grad_p):
+            im = i - 1
+            if ti.static(e):
+                im = wrap(i - 1, nx)
+            r -= tau * inv_rho * (p[cu(i, j)] - p[cu(im, j)]) * inv_dx
         if ti.static(advection):
             r -= tau * adv_u(u_adv, v_adv, i, j, ub, ut, e)
-        if ti.static(forcing):
-            r += tau * inv_rho * fu[i, j]
         if ti.static(walls and e):
             if j == 0:
                 r += tau * theta * nu * 2.0 * ub * inv_dy2
             if j == ny - 1:
                 r += tau * theta * nu * 2.0 * ut * inv_dy2
-        ru[i, j] = r
+        ru[cu(i, j)] = r
 
     @ti.func
     def v_rhs(u_adv: ti.template(), v_adv: ti.template(), v_old: ti.template(), p: ti.template(),
-              fv: ti.template(), rv: ti.template(), i, j, tau, theta: ti.template(), ub, ut, e: ti.template()):
-        r = v_old[i, j]
+              rv: ti.template(), i, j, tau, theta: ti.template(), ub, ut, e: ti.template(), grad_p: ti.template()):
+        r = v_old[cv(i, j)]
         if ti.static(theta < 1.0):
             r += tau * (1.0 - theta) * nu * lap_v(v_old, i, j, e)
-        jp, jm = j, j - 1
-        if ti.static(e and not walls):
-            jp, jm = wrap(j, ny), wrap(j - 1, ny)
-        r -= tau * inv_rho * (p[i, jp] - p[i, jm]) * inv_dy
+        if ti.static(grad_p):
+            jp, jm = j, j - 1
+            if ti.static(e and not walls):
+                jp, jm = wrap(j, ny), wrap(j - 1, ny)
+            r -= tau * inv_rho * (p[cu(i, jp)] - p[cu(i, jm)]) * inv_dy
         if ti.static(advection):
             r -= tau * adv_v(u_adv, v_adv, i, j, ub, ut, e)
-        if ti.static(forcing):
-            r += tau * inv_rho * fv[i, j]
-        rv[i, j] = r
+        rv[cv(i, j)] = r
 
     # -- kernels ----------------------------------------------------------------------
     # v's unknown rows: with walls 1..ny-1, whose stencils never leave 0..ny (no y edge)
@@ -166,66 +179,66 @@ def build(grid: Grid, nu: float, rho: float, advection: bool, forcing: bool) -> 
 
     @ti.kernel
     def momentum_rhs(
-        u_adv: ti.types.ndarray(), v_adv: ti.types.ndarray(),
-        u_old: ti.types.ndarray(), v_old: ti.types.ndarray(),
-        p: ti.types.ndarray(), fu: ti.types.ndarray(), fv: ti.types.ndarray(),
-        ru: ti.types.ndarray(), rv: ti.types.ndarray(),
-        tau: float, theta: ti.template(), ub: float, ut: float,
+        u_adv: ti.types.ndarray(ndim=1), v_adv: ti.types.ndarray(ndim=1),
+        u_old: ti.types.ndarray(ndim=1), v_old: ti.types.ndarray(ndim=1),
+        p: ti.types.ndarray(ndim=1), ru: ti.types.ndarray(ndim=1), rv: ti.types.ndarray(ndim=1),
+        tau: float, theta: ti.template(), ub: float, ut: float, grad_p: ti.template(),
     ):
-        """r = u_old + tau [-N(u_adv) - G p / rho + f / rho + (1 - theta) nu L u_old]
-               + tau theta nu b_wall,
-        the right-hand side of (I - tau theta nu L_hom) u* = r. theta (1: backward Euler,
-        1/2: Crank-Nicolson) is a compile-time constant."""
+        """r = u_old + tau [-N(u_adv) - G p / rho + (1 - theta) nu L u_old] + tau theta nu b_wall,
+        the right-hand side of (I - tau theta nu L_hom) u* = r less the IB force term, which
+        is spread into r after. theta (1: backward Euler, 1/2: Crank-Nicolson) and grad_p
+        (False: the -G p / rho term is left to the Fourier-space solver, which holds p) are
+        compile-time constants."""
         ti.loop_config(serialize=SERIAL)
         for i in range(1, nx - 1):
             for j in range(1, ny - 1):
-                u_rhs(u_adv, v_adv, u_old, p, fu, ru, i, j, tau, theta, ub, ut, False)
+                u_rhs(u_adv, v_adv, u_old, p, ru, i, j, tau, theta, ub, ut, False, grad_p)
         ti.loop_config(serialize=SERIAL)
         for k in range(2 * ny + 2 * (nx - 2)):
             i, j = edge_cell(k, ny, 0)
-            u_rhs(u_adv, v_adv, u_old, p, fu, ru, i, j, tau, theta, ub, ut, True)
+            u_rhs(u_adv, v_adv, u_old, p, ru, i, j, tau, theta, ub, ut, True, grad_p)
         ti.loop_config(serialize=SERIAL)
         for i in range(1, nx - 1):
             for j in range(v_lo + v_rim_rows, v_hi - v_rim_rows):
-                v_rhs(u_adv, v_adv, v_old, p, fv, rv, i, j, tau, theta, ub, ut, False)
+                v_rhs(u_adv, v_adv, v_old, p, rv, i, j, tau, theta, ub, ut, False, grad_p)
         ti.loop_config(serialize=SERIAL)
         for k in range(2 * v_rows + (0 if walls else 2 * (nx - 2))):
             i, j = edge_cell(k, v_rows, v_lo)
-            v_rhs(u_adv, v_adv, v_old, p, fv, rv, i, j, tau, theta, ub, ut, True)
+            v_rhs(u_adv, v_adv, v_old, p, rv, i, j, tau, theta, ub, ut, True, grad_p)
 
     @ti.kernel
-    def divergence(u: ti.types.ndarray(), v: ti.types.ndarray(), out: ti.types.ndarray()):
+    def divergence(u: ti.types.ndarray(ndim=1), v: ti.types.ndarray(ndim=1), out: ti.types.ndarray(ndim=1)):
         """(D u)_ij = (u_{i+1,j} - u_ij)/dx + (v_{i,j+1} - v_ij)/dy at cell centres."""
         ti.loop_config(serialize=SERIAL)
         for i in range(nx):
             for j in range(ny):
-                out[i, j] = (u[wrap(i + 1, nx), j] - u[i, j]) * inv_dx + (V(v, i, j + 1, True) - V(v, i, j, True)) * inv_dy
+                out[cu(i, j)] = (u[cu(wrap(i + 1, nx), j)] - u[cu(i, j)]) * inv_dx + (V(v, i, j + 1, True) - V(v, i, j, True)) * inv_dy
 
     @ti.kernel
-    def subtract_gradient(u: ti.types.ndarray(), v: ti.types.ndarray(), phi: ti.types.ndarray()):
+    def subtract_gradient(u: ti.types.ndarray(ndim=1), v: ti.types.ndarray(ndim=1), phi: ti.types.ndarray(ndim=1)):
         """u -= G phi on the faces that are unknowns (not on the walls)."""
         ti.loop_config(serialize=SERIAL)
         for i in range(nx):
             for j in range(ny):
-                u[i, j] -= (phi[i, j] - phi[wrap(i - 1, nx), j]) * inv_dx
+                u[cu(i, j)] -= (phi[cu(i, j)] - phi[cu(wrap(i - 1, nx), j)]) * inv_dx
         ti.loop_config(serialize=SERIAL)
         for i in range(nx):
             for j in range(v_lo, v_hi):
-                v[i, j] -= (phi[i, wrap(j, ny)] - phi[i, wrap(j - 1, ny)]) * inv_dy
+                v[cv(i, j)] -= (phi[cu(i, wrap(j, ny))] - phi[cu(i, wrap(j - 1, ny))]) * inv_dy
 
     @ti.kernel
-    def vorticity(u: ti.types.ndarray(), v: ti.types.ndarray(), out: ti.types.ndarray(), ub: float, ut: float):
+    def vorticity(u: ti.types.ndarray(ndim=1), v: ti.types.ndarray(ndim=1), out: ti.types.ndarray(ndim=1), ub: float, ut: float):
         """omega = dv/dx - du/dy at the corners (i dx, j dy)."""
         ti.loop_config(serialize=SERIAL)
         for i in range(nx):
             for j in range(nyv):
-                out[i, j] = (V(v, i, j, True) - V(v, i - 1, j, True)) * inv_dx - (
+                out[cv(i, j)] = (V(v, i, j, True) - V(v, i - 1, j, True)) * inv_dx - (
                     U(u, i, j, ub, ut, True) - U(u, i, j - 1, ub, ut, True)
                 ) * inv_dy
 
     return SimpleNamespace(
-        momentum_rhs=momentum_rhs,
-        divergence=divergence,
-        subtract_gradient=subtract_gradient,
-        vorticity=vorticity,
+        momentum_rhs=backend.flat_arrays(momentum_rhs),
+        divergence=backend.flat_arrays(divergence),
+        subtract_gradient=backend.flat_arrays(subtract_gradient),
+        vorticity=backend.flat_arrays(vorticity),
     )

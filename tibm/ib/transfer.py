@@ -39,9 +39,10 @@ def build(grid: Grid, delta) -> SimpleNamespace:
     dx, dy = grid.dx, grid.dy
     walls = grid.walls
     inv_area = 1.0 / (dx * dy)
-    # (x offset, y offset, first valid row, last valid row) for the u and v nodes, in cells
-    U_NODES = (0.0, 0.5, 0, ny - 1)
-    V_NODES = (0.5, 0.0, 1, ny - 1) if walls else (0.5, 0.0, 0, ny - 1)
+    # (x offset, y offset, first valid row, last valid row, row length of the array) for the
+    # u and v nodes, in cells; arrays come in flattened (backend.flat_arrays)
+    U_NODES = (0.0, 0.5, 0, ny - 1, ny)
+    V_NODES = (0.5, 0.0, 1, ny - 1, ny + 1) if walls else (0.5, 0.0, 0, ny - 1, ny)
 
     @ti.func
     def row(j, lo: ti.template(), hi: ti.template()):
@@ -55,55 +56,78 @@ def build(grid: Grid, delta) -> SimpleNamespace:
         return out
 
     @ti.func
-    def spread_point(f: ti.template(), xk, yk, value, nodes: ti.template()):
+    def stencil(xk, yk, nodes: ti.template()):
+        """First node (i0, j0) of the 4 x 4 stencil around (xk, yk) and the 1-D weights."""
         sx = xk / dx - nodes[0]
         sy = yk / dy - nodes[1]
         i0 = int(ti.floor(sx)) - 1
         j0 = int(ti.floor(sy)) - 1
+        wx = ti.Vector([delta(sx - (i0 + a)) for a in ti.static(range(4))])
+        wy = ti.Vector([delta(sy - (j0 + b)) for b in ti.static(range(4))])
+        return i0, j0, wx, wy
+
+    @ti.func
+    def spread_point(f: ti.template(), xk, yk, value, nodes: ti.template()):
+        i0, j0, wx, wy = stencil(xk, yk, nodes)
         for b in ti.static(range(4)):
             jj = row(j0 + b, nodes[2], nodes[3])
             if jj >= 0:
-                wy = delta(sy - (j0 + b))
                 for a in ti.static(range(4)):
                     ii = ((i0 + a) % nx + nx) % nx
-                    f[ii, jj] += value * wy * delta(sx - (i0 + a)) * inv_area
+                    f[ii * nodes[4] + jj] += value * wy[b] * wx[a] * inv_area
 
     @ti.func
     def interp_point(f: ti.template(), xk, yk, nodes: ti.template()):
-        sx = xk / dx - nodes[0]
-        sy = yk / dy - nodes[1]
-        i0 = int(ti.floor(sx)) - 1
-        j0 = int(ti.floor(sy)) - 1
+        i0, j0, wx, wy = stencil(xk, yk, nodes)
         acc = 0.0
         for b in ti.static(range(4)):
             jj = row(j0 + b, nodes[2], nodes[3])
             if jj >= 0:
-                wy = delta(sy - (j0 + b))
                 for a in ti.static(range(4)):
                     ii = ((i0 + a) % nx + nx) % nx
-                    acc += f[ii, jj] * wy * delta(sx - (i0 + a))
+                    acc += f[ii * nodes[4] + jj] * wy[b] * wx[a]
         return acc
 
     @ti.kernel
     def spread(X: ti.types.ndarray(), F: ti.types.ndarray(), fu: ti.types.ndarray(), fv: ti.types.ndarray()):
         """fu, fv <- S F (overwritten)."""
         ti.loop_config(serialize=SERIAL)
-        for i, j in ti.ndrange(fu.shape[0], fu.shape[1]):
-            fu[i, j] = 0.0
+        for k in range(fu.shape[0]):
+            fu[k] = 0.0
         ti.loop_config(serialize=SERIAL)
-        for i, j in ti.ndrange(fv.shape[0], fv.shape[1]):
-            fv[i, j] = 0.0
+        for k in range(fv.shape[0]):
+            fv[k] = 0.0
         ti.loop_config(serialize=SERIAL)
-        for k in range(X.shape[0]):
-            spread_point(fu, X[k, 0], X[k, 1], F[k, 0], ti.static(U_NODES))
-            spread_point(fv, X[k, 0], X[k, 1], F[k, 1], ti.static(V_NODES))
+        for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
+            spread_point(fu, X[2 * k], X[2 * k + 1], F[2 * k], ti.static(U_NODES))
+            spread_point(fv, X[2 * k], X[2 * k + 1], F[2 * k + 1], ti.static(V_NODES))
+
+    @ti.kernel
+    def spread_add(X: ti.types.ndarray(), F: ti.types.ndarray(), fu: ti.types.ndarray(), fv: ti.types.ndarray(),
+                   scale: float):
+        """fu, fv <- fu, fv + scale S F (the force term added to a momentum right-hand side)."""
+        ti.loop_config(serialize=SERIAL)
+        for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
+            spread_point(fu, X[2 * k], X[2 * k + 1], scale * F[2 * k], ti.static(U_NODES))
+            spread_point(fv, X[2 * k], X[2 * k + 1], scale * F[2 * k + 1], ti.static(V_NODES))
 
     @ti.kernel
     def interpolate(X: ti.types.ndarray(), u: ti.types.ndarray(), v: ti.types.ndarray(), out: ti.types.ndarray()):
         """out <- J (u, v) at the points X."""
         ti.loop_config(serialize=SERIAL)
-        for k in range(X.shape[0]):
-            out[k, 0] = interp_point(u, X[k, 0], X[k, 1], ti.static(U_NODES))
-            out[k, 1] = interp_point(v, X[k, 0], X[k, 1], ti.static(V_NODES))
+        for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
+            out[2 * k] = interp_point(u, X[2 * k], X[2 * k + 1], ti.static(U_NODES))
+            out[2 * k + 1] = interp_point(v, X[2 * k], X[2 * k + 1], ti.static(V_NODES))
 
-    return SimpleNamespace(spread=spread, interpolate=interpolate)
+    @ti.kernel
+    def interpolate_mean(X: ti.types.ndarray(), u0: ti.types.ndarray(), v0: ti.types.ndarray(),
+                         u1: ti.types.ndarray(), v1: ti.types.ndarray(), out: ti.types.ndarray()):
+        """out <- J (u0 + u1, v0 + v1) / 2 at the points X (the midpoint-in-time velocity)."""
+        ti.loop_config(serialize=SERIAL)
+        for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
+            out[2 * k] = 0.5 * (interp_point(u0, X[2 * k], X[2 * k + 1], ti.static(U_NODES))
+                               + interp_point(u1, X[2 * k], X[2 * k + 1], ti.static(U_NODES)))
+            out[2 * k + 1] = 0.5 * (interp_point(v0, X[2 * k], X[2 * k + 1], ti.static(V_NODES))
+                               + interp_point(v1, X[2 * k], X[2 * k + 1], ti.static(V_NODES)))
+
+    return SimpleNamespace(**{k.__name__: backend.flat_arrays(k) for k in (spread, spread_add, interpolate, interpolate_mean)})

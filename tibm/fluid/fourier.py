@@ -1,0 +1,303 @@
+"""The channel's fluid stage solved in one pass in Fourier space: viscous solve and projection.
+
+For the channel (periodic x, walls at y = 0 and y = ly) and the direct pressure solve, each
+fluid stage of :mod:`tibm.timestep` solves, on the MAC grid,
+
+    (I - c L) u* = r - (tau / rho) G p,        c = tau theta nu,
+    D G psi = D u*,   u = u* - G psi,   p <- p + (rho / tau) psi,
+
+with r the momentum right-hand side without the pressure gradient (computed in physical
+space by :func:`tibm.fluid.operators.build`'s ``momentum_rhs``, wall terms included). The
+real FFT in x turns each of these 2-D problems into nx/2 + 1 independent problems in y, one
+per wavenumber m, in which every operator is tridiagonal or diagonal:
+
+    x-difference of a face quantity, (q_{i+1} - q_i)/dx  ->  d_m = (e^{2 pi i m/nx} - 1)/dx,
+    x-gradient to a face,           (q_i - q_{i-1})/dx  ->  g_m = (1 - e^{-2 pi i m/nx})/dx,
+    x-Laplacian                                         ->  d_m g_m = -4/dx^2 sin^2(pi m/nx),
+
+and in y the 3-point second differences with the boundary rows of :mod:`tibm.fluid.spectral`
+(u: ghost u_-1 = -u_0; v: v = 0 on the walls; psi: homogeneous Neumann). So one Taichi kernel
+per stage assembles the pressure-gradient term, solves the two Helmholtz problems and the
+Poisson problem by the Thomas algorithm (LU factors per wavenumber, computed once per dt),
+applies the correction and updates the pressure, all without leaving Fourier space. A stage
+then costs two forward and two inverse real FFTs (the right-hand sides in, the velocities
+out), against six of each with separate transforms in y per solve; the pressure stays in
+Fourier space and is transformed back only when it is written out. This is the same discrete
+problem the separate solves of :mod:`tibm.fluid.spectral` solve: the two agree to round-off
+(tests/test_fourier.py). Tridiagonal solves in Fourier space: Schumann & Sweet (1988),
+Press et al., Numerical Recipes, 19.4 ("FACR").
+
+The Thomas recurrences are stable here: every matrix is diagonally dominant. The Poisson
+matrix of m = 0 is singular (constants); its last pivot is set so that psi_{ny-1} = 0 and the
+mean of psi over y is removed after, which gives the zero-mean solution.
+"""
+
+
+import numpy as np
+import taichi as ti
+
+from .. import backend
+from ..grid import Grid
+
+# slots of the Fourier-space state array, shape (N_SLOTS, nx/2 + 1, ny + 1) complex
+R_U, R_V, P, U, V, PSI = range(6)
+N_SLOTS = 6
+BLOCK = 4  # wavenumbers per block of interleaved recurrences (see _build)
+
+
+def padded_modes(nx: int) -> int:
+    """nx/2 + 1 wavenumbers rounded up to whole blocks (the extra ones repeat the last)."""
+    return -(-(nx // 2 + 1) // BLOCK) * BLOCK
+
+
+def thomas_factors(diag: np.ndarray, off: float) -> tuple[np.ndarray, np.ndarray]:
+    """LU factors of tridiagonal systems with constant off-diagonal ``off`` (rows of ``diag``).
+
+    Returns (inv, cp) with inv_j = 1 / (diag_j - off cp_{j-1}), cp_j = off inv_j: then
+    y_j = (r_j - off y_{j-1}) inv_j and x_j = y_j - cp_j x_{j+1}. A zero pivot (the singular
+    m = 0 Poisson row) gives inv = 0 there, i.e. that unknown set to zero.
+    """
+    inv = np.zeros_like(diag)
+    cp = np.zeros_like(diag)
+    prev = np.zeros(diag.shape[0])
+    for j in range(diag.shape[1]):
+        pivot = diag[:, j] - off * prev
+        safe = np.abs(pivot) > 1e-10 * np.abs(diag).max()
+        inv[:, j] = np.where(safe, 1.0 / np.where(safe, pivot, 1.0), 0.0)
+        cp[:, j] = off * inv[:, j]
+        prev = cp[:, j]
+    return inv, cp
+
+
+class FourierChannelSolver:
+    """The fused viscous solve and projection of one stage, for the wall-bounded channel."""
+
+    def __init__(self, grid: Grid, nu: float, rho: float):
+        if not grid.walls:
+            raise ValueError("FourierChannelSolver needs walls in y (periodic y uses tibm.fluid.spectral)")
+        self.grid, self.nu, self.rho = grid, nu, rho
+        nx, ny = grid.nx, grid.ny
+        self.n_modes = nx // 2 + 1
+        self.n_padded = padded_modes(nx)
+        m = np.minimum(np.arange(self.n_padded), self.n_modes - 1)
+        theta = 2.0 * np.pi * m / nx
+        self.lam_x = -4.0 / grid.dx**2 * np.sin(0.5 * theta) ** 2
+        # per mode: x-Laplacian eigenvalue, Re and Im of d_m (g_m = -conj(d_m))
+        self.modes = np.ascontiguousarray(
+            np.stack([self.lam_x, (np.cos(theta) - 1.0) / grid.dx, np.sin(theta) / grid.dx], axis=1)
+        )
+        self.state = np.zeros((N_SLOTS, self.n_padded, ny + 1), dtype=np.complex128)
+        self._rest = np.zeros_like(self.state)  # for responses from rest (local mobility)
+        self._factors: dict[float, np.ndarray] = {}
+        self._kernel = _build(nx, ny)
+        self._u64, self._v64 = np.zeros(grid.u_shape), np.zeros(grid.v_shape)  # f32 scenes: irfft here first
+
+    # -- factors ---------------------------------------------------------------------
+    def factors(self, c: float) -> np.ndarray:
+        """Thomas factors for the Helmholtz coefficient c: (modes, 6, ny + 1), cached.
+
+        Rows 0/1: u (ny unknowns), 2/3: v (rows 1..ny-1), 4/5: psi (ny unknowns).
+        """
+        if c not in self._factors:
+            g = self.grid
+            ny, idy2 = g.ny, 1.0 / g.dy**2
+            lam = self.lam_x[:, None]
+            coef = np.zeros((self.n_padded, 6, ny + 1))
+            d_u = np.broadcast_to(1.0 - c * lam + 2.0 * c * idy2, (self.n_padded, ny)).copy()
+            d_u[:, [0, -1]] += c * idy2  # ghost rows: u_-1 = -u_0, u_ny = -u_{ny-1}
+            coef[:, 0, :ny], coef[:, 1, :ny] = thomas_factors(d_u, -c * idy2)
+            d_v = np.broadcast_to(1.0 - c * lam + 2.0 * c * idy2, (self.n_padded, ny - 1)).copy()
+            coef[:, 2, 1:ny], coef[:, 3, 1:ny] = thomas_factors(d_v, -c * idy2)
+            d_p = np.broadcast_to(lam - 2.0 * idy2, (self.n_padded, ny)).copy()
+            d_p[:, [0, -1]] += idy2  # Neumann: psi_-1 = psi_0
+            coef[:, 4, :ny], coef[:, 5, :ny] = thomas_factors(d_p, idy2)
+            self._factors[c] = np.ascontiguousarray(coef)
+        return self._factors[c]
+
+    # -- the stage -------------------------------------------------------------------
+    def solve(self, ru: np.ndarray, rv: np.ndarray, tau: float, theta: float, u: np.ndarray, v: np.ndarray,
+              state: np.ndarray | None = None) -> None:
+        """u, v <- the projected solution of (I - tau theta nu L) u* = ru - tau G p / rho.
+
+        ``ru``, ``rv``: the right-hand side without the pressure gradient (v's wall rows are
+        ignored). The pressure in ``state`` (the solver's own by default) is updated.
+        """
+        S = self.state if state is None else state
+        self.forward(ru, rv, S)
+        self.solve_in_fourier(S, tau, theta)
+        self.inverse(S, u, v)
+
+    # the three parts of solve, separately for the benchmark's breakdown
+    def forward(self, ru: np.ndarray, rv: np.ndarray, S: np.ndarray) -> None:
+        M, ny = self.n_modes, self.grid.ny
+        np.fft.rfft(ru, axis=0, out=S[R_U, :M, :ny])
+        np.fft.rfft(rv, axis=0, out=S[R_V, :M])
+
+    def solve_in_fourier(self, S: np.ndarray, tau: float, theta: float) -> None:
+        g = self.grid
+        c = tau * theta * self.nu
+        self._kernel(S.view(np.float64).reshape(-1), self.factors(c).reshape(-1), self.modes.reshape(-1),
+                     tau / self.rho, self.rho / tau, 1.0 / g.dy, -c / g.dy**2, 1.0 / g.dy**2)
+
+    def inverse(self, S: np.ndarray, u: np.ndarray, v: np.ndarray) -> None:
+        M, ny, nx = self.n_modes, self.grid.ny, self.grid.nx
+        if u.dtype == np.float64:
+            np.fft.irfft(S[U, :M, :ny], n=nx, axis=0, out=u)
+            np.fft.irfft(S[V, :M], n=nx, axis=0, out=v)
+        else:  # single precision: transform in f64, then round
+            np.fft.irfft(S[U, :M, :ny], n=nx, axis=0, out=self._u64)
+            np.fft.irfft(S[V, :M], n=nx, axis=0, out=self._v64)
+            u[...] = self._u64
+            v[...] = self._v64
+
+    def response(self, ru: np.ndarray, rv: np.ndarray, tau: float, u: np.ndarray, v: np.ndarray) -> None:
+        """One backward-Euler stage from rest with zero pressure (the local mobility)."""
+        self._rest[...] = 0.0
+        self.solve(ru, rv, tau, 1.0, u, v, state=self._rest)
+
+    # -- the pressure ----------------------------------------------------------------
+    def pressure(self) -> np.ndarray:
+        """p at the cell centres (physical space)."""
+        return np.fft.irfft(self.state[P, : self.n_modes, : self.grid.ny], n=self.grid.nx, axis=0)
+
+    def add_pressure(self, dp: np.ndarray) -> None:
+        self.state[P, : self.n_modes, : self.grid.ny] += np.fft.rfft(dp.astype(np.float64), axis=0)
+
+
+@backend.kernel_cache
+def _build(nx: int, ny: int):
+    """The per-stage kernel for an nx x ny channel (sizes are compile-time constants).
+
+    Wavenumbers are taken BLOCK at a time, their recurrences interleaved (a ti.static loop):
+    one Thomas sweep is a chain of dependent multiply-adds, latency-bound alone; BLOCK
+    independent chains keep the floating-point units busy (measured here at 512x128: 0.70 ms
+    a stage one wavenumber at a time, 0.59 two, 0.39-0.44 four, no better with eight). Arrays
+    come flattened and are indexed with compile-time strides (see backend.flat_arrays).
+    """
+    SERIAL = backend.serial_loops()
+    B = BLOCK
+    n_blocks = padded_modes(nx) // B
+
+    MP, NY1 = padded_modes(nx), ny + 1
+
+    # flat indices (C order, compile-time strides: see backend.flat_arrays)
+    @ti.func
+    def sx(slot, m, j, c):  # S: (N_SLOTS, MP, ny + 1, 2)
+        return ((slot * MP + m) * NY1 + j) * 2 + c
+
+    @ti.func
+    def cx(m, r, j):  # C: (MP, 6, ny + 1)
+        return (m * 6 + r) * NY1 + j
+
+    @ti.func
+    def wx(m, k):  # W: (MP, 3)
+        return m * 3 + k
+
+    @ti.func
+    def zeros():
+        return ti.Vector([0.0] * B, dt=ti.f64)
+
+    @ti.kernel
+    def stage(S: ti.types.ndarray(dtype=ti.f64, ndim=1), C: ti.types.ndarray(dtype=ti.f64, ndim=1),
+              W: ti.types.ndarray(dtype=ti.f64, ndim=1), tau_rho: ti.f64, rho_tau: ti.f64,
+              idy: ti.f64, off_h: ti.f64, off_p: ti.f64):
+        """Per wavenumber m: pressure-gradient term, Helmholtz (u, v), Poisson, correction.
+
+        Complex numbers are (re, im) in the last index; everything is f64 whatever the
+        scene's precision (only ndarray values and f64 arguments enter the arithmetic).
+        With d_m = dr + i di, the gradient factor is g_m = -dr + i di.
+        """
+        ti.loop_config(serialize=SERIAL)
+        for blk in range(n_blocks):
+            m0 = blk * B
+            # u*: rhs - (tau/rho) g_m p, forward sweep ...
+            yr, yi = zeros(), zeros()
+            for j in range(ny):
+                for b in ti.static(range(B)):
+                    m = m0 + b
+                    dr, di = W[wx(m, 1)], W[wx(m, 2)]
+                    pr, pi_ = S[sx(P, m, j, 0)], S[sx(P, m, j, 1)]
+                    inv = C[cx(m, 0, j)]
+                    yr[b] = (S[sx(R_U, m, j, 0)] + tau_rho * (dr * pr + di * pi_) - off_h * yr[b]) * inv
+                    yi[b] = (S[sx(R_U, m, j, 1)] + tau_rho * (dr * pi_ - di * pr) - off_h * yi[b]) * inv
+                    S[sx(U, m, j, 0)] = yr[b]
+                    S[sx(U, m, j, 1)] = yi[b]
+            # ... back substitution (yr, yi now hold x_{ny-1})
+            for k in range(ny - 1):
+                j = ny - 2 - k
+                for b in ti.static(range(B)):
+                    m = m0 + b
+                    cp = C[cx(m, 1, j)]
+                    yr[b] = S[sx(U, m, j, 0)] - cp * yr[b]
+                    yi[b] = S[sx(U, m, j, 1)] - cp * yi[b]
+                    S[sx(U, m, j, 0)] = yr[b]
+                    S[sx(U, m, j, 1)] = yi[b]
+            # v*: rows 1..ny-1 (v = 0 on the walls: rows 0 and ny of the slot stay zero)
+            yr, yi = zeros(), zeros()
+            for j in range(1, ny):
+                for b in ti.static(range(B)):
+                    m = m0 + b
+                    inv = C[cx(m, 2, j)]
+                    rr = S[sx(R_V, m, j, 0)] - tau_rho * idy * (S[sx(P, m, j, 0)] - S[sx(P, m, j - 1, 0)])
+                    ri = S[sx(R_V, m, j, 1)] - tau_rho * idy * (S[sx(P, m, j, 1)] - S[sx(P, m, j - 1, 1)])
+                    yr[b] = (rr - off_h * yr[b]) * inv
+                    yi[b] = (ri - off_h * yi[b]) * inv
+                    S[sx(V, m, j, 0)] = yr[b]
+                    S[sx(V, m, j, 1)] = yi[b]
+            for k in range(ny - 2):
+                j = ny - 2 - k
+                for b in ti.static(range(B)):
+                    m = m0 + b
+                    cp = C[cx(m, 3, j)]
+                    yr[b] = S[sx(V, m, j, 0)] - cp * yr[b]
+                    yi[b] = S[sx(V, m, j, 1)] - cp * yi[b]
+                    S[sx(V, m, j, 0)] = yr[b]
+                    S[sx(V, m, j, 1)] = yi[b]
+            # psi: D G psi = D u*, Neumann rows
+            yr, yi = zeros(), zeros()
+            for j in range(ny):
+                for b in ti.static(range(B)):
+                    m = m0 + b
+                    dr, di = W[wx(m, 1)], W[wx(m, 2)]
+                    ur, ui = S[sx(U, m, j, 0)], S[sx(U, m, j, 1)]
+                    inv = C[cx(m, 4, j)]
+                    br = dr * ur - di * ui + idy * (S[sx(V, m, j + 1, 0)] - S[sx(V, m, j, 0)])
+                    bi = dr * ui + di * ur + idy * (S[sx(V, m, j + 1, 1)] - S[sx(V, m, j, 1)])
+                    yr[b] = (br - off_p * yr[b]) * inv
+                    yi[b] = (bi - off_p * yi[b]) * inv
+                    S[sx(PSI, m, j, 0)] = yr[b]
+                    S[sx(PSI, m, j, 1)] = yi[b]
+            for k in range(ny - 1):
+                j = ny - 2 - k
+                for b in ti.static(range(B)):
+                    m = m0 + b
+                    cp = C[cx(m, 5, j)]
+                    yr[b] = S[sx(PSI, m, j, 0)] - cp * yr[b]
+                    yi[b] = S[sx(PSI, m, j, 1)] - cp * yi[b]
+                    S[sx(PSI, m, j, 0)] = yr[b]
+                    S[sx(PSI, m, j, 1)] = yi[b]
+            if blk == 0:  # m = 0 is singular (constants): take the zero-mean solution
+                mean_r, mean_i = W[wx(0, 0)] * 0.0, W[wx(0, 0)] * 0.0
+                for j in range(ny):
+                    mean_r += S[sx(PSI, 0, j, 0)]
+                    mean_i += S[sx(PSI, 0, j, 1)]
+                for j in range(ny):
+                    S[sx(PSI, 0, j, 0)] -= mean_r / ny
+                    S[sx(PSI, 0, j, 1)] -= mean_i / ny
+            # correction u -= g_m psi, v -= D_y psi, and the pressure update
+            for j in range(ny):
+                for b in ti.static(range(B)):
+                    m = m0 + b
+                    dr, di = W[wx(m, 1)], W[wx(m, 2)]
+                    sr, si = S[sx(PSI, m, j, 0)], S[sx(PSI, m, j, 1)]
+                    S[sx(U, m, j, 0)] += dr * sr + di * si
+                    S[sx(U, m, j, 1)] += dr * si - di * sr
+                    S[sx(P, m, j, 0)] += rho_tau * sr
+                    S[sx(P, m, j, 1)] += rho_tau * si
+            for j in range(1, ny):
+                for b in ti.static(range(B)):
+                    m = m0 + b
+                    S[sx(V, m, j, 0)] -= idy * (S[sx(PSI, m, j, 0)] - S[sx(PSI, m, j - 1, 0)])
+                    S[sx(V, m, j, 1)] -= idy * (S[sx(PSI, m, j, 1)] - S[sx(PSI, m, j - 1, 1)])
+
+    return stage
