@@ -29,17 +29,20 @@ K is assembled per filament as a banded matrix in the interleaved order (x0, y0,
 stretching couples neighbours (2x2 blocks, K_a = Ks [t t^T / ds + max(0, 1/ds - 1/l)(I - t t^T)]
 with the compressive, destabilising geometric term left explicit, so K stays positive
 semi-definite), bending couples points two apart (Kb / ds^3 D^T D with D the second
-difference). Bandwidth 4 on each side; scipy's banded LU solves it in O(N).
+difference). Bandwidth 4 on each side. One Taichi kernel assembles K and solves the banded
+system by Gaussian elimination without pivoting (I + tau c K is symmetric positive definite),
+O(N) per filament; it replaced NumPy assembly and scipy's banded LU, which cost 0.16 ms a
+call here, mostly in Python overhead, twice a step.
 """
 
-from __future__ import annotations
-
 import numpy as np
-from scipy.linalg import solve_banded
+import taichi as ti
 
+from .. import backend
 from .filament import FilamentLayout
 
 BAND = 4  # half-bandwidth of K in interleaved (x, y) order
+WIDTH = 2 * BAND + 1
 
 
 class ImplicitUpdate:
@@ -47,63 +50,95 @@ class ImplicitUpdate:
 
     def __init__(self, layout: FilamentLayout, c: float):
         self.layout, self.c = layout, float(c)
-        self._struct = [self._structure(int(n), float(layout.ds[f]), float(layout.kb[f]))
-                        for f, n in enumerate(layout.count)]
+        self._prm = np.ascontiguousarray(np.stack([layout.ds, layout.ks, layout.kb], axis=1), dtype=np.float64)
+        self._band = np.zeros((2 * layout.n_points, WIDTH))  # row r: A[r, r - BAND .. r + BAND]
+        self._kernel = _build(bool(np.any(layout.kb > 0)))
 
-    @staticmethod
-    def _structure(n: int, ds: float, kb: float):
-        """Index arrays into the banded storage, and the constant bending part."""
-        m = 2 * n
-
-        def flat(rows, cols):  # position of A[rows, cols] in the (2 BAND + 1, m) banded array
-            return (BAND + rows - cols) * m + cols
-
-        # stretching: link a joins points a, a+1; its 2x2 block K_a enters four 2x2 blocks
-        a = np.arange(n - 1)
-        p, q = np.meshgrid(np.arange(2), np.arange(2), indexing="ij")
-        blocks = []
-        for (ri, ci, sign) in ((0, 0, 1.0), (1, 1, 1.0), (0, 1, -1.0), (1, 0, -1.0)):
-            rows = 2 * (a[:, None, None] + ri) + p[None]
-            cols = 2 * (a[:, None, None] + ci) + q[None]
-            blocks.append((flat(rows, cols).reshape(len(a), 4), sign))
-        # bending: Kb/ds^3 sum_b w_b w_b^T, w = (1, -2, 1) at points b-1, b, b+1, per coordinate
-        bend = np.zeros((2 * BAND + 1) * m)
-        if kb > 0 and n >= 3:
-            w = np.array([1.0, -2.0, 1.0])
-            b = np.arange(1, n - 1)
-            for d in range(2):
-                for i in range(3):
-                    for j in range(3):
-                        idx = flat(2 * (b - 1 + i) + d, 2 * (b - 1 + j) + d)
-                        np.add.at(bend, idx, kb / ds**3 * w[i] * w[j])
-        return blocks, bend, m
+    def _run(self, X, U, out, tau: float, solve: bool):
+        lay = self.layout
+        self._kernel(X, U, out, self._band, lay.start, lay.count, self._prm, tau * self.c, tau, solve)
 
     def stiffness_banded(self, X: np.ndarray, f: int) -> np.ndarray:
-        """K = -dF/dX of filament f at X, as a (2 BAND + 1, 2N) banded array."""
-        lay = self.layout
-        s, n = int(lay.start[f]), int(lay.count[f])
-        blocks, bend, m = self._struct[f]
-        P = X[s:s + n].astype(np.float64)
-        d = np.diff(P, axis=0)
-        ln = np.linalg.norm(d, axis=1)
-        t = d / ln[:, None]
-        ds, ks = float(lay.ds[f]), float(lay.ks[f])
-        tt = t[:, :, None] * t[:, None, :]
-        geo = np.maximum(0.0, 1.0 / ds - 1.0 / ln)[:, None, None]
-        k = ks * (tt / ds + geo * (np.eye(2)[None] - tt))  # (n-1, 2, 2)
-        kflat = k.reshape(n - 1, 4)
-        idx = np.concatenate([b for b, _ in blocks], axis=1).ravel()
-        vals = np.concatenate([sign * kflat for _, sign in blocks], axis=1).ravel()
-        ab = np.bincount(idx, weights=vals, minlength=(2 * BAND + 1) * m) + bend
-        return ab.reshape(2 * BAND + 1, m)
+        """K = -dF/dX of filament f at X, in LAPACK's (2 BAND + 1, 2N) banded layout (tests)."""
+        scratch = np.zeros_like(X)
+        self._run(X, scratch, scratch, 0.0, False)
+        s, n = int(self.layout.start[f]), int(self.layout.count[f])
+        rows = self._band[2 * s:2 * (s + n)]
+        m = 2 * n
+        ab = np.zeros((WIDTH, m))
+        for r in range(m):
+            for d in range(WIDTH):
+                col = r + d - BAND
+                if 0 <= col < m:
+                    ab[BAND + r - col, col] = rows[r, d]
+        return ab
 
     def displacement(self, X: np.ndarray, U: np.ndarray, tau: float, out: np.ndarray) -> None:
         """out <- dX solving (I + tau c K(X)) dX = tau U, per filament."""
-        lay = self.layout
-        for f in range(lay.n_filaments):
-            s, n = int(lay.start[f]), int(lay.count[f])
-            ab = self.stiffness_banded(X, f)
-            ab *= tau * self.c
-            ab[BAND] += 1.0
-            rhs = tau * U[s:s + n].astype(np.float64).reshape(-1)
-            out[s:s + n] = solve_banded((BAND, BAND), ab, rhs, overwrite_ab=True, check_finite=False).reshape(n, 2)
+        self._run(X, U, out, tau, True)
+
+
+@backend.kernel_cache
+def _build(bending: bool):
+    SERIAL = backend.serial_loops()
+
+    @ti.kernel
+    def update(X: ti.types.ndarray(ndim=1), U: ti.types.ndarray(ndim=1), out: ti.types.ndarray(ndim=1),
+               band: ti.types.ndarray(dtype=ti.f64, ndim=1), start: ti.types.ndarray(ndim=1),
+               count: ti.types.ndarray(ndim=1), prm: ti.types.ndarray(dtype=ti.f64, ndim=1),
+               tau_c: ti.f64, tau: ti.f64, solve: ti.template()):
+        """band <- K per filament; with ``solve``, out <- (I + tau c K)^-1 tau U (band is factored)."""
+        ti.loop_config(serialize=SERIAL)
+        for f in range(start.shape[0]):
+            s, n = start[f], count[f]
+            m, r0 = 2 * n, 2 * start[f]
+            ds, ks, kb = prm[3 * f], prm[3 * f + 1], prm[3 * f + 2]
+            for r in range(m):
+                for d in ti.static(range(WIDTH)):
+                    band[(r0 + r) * WIDTH + d] = 0.0
+            # stretching: link a joins points a, a + 1
+            for a in range(n - 1):
+                dx = ti.cast(X[2 * (s + a + 1)], ti.f64) - ti.cast(X[2 * (s + a)], ti.f64)
+                dy = ti.cast(X[2 * (s + a + 1) + 1], ti.f64) - ti.cast(X[2 * (s + a) + 1], ti.f64)
+                ln = ti.sqrt(dx * dx + dy * dy)
+                t = ti.Vector([dx / ln, dy / ln])
+                geo = ti.max(1.0 / ds - 1.0 / ln, 0.0)
+                for p in ti.static(range(2)):
+                    for q in ti.static(range(2)):
+                        k = ks * (t[p] * t[q] / ds + geo * ((1.0 if p == q else 0.0) - t[p] * t[q]))
+                        for bi, bj, sign in ti.static(((0, 0, 1.0), (1, 1, 1.0), (0, 1, -1.0), (1, 0, -1.0))):
+                            row, col = 2 * (a + bi) + p, 2 * (a + bj) + q
+                            band[(r0 + row) * WIDTH + col - row + BAND] += sign * k
+            if ti.static(bending):  # Kb / ds^3 w w^T, w = (1, -2, 1) at points b-1, b, b+1
+                coef = kb / (ds * ds * ds)
+                for b in range(1, n - 1):
+                    for d in ti.static(range(2)):
+                        for i in ti.static(range(3)):
+                            for j in ti.static(range(3)):
+                                w = (1.0, -2.0, 1.0)
+                                row, col = 2 * (b - 1 + i) + d, 2 * (b - 1 + j) + d
+                                band[(r0 + row) * WIDTH + col - row + BAND] += coef * w[i] * w[j]
+            if ti.static(solve):
+                for r in range(m):  # A = I + tau c K in place; out <- tau U (the right-hand side)
+                    for d in ti.static(range(WIDTH)):
+                        band[(r0 + r) * WIDTH + d] *= tau_c
+                    band[(r0 + r) * WIDTH + BAND] += 1.0
+                    out[r0 + r] = tau * U[r0 + r]
+                for r in range(m):  # elimination below the diagonal
+                    pivot = band[(r0 + r) * WIDTH + BAND]
+                    for i in ti.static(range(1, BAND + 1)):
+                        if r + i < m:
+                            factor = band[(r0 + r + i) * WIDTH + BAND - i] / pivot
+                            for j in ti.static(range(BAND + 1)):
+                                if r + j < m:
+                                    band[(r0 + r + i) * WIDTH + BAND + j - i] -= factor * band[(r0 + r) * WIDTH + BAND + j]
+                            out[r0 + r + i] -= factor * out[r0 + r]
+                for k in range(m):  # back substitution
+                    r = m - 1 - k
+                    x = ti.cast(out[r0 + r], ti.f64)
+                    for j in ti.static(range(1, BAND + 1)):
+                        if r + j < m:
+                            x -= band[(r0 + r) * WIDTH + BAND + j] * out[r0 + r + j]
+                    out[r0 + r] = x / band[(r0 + r) * WIDTH + BAND]
+
+    return backend.flat_arrays(update)
