@@ -19,6 +19,9 @@ Sections (all by default; ``--only`` picks some):
 * ``cshape``: work-precision of the paper's C-shape case: F1's shape at t = 0.6 against the
   finest run (512x128, dt = 5e-5), over three grids and three time steps.
 * ``render``: live rendering's share of the wall time at the default render settings.
+* ``agreement``: the orbit class and tumble count of the quick tier (256x64, dt = 4e-4) against
+  512x128 and against dt = 1e-5, from the sweeps' dataset.csv files (``scenes/check_sweep.yaml``
+  runs the finer settings; not in the default sections, the sweeps take hours).
 * ``hard``: every scene of ``scenes/hard/`` run to its t_end (status, length change, wall time).
 * ``stability``: the largest stable dt of a ladder, default (implicit) scheme and explicit
   forces, for (L, G, Kb) cases at a grid (``--stability-grid``; ``--stability-cases all``
@@ -48,10 +51,13 @@ DT_LADDER = (1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 2e-4, 4e-4)
 
 def paper_pair(nx: int, ny: int, length=0.3, shear=16.0, kb=0.01, dt=1e-4, coupling="implicit",
                precision="f64", arch="cpu", t_end=1.0, solver=None):
-    """The paper's two-filament scene on an nx x ny grid of the 2 x 0.5 channel."""
+    """The paper's two-filament scene on an nx x ny grid of the 2 x 0.5 channel.
+
+    The filaments start at -5 deg, in the compressional quadrant, like the shipped scenes
+    (README, "The initial angle")."""
     from .config import validate_scene
 
-    fil = dict(length=length, angle=5.0, points=100, bending=kb, stretching=1.0e4)
+    fil = dict(length=length, angle=-5.0, points=100, bending=kb, stretching=1.0e4)
     return validate_scene({
         "name": f"bench_{nx}x{ny}",
         "domain": {"lx": 2.0, "ly": 0.5, "nx": nx, "ny": ny},
@@ -288,6 +294,50 @@ def bench_render(arch, out: Path) -> list[dict]:
     return rows
 
 
+# ------------------------------------------------------------------------ agreement
+
+# (label, the fast settings' dataset, the datasets of the finer settings), from the sweeps in
+# scenes/paper_sweep.yaml and scenes/check_sweep.yaml (same case folders for the same case)
+AGREEMENT = (
+    ("256x64 against 512x128 (dt 4e-4 and 1e-4)", "renders/sweep/paper-quick/dataset.csv",
+     ("renders/sweep/check-full/dataset.csv", "renders/sweep/paper-full/dataset.csv")),
+    ("dt = 4e-4 against dt = 1e-5 (256x64)", "renders/sweep/paper-quick/dataset.csv",
+     ("renders/sweep/check-fine_dt/dataset.csv",)),
+)
+
+
+def _finished_rows(paths) -> dict:
+    """(L, G, Kb, filament) -> (orbit class, tumbles) of the finished cases in the dataset files."""
+    import csv
+
+    out = {}
+    for path in paths:
+        if not Path(path).exists():
+            continue
+        with open(path, newline="") as fh:
+            for r in csv.DictReader(fh):
+                if r["status"] == "finished":
+                    key = (float(r["L"]), float(r["G"]), float(r["Kb"]), r["filament"])
+                    out[key] = (r["orbit_class"], int(r["tumbles"]))
+    return out
+
+
+def bench_agreement(pairs=AGREEMENT) -> list[dict]:
+    """Orbit class and tumble count of the fast settings against finer ones, case by case (F1)."""
+    rows = []
+    for label, fast_path, ref_paths in pairs:
+        fast, ref = _finished_rows([fast_path]), _finished_rows(ref_paths)
+        keys = sorted(k for k in ref if k in fast and k[3] == "F1")  # F2 = F1 in every case (README)
+        differ = [{"L": k[0], "G": k[1], "Kb": k[2], "fast": fast[k], "fine": ref[k]}
+                  for k in keys if fast[k] != ref[k]]
+        rows.append({"comparison": label, "cases": len(keys),
+                     "class_agree": sum(fast[k][0] == ref[k][0] for k in keys),
+                     "tumbles_agree": sum(fast[k][1] == ref[k][1] for k in keys), "differ": differ})
+        print(f"    {label}: {len(keys)} cases, class {rows[-1]['class_agree']}, tumbles {rows[-1]['tumbles_agree']}",
+              flush=True)
+    return rows
+
+
 # ------------------------------------------------------------------------- hard cases
 
 
@@ -474,6 +524,16 @@ def render_markdown(report: dict) -> str:
                      ["scene", "status", "steps", "t", "max length change", "wall (s)"],
                      [f"| {r['scene']} | {r['status']} | {r['steps']} | {r['final_time']:.3g} | "
                       f"{100 * r['max_length_change']:.3g} % | {r['wall_s']:.0f} |" for r in sec["rows"]])
+    if "agreement" in report:
+        sec = report["agreement"]
+        md += _table(f"Accuracy of the fast settings ({sec['date']})",
+                     "Orbit class and tumble count of F1 (F2 is the same in every case) in the quick tier "
+                     "(256x64, dt = 4e-4) against finer runs of the same cases (t = 3).",
+                     ["comparison", "cases", "class agrees", "tumbles agree", "cases that differ (L, G, Kb: fast / fine)"],
+                     [f"| {r['comparison']} | {r['cases']} | {r['class_agree']} | {r['tumbles_agree']} | "
+                      + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}: {d['fast'][0]} {d['fast'][1]} / "
+                                   f"{d['fine'][0]} {d['fine'][1]}" for d in r["differ"]) or "none") + " |"
+                      for r in sec["rows"]])
     if "stability" in report:
         sec = report["stability"]
         md += [f"## Stability map at {sec['grid']} ({sec['date']})\n",
@@ -549,6 +609,8 @@ def main(argv: list[str] | None = None) -> int:
         report["cshape"] = {"date": date, "rows": rows}
     if "render" in sections:
         report["render"] = {"date": date, "rows": bench_render(arch, args.out)}
+    if "agreement" in sections:
+        report["agreement"] = {"date": date, "rows": bench_agreement()}
     if "hard" in sections:
         report["hard"] = {"date": date, "rows": bench_hard(args.hard_dir, args.out)}
     if "stability" in sections:
