@@ -39,9 +39,12 @@ import taichi as ti
 from .. import backend
 from ..grid import Grid
 
-# slots of the Fourier-space state array, shape (N_SLOTS, nx/2 + 1, ny + 1) complex
-R_U, R_V, P, U, V, PSI = range(6)
-N_SLOTS = 6
+# slots of the Fourier-space state array, shape (N_SLOTS, nx/2 + 1, ny + 1) complex; the
+# right-hand sides are transformed into the velocity slots and solved in place (the Thomas
+# forward sweep reads row j before it writes it)
+U, V, P, PSI = range(4)
+R_U, R_V = U, V
+N_SLOTS = 4
 BLOCK = 4  # wavenumbers per block of interleaved recurrences (see _build)
 
 
@@ -131,7 +134,7 @@ class FourierChannelSolver:
     def forward(self, ru: np.ndarray, rv: np.ndarray, S: np.ndarray) -> None:
         M, ny = self.n_modes, self.grid.ny
         np.fft.rfft(ru, axis=0, out=S[R_U, :M, :ny])
-        np.fft.rfft(rv, axis=0, out=S[R_V, :M])
+        np.fft.rfft(rv[:, 1:-1], axis=0, out=S[R_V, :M, 1:ny])  # v's wall rows of the slot stay zero
 
     def solve_in_fourier(self, S: np.ndarray, tau: float, theta: float) -> None:
         g = self.grid
