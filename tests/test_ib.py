@@ -47,6 +47,29 @@ def test_taichi_kernels_match_numpy_twins():
         assert np.allclose(out, f_np(R), atol=1e-15), name
 
 
+def test_four_weights_match_the_kernel_at_the_four_nodes():
+    """weights4 (one cosine and one sine for cosine4) = phi(s - (floor(s) - 1 + a)), a = 0..3."""
+    import taichi as ti
+
+    s = np.random.default_rng(3).uniform(-5.0, 5.0, 200)
+    s[:3] = [0.0, 1.0, -2.0]  # points on nodes
+    for name in KERNELS:
+        f_ti, f_np = delta.get(name)
+        weights = delta.weights_of(f_ti)
+
+        @ti.kernel
+        def evaluate(s: ti.types.ndarray(), out: ti.types.ndarray()):
+            for k in range(s.shape[0]):
+                w = weights(s[k])
+                for a in ti.static(range(4)):
+                    out[k, a] = w[a]
+
+        out = np.zeros((len(s), 4))
+        evaluate(s, out)
+        nodes = np.floor(s)[:, None] - 1 + np.arange(4)[None, :]
+        assert np.allclose(out, f_np(s[:, None] - nodes), atol=1e-14), name
+
+
 def test_unknown_kernel_lists_the_valid_ones():
     with pytest.raises(ValueError, match="cosine4, peskin4"):
         delta.get("gaussian")

@@ -13,6 +13,9 @@ The 2-D kernel is a tensor product, delta_h(x) = phi(x/dx) phi(y/dy) / (dx dy).
 
 Each entry has a Taichi function (used in the transfer kernels) and a NumPy twin (tests,
 analysis). Both have support width 4 (nodes i0 .. i0 + 3 with i0 = floor(r) - 1).
+``weights4`` gives the four weights of a point at once: for the cosine kernel one cosine and
+one sine serve all four, since with t = s - floor(s) the distances are t + 1, t, t - 1, t - 2
+and cos(pi (t - k)/2 + pi/2) cycles through -sin, cos, sin, -cos of pi t / 2.
 """
 
 
@@ -42,6 +45,26 @@ def peskin4(r):
     return out
 
 
+@ti.func
+def cosine4_weights(s):
+    """phi(s - (i0 + a)), a = 0..3, i0 = floor(s) - 1."""
+    t = s - ti.floor(s)
+    c, sn = ti.cos(0.5 * math.pi * t), ti.sin(0.5 * math.pi * t)
+    return 0.25 * ti.Vector([1.0 - sn, 1.0 + c, 1.0 + sn, 1.0 - c])
+
+
+def generic_weights(phi):
+    @ti.func
+    def weights(s):
+        i0 = ti.floor(s) - 1.0
+        return ti.Vector([phi(s - (i0 + a)) for a in ti.static(range(4))])
+
+    return weights
+
+
+peskin4_weights = generic_weights(peskin4)
+
+
 def cosine4_np(r):
     a = np.abs(np.asarray(r, dtype=np.float64))
     return np.where(a < 2.0, 0.25 * (1.0 + np.cos(0.5 * np.pi * a)), 0.0)
@@ -55,6 +78,7 @@ def peskin4_np(r):
 
 
 DELTA_KERNELS = {"cosine4": (cosine4, cosine4_np), "peskin4": (peskin4, peskin4_np)}
+WEIGHTS = {"cosine4": cosine4_weights, "peskin4": peskin4_weights}
 
 
 def get(name: str):
@@ -63,3 +87,8 @@ def get(name: str):
         return DELTA_KERNELS[name]
     except KeyError:
         raise ValueError(f"ib.delta: got {name!r}; allowed: {', '.join(DELTA_KERNELS)}") from None
+
+
+def weights_of(delta):
+    """The Taichi four-weight function of a kernel's Taichi function."""
+    return next(WEIGHTS[name] for name, (f, _) in DELTA_KERNELS.items() if f is delta)

@@ -24,6 +24,7 @@ from types import SimpleNamespace
 import taichi as ti
 
 from .. import backend
+from . import delta as delta_module
 from ..grid import Grid
 
 
@@ -35,6 +36,7 @@ def build(grid: Grid, delta) -> SimpleNamespace:
     loop over points runs in parallel and its += into the grid arrays is atomic.
     """
     SERIAL = backend.serial_loops()
+    weights = delta_module.weights_of(delta)
     nx, ny = grid.nx, grid.ny
     dx, dy = grid.dx, grid.dy
     walls = grid.walls
@@ -62,9 +64,7 @@ def build(grid: Grid, delta) -> SimpleNamespace:
         sy = yk / dy - nodes[1]
         i0 = int(ti.floor(sx)) - 1
         j0 = int(ti.floor(sy)) - 1
-        wx = ti.Vector([delta(sx - (i0 + a)) for a in ti.static(range(4))])
-        wy = ti.Vector([delta(sy - (j0 + b)) for b in ti.static(range(4))])
-        return i0, j0, wx, wy
+        return i0, j0, weights(sx), weights(sy)
 
     @ti.func
     def spread_point(f: ti.template(), xk, yk, value, nodes: ti.template()):
