@@ -390,16 +390,30 @@ def stable(scene, steps: int) -> bool:
 
 
 def largest_stable_dt(nx, ny, length, shear, kb, coupling, steps, arch) -> float:
-    """Largest dt of DT_LADDER that stays stable (0 if none), stepping up until the first failure."""
-    best = 0.0
+    """Largest dt of DT_LADDER that stays stable (0 if none), below CFL 1.
+
+    Bisection over the ladder, taking stability to hold below a threshold dt (so about four
+    probes a case instead of up to nine), the top of the ladder first: where it is stable,
+    as the default scheme is almost everywhere, one probe settles the case.
+    """
     h, u_max = 0.5 / ny, 0.5 * shear * 0.5
-    for dt in DT_LADDER:
-        if dt > h / u_max:  # beyond CFL 1 the limit is advection's, not the filament's
-            break
-        if not stable(paper_pair(nx, ny, length, shear, kb, dt, coupling, arch=arch), steps):
-            break
-        best = dt
-    return best
+    ladder = [dt for dt in DT_LADDER if dt <= h / u_max]  # beyond CFL 1 the limit is advection's
+
+    def ok(i):
+        return stable(paper_pair(nx, ny, length, shear, kb, ladder[i], coupling, arch=arch), steps)
+
+    if not ladder:
+        return 0.0
+    if ok(len(ladder) - 1):
+        return ladder[-1]
+    lo, hi = -1, len(ladder) - 1  # invariant: ladder[lo] stable (or lo = -1), ladder[hi] not
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if ok(mid):
+            lo = mid
+        else:
+            hi = mid
+    return ladder[lo] if lo >= 0 else 0.0
 
 
 def bench_stability(nx, ny, cases, steps, arch) -> list[dict]:
@@ -537,8 +551,8 @@ def render_markdown(report: dict) -> str:
     if "stability" in report:
         sec = report["stability"]
         md += [f"## Stability map at {sec['grid']} ({sec['date']})\n",
-               f"Largest dt of the ladder {', '.join(f'{d:g}' for d in DT_LADDER)} (stopping below CFL 1) that runs "
-               f"{sec['steps']} steps from points perturbed by 1e-3 h without tripping the divergence guard.\n",
+               f"Largest dt of the ladder {', '.join(f'{d:g}' for d in DT_LADDER)} (below CFL 1; found by "
+               f"bisection, stability taken to hold below a threshold) that runs {sec['steps']} steps from points perturbed by 1e-3 h without tripping the divergence guard.\n",
                "![](stability_map.png)\n",
                "| L | G | Kb | phi | implicit (default) | explicit |", "|---|---|---|---|---|---|"]
         md += [f"| {r['L']} | {r['G']:g} | {r['Kb']:g} | {r['phi']:.3g} | {r['implicit']:g} | {r['explicit']:g} |"
