@@ -473,10 +473,15 @@ def _plot_work_precision(rows, key, path: Path, ylabel: str, title: str):
     _loglog(path, series, "wall time (s)", ylabel, title)
 
 
-def _plot_stability(rows, path: Path):
-    phi = [r["phi"] for r in rows]
-    series = [(phi, [max(r[c], 1e-8) for r in rows], m, c) for c, m in (("implicit", "o"), ("explicit", "x"))]
-    _loglog(path, series, "phi = mu G L^3 / Kb", "largest stable dt of the ladder")
+def _plot_stability(rows, path: Path, ny: int = 128, mu: float = 10.0):
+    """Largest stable dt against Kb, with numerics.md's explicit bending estimate 8 mu h^3/(pi^3 Kb)."""
+    kb = np.array([r["Kb"] for r in rows])
+    series = [(kb, [max(r[c], 1e-8) for r in rows], m, c) for c, m in (("implicit", "o"), ("explicit", "x"))]
+    k = np.geomspace(kb.min(), kb.max(), 50)
+    h = 0.5 / ny
+    series.append((k, 8 * mu * h**3 / (np.pi**3 * k), "k--", "explicit estimate 8 mu h^3 / (pi^3 Kb)"))
+    _loglog(path, series, "Kb (all L and G of the sweep)", "largest stable dt of the ladder",
+            f"{len(rows)} cases at {4 * ny}x{ny}, 200-step probes")
 
 
 def _table(title: str, intro: str, columns: list[str], rows: list[str]) -> list[str]:
@@ -634,7 +639,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             cases = [(L, G, kb) for G in SWEEP_G for L in (0.1, 0.3) for kb in (1e-4, 1.0)]
         rows = bench_stability(nx, ny, cases, args.stability_steps, arch)
-        _plot_stability(rows, args.out / "stability_map.png")
+        _plot_stability(rows, args.out / "stability_map.png", ny)
         report["stability"] = {"date": date, "grid": f"{nx}x{ny}", "steps": args.stability_steps, "rows": rows}
 
     # merge into the file as it is now: another bench run may have written sections meanwhile
