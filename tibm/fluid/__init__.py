@@ -1,1 +1,1 @@
-"""Fluid solver parts: MAC-grid operators (Taichi), direct spectral solves, pressure solvers."""
+"""Fluid solver parts: MAC-grid operators (Taichi), the fused Fourier-space stage for the channel, direct spectral solves, pressure solvers."""
