@@ -303,6 +303,9 @@ AGREEMENT = (
      ("renders/sweep/check-full/dataset.csv", "renders/sweep/paper-full/dataset.csv")),
     ("dt = 4e-4 against dt = 1e-5 (256x64)", "renders/sweep/paper-quick/dataset.csv",
      ("renders/sweep/check-fine_dt/dataset.csv",)),
+    # the same settings: the quick tier as run before the fused Fourier-space stage and with it
+    ("quick tier, before against after the fused stage", "renders/sweep/paper-quick/dataset.csv",
+     ("renders/sweep/check-quick/dataset.csv",)),
 )
 
 
