@@ -197,6 +197,21 @@ def _build(nx: int, ny: int):
         return m * 3 + k
 
     @ti.func
+    def back_substitute(S: ti.template(), C: ti.template(), slot: ti.template(), row: ti.template(),
+                        m0, n, yr, yi):
+        """x_j = y_j - cp_j x_{j+1} for j = ny-2 down to ny-1-n, in place in ``slot``, from
+        x_{ny-1} in (yr, yi); the factors cp in row ``row`` of C."""
+        for k in range(n):
+            j = ny - 2 - k
+            for b in ti.static(range(B)):
+                m = m0 + b
+                cp = C[cx(m, row, j)]
+                yr[b] = S[sx(slot, m, j, 0)] - cp * yr[b]
+                yi[b] = S[sx(slot, m, j, 1)] - cp * yi[b]
+                S[sx(slot, m, j, 0)] = yr[b]
+                S[sx(slot, m, j, 1)] = yi[b]
+
+    @ti.func
     def zeros():
         return ti.Vector([0.0] * B, dt=ti.f64)
 
@@ -225,16 +240,7 @@ def _build(nx: int, ny: int):
                     yi[b] = (S[sx(R_U, m, j, 1)] + tau_rho * (dr * pi_ - di * pr) - off_h * yi[b]) * inv
                     S[sx(U, m, j, 0)] = yr[b]
                     S[sx(U, m, j, 1)] = yi[b]
-            # ... back substitution (yr, yi now hold x_{ny-1})
-            for k in range(ny - 1):
-                j = ny - 2 - k
-                for b in ti.static(range(B)):
-                    m = m0 + b
-                    cp = C[cx(m, 1, j)]
-                    yr[b] = S[sx(U, m, j, 0)] - cp * yr[b]
-                    yi[b] = S[sx(U, m, j, 1)] - cp * yi[b]
-                    S[sx(U, m, j, 0)] = yr[b]
-                    S[sx(U, m, j, 1)] = yi[b]
+            back_substitute(S, C, U, 1, m0, ny - 1, yr, yi)  # yr, yi hold x_{ny-1}
             # v*: rows 1..ny-1 (v = 0 on the walls: rows 0 and ny of the slot stay zero)
             yr, yi = zeros(), zeros()
             for j in range(1, ny):
@@ -247,15 +253,7 @@ def _build(nx: int, ny: int):
                     yi[b] = (ri - off_h * yi[b]) * inv
                     S[sx(V, m, j, 0)] = yr[b]
                     S[sx(V, m, j, 1)] = yi[b]
-            for k in range(ny - 2):
-                j = ny - 2 - k
-                for b in ti.static(range(B)):
-                    m = m0 + b
-                    cp = C[cx(m, 3, j)]
-                    yr[b] = S[sx(V, m, j, 0)] - cp * yr[b]
-                    yi[b] = S[sx(V, m, j, 1)] - cp * yi[b]
-                    S[sx(V, m, j, 0)] = yr[b]
-                    S[sx(V, m, j, 1)] = yi[b]
+            back_substitute(S, C, V, 3, m0, ny - 2, yr, yi)
             # psi: D G psi = D u*, Neumann rows
             yr, yi = zeros(), zeros()
             for j in range(ny):
@@ -270,15 +268,7 @@ def _build(nx: int, ny: int):
                     yi[b] = (bi - off_p * yi[b]) * inv
                     S[sx(PSI, m, j, 0)] = yr[b]
                     S[sx(PSI, m, j, 1)] = yi[b]
-            for k in range(ny - 1):
-                j = ny - 2 - k
-                for b in ti.static(range(B)):
-                    m = m0 + b
-                    cp = C[cx(m, 5, j)]
-                    yr[b] = S[sx(PSI, m, j, 0)] - cp * yr[b]
-                    yi[b] = S[sx(PSI, m, j, 1)] - cp * yi[b]
-                    S[sx(PSI, m, j, 0)] = yr[b]
-                    S[sx(PSI, m, j, 1)] = yi[b]
+            back_substitute(S, C, PSI, 5, m0, ny - 1, yr, yi)
             if blk == 0:  # m = 0 is singular (constants): take the zero-mean solution
                 mean_r, mean_i = W[wx(0, 0)] * 0.0, W[wx(0, 0)] * 0.0
                 for j in range(ny):
