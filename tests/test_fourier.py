@@ -74,7 +74,7 @@ def test_run_with_filaments_equals_the_split_solves():
     """200 steps of the paper's two-filament case at 64x32: fields and points agree to round-off."""
     scene = paper_pair(64, 32, dt=2e-4)
     a, b = TwoStageIB(scene, fused=True), TwoStageIB(scene, fused=False)
-    assert type(a.fluid).__name__ == "FourierFluid" and type(b.fluid).__name__ == "SplitFluid"
+    assert type(a.fluid).__name__ == "FourierChannelSolver" and type(b.fluid).__name__ == "SplitFluid"
     for _ in range(200):
         a.step(2e-4)
         b.step(2e-4)

@@ -117,7 +117,7 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
     stokes = operators.build(s.grid, s.nu, s.rho, advection=False)
     rhs = t(lambda: s.ops.momentum_rhs(*rhs_args))
     rhs_no_adv = t(lambda: stokes.momentum_rhs(*rhs_args))
-    fourier = s.fluid.solver  # the default scene (walls, fft) runs the fused Fourier-space stage
+    fourier = s.fluid  # the default scene (walls, fft) runs the fused Fourier-space stage
     S = fourier.state.copy()
     scratch_u, scratch_v = s.u.copy(), s.v.copy()
     parts = {

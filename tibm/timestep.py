@@ -29,10 +29,12 @@ Eqs. 12-23 follow. Where we depart from the paper's text, and why:
   the Lagrangian update second order.
 Both Helmholtz problems have the same coefficient, tau theta nu = nu dt / 2, so one set of
 factors serves both stages. In the channel with the direct pressure solve (the default) each
-stage's Helmholtz solves and projection run fused in Fourier space (:class:`FourierFluid`,
-:mod:`tibm.fluid.fourier`): two forward and two inverse FFTs and one kernel; otherwise they
-run one after the other (:class:`SplitFluid`), which is also the reference the fused stage is
-tested against. The IB force is spread straight into the momentum right-hand side. With ``ib.coupling: explicit`` the filament forces are
+stage's Helmholtz solves and projection run fused in Fourier space
+(:class:`tibm.fluid.fourier.FourierChannelSolver`: two forward and two inverse FFTs and one
+kernel); otherwise they run one after the other (:class:`SplitFluid`, with the same interface:
+solve, response, pressure, add_pressure, grad_p_in_rhs), which is also the reference the fused
+stage is tested against. The IB force is spread straight into the momentum right-hand side.
+With ``ib.coupling: explicit`` the filament forces are
 explicit, stable for dt below about 8 mu h^3 / (pi^3 Kb) and 8 mu h / (pi Ks) (numerics.md,
 section 2); the default linearly implicit update damps the stiff modes instead (c: a measured
 local mobility, K = -dF/dX), which lets the stiffest sweep case run at dt = 1e-4.
@@ -84,23 +86,6 @@ class SplitFluid:
         self.p += dp
 
 
-class FourierFluid:
-    """The stage's viscous solve and projection fused in Fourier space (walls + ``fft``).
-
-    :class:`tibm.fluid.fourier.FourierChannelSolver`: two forward and two inverse real FFTs
-    and one kernel per stage; p is held in Fourier space.
-    """
-
-    grad_p_in_rhs = False  # the Fourier-space solver adds -G p / rho itself
-
-    def __init__(self, stepper: "TwoStageIB"):
-        self.solver = FourierChannelSolver(stepper.grid, stepper.nu, stepper.rho)
-        self.solve = self.solver.solve
-        self.response = self.solver.response
-        self.pressure = self.solver.pressure
-        self.add_pressure = self.solver.add_pressure
-
-
 class TwoStageIB:
     """Fluid + filaments state and the step that advances it. Built from a scene."""
 
@@ -125,7 +110,7 @@ class TwoStageIB:
         if fused and not can_fuse:
             raise ValueError("the fused Fourier-space stage needs walls in y and solver.pressure: fft")
         fused = can_fuse if fused is None else fused
-        self.fluid = FourierFluid(self) if fused else SplitFluid(self)
+        self.fluid = FourierChannelSolver(g, self.nu, self.rho) if fused else SplitFluid(self)
 
         z = lambda shape: np.zeros(shape, dtype=self.dtype)  # noqa: E731
         self.u, self.v = z(g.u_shape), z(g.v_shape)

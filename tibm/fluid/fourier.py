@@ -73,7 +73,13 @@ def thomas_factors(diag: np.ndarray, off: float) -> tuple[np.ndarray, np.ndarray
 
 
 class FourierChannelSolver:
-    """The fused viscous solve and projection of one stage, for the wall-bounded channel."""
+    """The fused viscous solve and projection of one stage, for the wall-bounded channel.
+
+    The stepper's fluid for walls + ``solver.pressure: fft`` (same interface as
+    :class:`tibm.timestep.SplitFluid`); p is held in Fourier space.
+    """
+
+    grad_p_in_rhs = False  # the solver adds -G p / rho itself: momentum_rhs leaves it out
 
     def __init__(self, grid: Grid, nu: float, rho: float):
         if not grid.walls:
