@@ -198,6 +198,19 @@ def test_spectrum_peak_and_bands():
     assert energy_bands(*deformation_spectrogram(t, 1e-5 * burst))["count"] == 0  # below the floor
 
 
+def test_spectrum_takes_a_short_last_interval_and_refuses_uneven_outputs():
+    # output every 334 steps of dt = 3e-5 (0.01002), the last output at t_end = 3
+    t = np.append(np.arange(300) * 0.01002, 3.0)
+    d = 0.05 * (1 - np.cos(2 * np.pi * 4 * t))
+    f, amp = amplitude_spectrum(t, d)
+    assert f.size == 151 and abs(f[np.argmax(amp[1:]) + 1] - 4.0) < 0.34
+    assert deformation_spectrogram(t, d)[1][-1] < 3.0
+    uneven = t.copy()
+    uneven[150] += 0.003
+    with pytest.raises(ValueError, match="evenly spaced"):
+        amplitude_spectrum(uneven, d)
+
+
 def test_bad_points_shape_is_refused():
     with pytest.raises(ValueError, match="shape"):
         orientation(np.zeros((10, 3)))

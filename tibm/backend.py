@@ -39,21 +39,108 @@ def flat_arrays(kernel):
     Kernels index such arrays with compile-time row lengths (i * ny + j): a 2-D ndarray's
     strides are run-time values that the generated code reloads at every access, which made
     stencil kernels twice as slow here. A non-contiguous array would be copied by reshape and
-    the kernel's writes lost, so it is refused.
+    the kernel's writes lost, so it is refused. Complex arrays come as their (re, im) pairs.
+    Launches go through :class:`prepared`.
+    """
+    return prepared(kernel, flatten=True)
+
+
+def _flat_view(a: np.ndarray) -> np.ndarray:
+    if not a.flags.c_contiguous:
+        raise ValueError("kernel arrays must be C-contiguous")
+    a = a.reshape(-1)
+    return a.view(a.real.dtype) if np.iscomplexobj(a) else a
+
+
+class prepared:
+    """A Taichi kernel whose launches with the same arrays skip Taichi's per-call Python work.
+
+    Taichi 1.7 rebuilds the launch context at every call: about 10 us a kernel and 8.5 us for
+    each NumPy array argument here (an empty kernel with 7 arrays: 96 us), more than many of
+    our kernels compute. The time step calls each kernel with the same persistent arrays, so
+    the context (array pointers and shapes) is built once per set of arrays and reused; only
+    the scalar arguments are set at each call (an empty kernel with 7 arrays: 5 us).
+
+    The set of arrays is keyed by the identity of the array objects passed, and each cached
+    entry holds those objects, so an id cannot be reused while its entry lives and a pointer
+    cannot go stale; template arguments (compile-time values) are part of the key. A few sets
+    are kept (the oldest dropped first). Used on the CPU backend only and for kernels with
+    scalar, ndarray and template parameters and no return value; everything else, and any
+    Taichi whose internals differ from 1.7's, goes through Taichi's own launch. ``flatten``: pass arrays as 1-D
+    views (see :func:`flat_arrays`).
     """
 
-    @functools.wraps(kernel)
-    def call(*args):
-        flat = []
-        for a in args:
-            if isinstance(a, np.ndarray):
-                if not a.flags.c_contiguous:
-                    raise ValueError("kernel arrays must be C-contiguous")
-                a = a.reshape(-1)
-            flat.append(a)
-        return kernel(*flat)
+    ENTRIES = 8
 
-    return call
+    def __init__(self, kernel, flatten: bool = False):
+        functools.update_wrapper(self, kernel)
+        self.kernel, self.flatten = kernel, flatten
+        # key: ids of the array arguments; value: (the arrays, context, compiled kernel,
+        # scalar setters, program)
+        self._entries: dict = {}
+        self._usable = True  # False once Taichi's internals turn out not to be as expected
+        # template parameters are compile-time values: part of the key, not of the context
+        primal = getattr(kernel, "_primal", None)
+        self._templates = tuple(
+            i for i, a in enumerate(getattr(primal, "arguments", ())) if isinstance(a.annotation, ti.template)
+        )
+
+    def __call__(self, *args):
+        key = tuple(id(a) for a in args if isinstance(a, np.ndarray)) + tuple(args[i] for i in self._templates)
+        entry = self._entries.get(key)
+        if entry is not None:
+            _arrays, ctx, data, setters, prog = entry
+            for slot, position, setter, convert in setters:
+                setter((slot,), convert(args[position]))
+            prog.launch_kernel(data, ctx)
+            return None
+        flat = [_flat_view(a) if isinstance(a, np.ndarray) else a for a in args] if self.flatten else args
+        result = self.kernel(*flat)  # compiles on first use
+        if self._usable and _current is not None and _current[0] == "cpu":
+            try:
+                self._prepare(key, args, flat)
+            except (AttributeError, TypeError):  # another Taichi version: keep its own launch
+                self._usable = False
+        return result
+
+    def _prepare(self, key, args, flat) -> None:
+        """Build and keep the launch context for this set of arrays (when the kernel allows)."""
+        primal = getattr(self.kernel, "_primal", None)
+        if primal is None or primal.return_type is not None or primal.has_print:
+            return
+        from taichi.lang import impl
+        from taichi.types import primitive_types
+        from taichi.types.ndarray_type import NdarrayType
+
+        ctx_setters = []
+        for position, argument in enumerate(primal.arguments):
+            needed = argument.annotation
+            if position in self._templates:
+                ctx_setters.append("template")
+            elif isinstance(needed, NdarrayType) and isinstance(flat[position], np.ndarray):
+                ctx_setters.append(None)
+            elif id(needed) in primitive_types.real_type_ids:
+                ctx_setters.append(("set_arg_float", float))
+            elif id(needed) in primitive_types.integer_type_ids and needed in (ti.i32, ti.i64):
+                ctx_setters.append(("set_arg_int", int))
+            else:
+                return  # templates, matrices, unsigned integers: Taichi's own launch
+        t_kernel = primal.compiled_kernels[primal.ensure_compiled(*flat)]
+        ctx = t_kernel.make_launch_context()
+        setters, slot = [], 0  # slot: the parameter's index in the context (templates skipped)
+        for position, (setter, a) in enumerate(zip(ctx_setters, flat)):
+            if setter == "template":
+                continue
+            if setter is None:
+                ctx.set_arg_external_array_with_shape((slot,), int(a.ctypes.data), a.nbytes, a.shape, 0)
+            else:
+                setters.append((slot, position, getattr(ctx, setter[0]), setter[1]))
+            slot += 1
+        prog = impl.get_runtime().prog
+        data = prog.compile_kernel(prog.config(), prog.get_device_caps(), t_kernel)
+        if len(self._entries) >= self.ENTRIES:
+            self._entries.pop(next(iter(self._entries)))
+        self._entries[key] = (tuple(args) + tuple(flat), ctx, data, setters, prog)
 
 
 def init(arch: str = "cpu", precision: str = "f64") -> str:

@@ -33,26 +33,32 @@ def deformation(end_to_end_ratio) -> np.ndarray:
     return 1.0 - np.asarray(end_to_end_ratio, dtype=np.float64)
 
 
-def _sample_rate(t) -> float:
+def _evenly_sampled(t, signal) -> tuple[float, np.ndarray, np.ndarray]:
+    """(sample rate, t, signal), the last sample dropped when it closes a shorter interval.
+
+    A run whose output interval is not a whole number of steps writes its last output at
+    t_end, less than one interval after the one before; the spectra need even spacing.
+    """
     t = np.asarray(t, dtype=np.float64)
+    x = np.asarray(signal, dtype=np.float64)
     dt = np.diff(t)
+    if dt.size >= 2 and 0 < dt[-1] < dt[-2] * (1 - 1e-6):
+        t, x, dt = t[:-1], x[:-1], dt[:-1]
     if t.size < 4 or np.any(dt <= 0) or np.ptp(dt) > 1e-6 * dt.mean() + 1e-12:
         raise ValueError("the spectrum needs at least 4 outputs evenly spaced in time")
-    return 1.0 / dt.mean()
+    return 1.0 / dt.mean(), t, x
 
 
 def amplitude_spectrum(t, signal) -> tuple[np.ndarray, np.ndarray]:
     """(frequencies, one-sided amplitudes) of the signal with its mean removed."""
-    fs = _sample_rate(t)
-    x = np.asarray(signal, dtype=np.float64)
+    fs, _, x = _evenly_sampled(t, signal)
     amp = np.abs(np.fft.rfft(x - x.mean())) * 2.0 / x.size
     return np.fft.rfftfreq(x.size, 1.0 / fs), amp
 
 
 def deformation_spectrogram(t, signal, segment: int = SPECTROGRAM_SEGMENT):
     """(frequencies, segment centre times, power density (F, K)) of the signal."""
-    fs = _sample_rate(t)
-    x = np.asarray(signal, dtype=np.float64)
+    fs, t, x = _evenly_sampled(t, signal)
     nper = min(segment, x.size)
     f, tc, S = _spectrogram(x, fs=fs, window="hann", nperseg=nper, noverlap=nper * 7 // 8,
                             detrend="constant", scaling="density")

@@ -145,8 +145,7 @@ class FourierChannelSolver:
     def solve_in_fourier(self, S: np.ndarray, tau: float, theta: float) -> None:
         g = self.grid
         c = tau * theta * self.nu
-        self._kernel(S.view(np.float64).reshape(-1), self.factors(c).reshape(-1), self.modes.reshape(-1),
-                     tau / self.rho, self.rho / tau, 1.0 / g.dy, -c / g.dy**2, 1.0 / g.dy**2)
+        self._kernel(S, self.factors(c), self.modes, tau / self.rho, self.rho / tau, 1.0 / g.dy, -c / g.dy**2, 1.0 / g.dy**2)
 
     def inverse(self, S: np.ndarray, u: np.ndarray, v: np.ndarray) -> None:
         M, ny, nx = self.n_modes, self.grid.ny, self.grid.nx
@@ -299,4 +298,4 @@ def _build(nx: int, ny: int):
                     S[sx(V, m, j, 0)] -= idy * (S[sx(PSI, m, j, 0)] - S[sx(PSI, m, j - 1, 0)])
                     S[sx(V, m, j, 1)] -= idy * (S[sx(PSI, m, j, 1)] - S[sx(PSI, m, j - 1, 1)])
 
-    return stage
+    return backend.flat_arrays(stage)

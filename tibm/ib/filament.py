@@ -88,7 +88,7 @@ class FilamentLayout:
 
 def build(layout: FilamentLayout) -> SimpleNamespace:
     """Force and energy functions for ``layout``; bending is compiled out when every Kb is zero."""
-    forces, energy = _kernels(bool(np.any(layout.kb > 0)))
+    forces, energy = (backend.prepared(k) for k in _kernels(bool(np.any(layout.kb > 0))))
     args = (layout.owner, layout.start, layout.count, layout.ds, layout.ks, layout.kb)
 
     def compute_forces(X: np.ndarray, F: np.ndarray) -> None:

@@ -1,0 +1,66 @@
+"""backend.prepared: launches that reuse Taichi's launch context give what Taichi's own gives."""
+
+import numpy as np
+import pytest
+import taichi as ti
+from tibm import backend
+
+
+@ti.kernel
+def _axpy(x: ti.types.ndarray(ndim=1), y: ti.types.ndarray(ndim=1), a: ti.f64, n: ti.i32, twice: ti.template()):
+    for i in range(n):
+        y[i] += a * x[i]
+        if ti.static(twice):
+            y[i] += a * x[i]
+
+
+@ti.kernel
+def _row_sums(m: ti.types.ndarray(ndim=1), out: ti.types.ndarray(ndim=1), cols: ti.i32):
+    for i in range(out.shape[0]):
+        out[i] = 0.0
+        for j in range(cols):
+            out[i] += m[i * cols + j]
+
+
+def test_prepared_launches_take_new_scalars_templates_and_arrays():
+    axpy = backend.prepared(_axpy)
+    x, y = np.arange(5.0), np.zeros(5)
+    for step in range(3):  # the first call goes through Taichi, the next reuse the context
+        axpy(x, y, 2.0 + step, 5, False)
+    assert np.array_equal(y, (2.0 + 3.0 + 4.0) * x)
+    axpy(x, y, 1.0, 3, True)  # another template value: another kernel
+    assert np.array_equal(y[:3], 11.0 * x[:3]) and np.array_equal(y[3:], 9.0 * x[3:])
+    z = np.ones(5)  # other arrays: their own context, the first entry untouched
+    axpy(x, z, 1.0, 5, False)
+    axpy(x, z, 1.0, 5, False)
+    assert np.array_equal(z, 1.0 + 2.0 * x)
+    axpy(x, y, -9.0, 5, False)
+    assert np.array_equal(y[3:], np.zeros(2)) and np.array_equal(y[:3], 2.0 * x[:3])
+
+
+def test_prepared_entries_are_bounded_and_hold_their_arrays():
+    axpy = backend.prepared(_axpy)
+    x = np.ones(4)
+    outs = []
+    for k in range(3 * backend.prepared.ENTRIES):
+        y = np.zeros(4)
+        axpy(x, y, float(k), 4, False)
+        axpy(x, y, float(k), 4, False)
+        outs.append(y)
+        assert len(axpy._entries) <= backend.prepared.ENTRIES
+    assert all(np.array_equal(y, 2.0 * k * x) for k, y in enumerate(outs))
+    # each kept entry holds the arrays it points at: a key cannot outlive its array
+    for arrays, *_ in axpy._entries.values():
+        assert any(a is x for a in arrays)
+
+
+def test_flat_arrays_flatten_and_refuse_non_contiguous():
+    row_sums = backend.flat_arrays(_row_sums)
+    m = np.arange(12.0).reshape(3, 4)
+    out = np.zeros(3)
+    row_sums(m, out, 4)
+    m *= 2.0  # the kept context points at m's memory: the second launch sees the new values
+    row_sums(m, out, 4)
+    assert np.array_equal(out, m.sum(axis=1))
+    with pytest.raises(ValueError, match="C-contiguous"):
+        row_sums(np.asfortranarray(np.ones((3, 4))), out, 4)
