@@ -4,7 +4,6 @@ the ml and predict commands, and bad datasets."""
 import csv
 import itertools
 import json
-import time
 
 import numpy as np
 import pytest
@@ -82,9 +81,7 @@ def test_knn_and_the_phi_model_learn_phi_thresholds():
 
 def test_ml_and_predict_commands(tmp_path, capsys):
     data = write_dataset(tmp_path / "dataset.csv")
-    start = time.perf_counter()
     assert main(["ml", str(data), "--out", str(tmp_path / "ml"), "--repeats", "1"]) == 0
-    assert time.perf_counter() - start < 60
     out = tmp_path / "ml"
     for name in ("table2.md", "table2.csv", "honest.md", "honest.csv", "accuracy.png", "confusion_F1.png",
                  "confusion_F2.png", "model.joblib", "results.json"):

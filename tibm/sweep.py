@@ -17,9 +17,9 @@ Each case is the base scene with the tier's and the grid's keys set, validated a
 folder ``OUT/cases/<id>/`` is named by ``id`` = the first 12 hex digits of the SHA-256 of the
 resolved scene (every default filled in, the name left out), so the same physics always lands in
 the same folder whatever the sweep file's order. In it: ``case.yaml`` (the scene to run), the run
-folder's files (scene.yaml, run.h5, summary.json; ``python -m tibm run`` in its own process, so a
-crash or divergence stays in that case), ``log.txt``, the analysis (analysis.json,
-``python -m tibm analyze --no-figures``, own process) and last the completion marker ``done.json`` (status
+folder's files (scene.yaml, run.h5, summary.json; what ``python -m tibm run`` writes, run outside
+the sweep's process, so a crash or divergence stays in that case), ``log.txt``, the analysis
+(analysis.json, ``python -m tibm analyze --no-figures``) and last the completion marker ``done.json`` (status
 finished or failed, exit status, wall time, message). Every file the sweep writes is written to a
 temporary name and renamed. A case with a marker is skipped on rerun; an interrupted case has none
 and runs again (from the start) next time.
@@ -27,8 +27,9 @@ and runs again (from the start) next time.
 After the cases, ``OUT/dataset.csv`` has one row per case and filament (DATASET_COLUMNS) and
 ``OUT/sweep.json`` the cases, their parameters, statuses and wall times.
 
-Execution: a local pool of ``workers`` threads, each waiting on its case's processes (the
-default; needs nothing beyond the core install), or dask.distributed (optional extra ``dask``)
+Execution: a local pool of ``workers`` threads, each feeding cases to a worker process of its
+own that runs them one after another (:class:`CaseWorker`; the default, needs nothing beyond the
+core install), or dask.distributed (optional extra ``dask``; each case in two processes of its own)
 through its concurrent.futures executor: ``--dask ADDRESS`` (a running scheduler, e.g. one that
 dask-jobqueue started on SLURM; the workers must see OUT on a shared file system) or
 ``--dask-local N`` (a LocalCluster of N single-threaded worker processes).
@@ -230,41 +231,162 @@ def read_marker(case_dir: Path) -> dict | None:
         return None
 
 
-def run_case(case_dir: str, arch: str | None = None) -> dict:
+def run_case(case_dir: str, arch: str | None = None, persistent: bool = False) -> dict:
     """Run one case folder (its case.yaml) and analyse it; returns its marker (or, if it was
-    interrupted, a status without one). Module-level so that dask can ship it to workers."""
+    interrupted, a status without one). Module-level so that dask can ship it to workers.
+
+    persistent: run it in this thread's case worker (:class:`CaseWorker`, the local pool)
+    instead of two processes of its own (``python -m tibm run``, then ``analyze``; dask)."""
     case_dir = Path(case_dir)
     done = read_marker(case_dir)
     if done is not None:
         return {**done, "skipped": True}
     start = time.perf_counter()
-    cmd = [sys.executable, "-m", "tibm", "run", str(case_dir / CASE_FILE), "--out", str(case_dir), "--quiet"]
-    if arch:
-        cmd += ["--arch", arch]
-    with open(case_dir / LOG_FILE, "w") as log:
-        code = _run_logged(cmd, log)
-        if code in EXIT_INTERRUPTED or (code != 0 and _STOPPING.is_set()):
-            return {"status": "interrupted", "exit_code": code, "skipped": False}
-        message = ""
-        if code == 0:
-            log.flush()
-            # figures per case on request later (python -m tibm analyze cases/*): they cost ~10 %
-            acode = _run_logged([sys.executable, "-m", "tibm", "analyze", str(case_dir), "--no-figures"], log)
-            if acode in EXIT_INTERRUPTED or (acode != 0 and _STOPPING.is_set()):
-                return {"status": "interrupted", "exit_code": acode, "skipped": False}
-            status = "finished" if acode == 0 else "failed"
-            message = "" if acode == 0 else f"analysis failed with exit status {acode} (see {LOG_FILE})"
-        else:
-            status = "failed"
-            summary = {}
-            try:
-                summary = json.loads((case_dir / "summary.json").read_text())
-            except (FileNotFoundError, json.JSONDecodeError):
-                pass
-            message = summary.get("message") or f"python -m tibm run exited with status {code} (see {LOG_FILE})"
+    run_args = ["run", str(case_dir / CASE_FILE), "--out", str(case_dir), "--quiet"] + (["--arch", arch] if arch else [])
+    analyze_args = ["analyze", str(case_dir), "--no-figures"]  # figures later on request: they cost ~10 %
+    if persistent:
+        code, acode = CaseWorker.of_this_thread().run(case_dir / LOG_FILE, run_args, analyze_args)
+    else:
+        with open(case_dir / LOG_FILE, "w") as log:
+            code = _run_logged([sys.executable, "-m", "tibm", *run_args], log)
+            acode = None
+            if code == 0 and not _STOPPING.is_set():
+                log.flush()
+                acode = _run_logged([sys.executable, "-m", "tibm", *analyze_args], log)
+    if code in EXIT_INTERRUPTED or (code != 0 and _STOPPING.is_set()):
+        return {"status": "interrupted", "exit_code": code, "skipped": False}
+    message = ""
+    if code == 0:
+        if acode in EXIT_INTERRUPTED or acode is None or (acode != 0 and _STOPPING.is_set()):
+            return {"status": "interrupted", "exit_code": acode, "skipped": False}
+        status = "finished" if acode == 0 else "failed"
+        message = "" if acode == 0 else f"analysis failed with exit status {acode} (see {LOG_FILE})"
+    else:
+        status = "failed"
+        summary = {}
+        try:
+            summary = json.loads((case_dir / "summary.json").read_text())
+        except (FileNotFoundError, json.JSONDecodeError):
+            pass
+        message = summary.get("message") or f"python -m tibm run exited with status {code} (see {LOG_FILE})"
     marker = {"status": status, "exit_code": code, "wall_s": time.perf_counter() - start, "message": message}
     write_json_atomic(case_dir / MARKER_FILE, marker)
     return {**marker, "skipped": False}
+
+
+class CaseWorker:
+    """A Python process that runs the local pool's cases one after another (one per thread).
+
+    A case in a process of its own pays the interpreter, the imports and the tracing of every
+    Taichi kernel (Taichi 1.7 transforms each kernel's Python AST in every process, the offline
+    cache only skips the compilation): about 3 s a case here, a fifth of a quick-tier case. A
+    worker pays that once. Each case still runs as ``python -m tibm run`` and ``analyze`` would
+    (the same CLI functions, exit statuses and log.txt, which receives file descriptors 1 and 2
+    while the case runs). A divergence is an exit status, not a crash; a worker that dies (a
+    crash in native code) fails only its case and is started again for the next. SIGINT stops the
+    case in flight after its step, and the worker with it.
+    """
+
+    _local = threading.local()
+
+    def __init__(self):
+        self.proc: subprocess.Popen | None = None
+
+    @classmethod
+    def of_this_thread(cls) -> "CaseWorker":
+        if getattr(cls._local, "worker", None) is None:
+            cls._local.worker = cls()
+        return cls._local.worker
+
+    def _start(self) -> subprocess.Popen:
+        if self.proc is None or self.proc.poll() is not None:
+            cmd = [sys.executable, "-c", "import sys; from tibm.sweep import worker_loop; sys.exit(worker_loop())"]
+            self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                         start_new_session=True)
+            with _RUNNING_LOCK:
+                _RUNNING.add(self.proc)
+        return self.proc
+
+    def run(self, log_path: Path, run_args: list[str], analyze_args: list[str]) -> tuple[int, int | None]:
+        """(run's exit status, the analysis's or None when it did not run)."""
+        proc = self._start()
+        try:
+            proc.stdin.write(json.dumps({"log": str(log_path), "run": run_args, "analyze": analyze_args}) + "\n")
+            proc.stdin.flush()
+            reply = proc.stdout.readline()
+        except (BrokenPipeError, OSError):
+            reply = ""
+        if not reply:  # the worker died with the case
+            code = proc.wait()
+            with _RUNNING_LOCK:
+                _RUNNING.discard(proc)
+            with open(log_path, "a") as log:
+                print(f"[tibm sweep] the case's worker process exited with status {code}", file=log)
+            return (code if code else 1), None
+        result = json.loads(reply)
+        return result["run"], result["analyze"]
+
+
+def worker_loop() -> int:
+    """The body of a :class:`CaseWorker`: a case per line on stdin, its exit statuses on stdout."""
+    from .cli import main as cli_main
+
+    replies = os.fdopen(os.dup(1), "w", buffering=1)  # fd 1 itself goes to each case's log
+    saved = os.dup(1), os.dup(2)
+
+    def call(args: list[str]) -> int:
+        try:
+            return int(cli_main(args) or 0)
+        except SystemExit as exc:  # argparse
+            return exc.code if isinstance(exc.code, int) else 2
+        except KeyboardInterrupt:
+            return 130
+        except Exception:
+            import traceback
+
+            traceback.print_exc()
+            return 1
+
+    try:
+        return _serve(call, replies, saved)
+    except KeyboardInterrupt:  # stopped while waiting for a case
+        return 130
+
+
+def _serve(call, replies, saved) -> int:
+    for line in sys.stdin:
+        job = json.loads(line)
+        with open(job["log"], "w") as log:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os.dup2(log.fileno(), 1)
+            os.dup2(log.fileno(), 2)
+            try:
+                code = call(job["run"])
+                acode = call(job["analyze"]) if code == 0 else None
+            finally:
+                sys.stdout.flush()
+                sys.stderr.flush()
+                os.dup2(saved[0], 1)
+                os.dup2(saved[1], 2)
+        replies.write(json.dumps({"run": code, "analyze": acode}) + "\n")
+        if code in EXIT_INTERRUPTED or acode in EXIT_INTERRUPTED:
+            return 130
+    return 0
+
+
+def close_workers() -> None:
+    """End the case workers (their stdin closed: each exits after its case)."""
+    with _RUNNING_LOCK:
+        procs = [p for p in _RUNNING if p.stdin is not None]
+    for p in procs:
+        try:
+            p.stdin.close()
+            p.wait(timeout=60)
+        except (OSError, subprocess.TimeoutExpired):
+            p.kill()
+        with _RUNNING_LOCK:
+            _RUNNING.discard(p)
 
 
 # ------------------------------------------------------------------------------- the sweep
@@ -312,7 +434,8 @@ def run_sweep(sweep: Sweep, out, executor: Executor, workers: int, arch: str | N
     print(f"[tibm sweep] {sweep.name} (tier {sweep.tier or '-'}): {n_total} cases, {n_before} already done, "
           f"{len(todo)} to run on {workers} worker(s) -> {out}", file=log, flush=True)
     start = time.perf_counter()
-    futures = {executor.submit(run_case, str(d), arch): d for d in todo}
+    persistent = isinstance(executor, ThreadPoolExecutor)  # the local pool: one case worker a thread
+    futures = {executor.submit(run_case, str(d), arch, persistent): d for d in todo}
     pending, done_now, failed, walls = set(futures), 0, 0, []
     try:
         while pending:
@@ -449,6 +572,7 @@ def main(argv: list[str]) -> int:
         finally:
             if isinstance(executor, ThreadPoolExecutor):
                 executor.shutdown(wait=False, cancel_futures=True)
+                close_workers()
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
