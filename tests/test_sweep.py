@@ -1,4 +1,5 @@
-"""python -m tibm sweep: cases in their own processes, resumable, on a local pool or dask."""
+"""python -m tibm sweep: cases outside the sweep's process (case workers on the local pool, their
+own processes on dask), resumable; bad sweep files."""
 
 import csv
 import json
@@ -6,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -128,3 +130,33 @@ def test_bad_sweep_file_gets_a_clear_message_and_exit_2(tmp_path, capsys, edit, 
     assert not (tmp_path / "out").exists()
     with pytest.raises(SweepError):
         load_sweep(path)
+
+
+def test_a_case_worker_that_dies_fails_its_case_only_and_is_replaced(tmp_path):
+    from tibm.config import scene_to_yaml, validate_scene
+    from tibm.sweep import CASE_FILE, LOG_FILE, CaseWorker
+
+    slow = {**TINY, "time": {"t_end": 20.0, "dt": 1.0e-3}}  # 20,000 steps: still running when killed
+    dirs = []
+    for name, data in (("slow", slow), ("tiny", TINY)):
+        d = tmp_path / name
+        d.mkdir()
+        (d / CASE_FILE).write_text(scene_to_yaml(validate_scene(data, name)))
+        dirs.append(d)
+    args = lambda d: (["run", str(d / CASE_FILE), "--out", str(d), "--quiet"], ["analyze", str(d), "--no-figures"])  # noqa: E731
+    worker = CaseWorker()
+    result = {}
+    thread = threading.Thread(target=lambda: result.update(codes=worker.run(dirs[0] / LOG_FILE, *args(dirs[0]))))
+    thread.start()
+    deadline = time.time() + 120
+    while not (dirs[0] / "run.h5").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    first = worker.proc
+    first.kill()
+    thread.join(timeout=60)
+    assert result["codes"] == (-signal.SIGKILL, None)
+    assert "worker process exited with status" in (dirs[0] / LOG_FILE).read_text()
+    assert worker.run(dirs[1] / LOG_FILE, *args(dirs[1])) == (0, 0)  # a new worker
+    assert worker.proc is not first and json.loads((dirs[1] / "analysis.json").read_text())["filaments"]
+    worker.proc.stdin.close()
+    assert worker.proc.wait(timeout=60) == 0
