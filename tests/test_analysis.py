@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from tibm.analysis import classify, count_tumbles, jeffery_fit, offset_ratio, tumbles
-from tibm.analysis.shape import (exterior_angle, lobes, orientation, self_approach, shape_series,
+from tibm.analysis.shape import (exterior_angle, link_spread, lobes, orientation, point_curvature,
+                                 self_approach, shape_series,
                                  turning_angles)
 from tibm.analysis.spectra import amplitude_spectrum, deformation_spectrogram, energy_bands
 from tibm.analysis.tumbling import inclination_deg, time_at_angle, unwrapped_orientation
@@ -85,6 +86,23 @@ def test_straight_line_measures():
     assert s["total_turning_deg"][0] < 1e-9 and s["lobes"][0] == 0
     assert abs(s["end_to_end"][0] - 1) < 1e-12 and abs(exterior_angle(X)[0]) < 1e-12
     assert abs(self_approach(X)[0] - 0.25) < 0.01  # points >= L/4 apart along it are >= L/4 apart
+
+
+def test_point_noise_of_an_arc_and_of_a_displaced_point():
+    phi_total = 1.0  # a circular arc of equal chords: kappa L = phi_total, no link spread
+    R = L / phi_total
+    a = np.linspace(0.0, phi_total, N)
+    arc = np.stack([R * np.sin(a), R * (1 - np.cos(a))], axis=-1)[None]
+    assert link_spread(arc)[0] < 1e-12
+    assert abs(point_curvature(arc)[0] - phi_total) < 1e-4
+    # one interior point moved by eps along a straight filament: links ds +- eps, a kink of 2 eps
+    ds, eps = L / (N - 1), 0.05 * L / (N - 1)
+    line = np.stack([np.arange(N) * ds, np.zeros(N)], axis=-1)
+    line[40, 0] += eps
+    assert abs(link_spread(line[None])[0] - eps / ds) < 1e-9
+    assert abs(point_curvature(line[None])[0] - 2 * eps * L / ds**2) < 1e-6 * L / ds
+    s = shape_series(noisy(curve(np.array([0.3]), np.zeros((1, N)))))  # noise the turning ignores
+    assert s["total_turning_deg"][0] < 3 and s["link_spread"][0] > 0.03 and s["point_curvature"][0] > 3
 
 
 def test_arc_turning_lobes_and_beta():

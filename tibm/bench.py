@@ -296,13 +296,16 @@ def bench_render(arch, out: Path) -> list[dict]:
 
 # ------------------------------------------------------------------------ agreement
 
-# (label, the fast settings' dataset, the datasets of the finer settings), from the sweeps in
+# (label, the fast settings' dataset, the datasets of the finer settings[, the least L]), from the sweeps in
 # scenes/paper_sweep.yaml and scenes/check_sweep.yaml (same case folders for the same case)
 AGREEMENT = (
     ("256x64 against 512x128 (dt 4e-4 and 1e-4)", "renders/sweep/paper-quick/dataset.csv",
      ("renders/sweep/check-full/dataset.csv", "renders/sweep/paper-full/dataset.csv")),
     ("dt = 4e-4 against dt = 1e-5 (256x64)", "renders/sweep/paper-quick/dataset.csv",
      ("renders/sweep/check-fine_dt/dataset.csv",)),
+    # the same without L = 0.1, whose points (0.13 h apart) carry noise at small dt (README)
+    ("dt = 4e-4 against dt = 1e-5 (256x64), L >= 0.2", "renders/sweep/paper-quick/dataset.csv",
+     ("renders/sweep/check-fine_dt/dataset.csv",), 0.2),
     # the same settings: the quick tier as run before the fused Fourier-space stage and with it
     ("quick tier, before against after the fused stage", "renders/sweep/paper-quick/dataset.csv",
      ("renders/sweep/check-quick/dataset.csv",)),
@@ -328,9 +331,10 @@ def _finished_rows(paths) -> dict:
 def bench_agreement(pairs=AGREEMENT) -> list[dict]:
     """Orbit class and tumble count of the fast settings against finer ones, case by case (F1)."""
     rows = []
-    for label, fast_path, ref_paths in pairs:
+    for label, fast_path, ref_paths, *least_length in pairs:
         fast, ref = _finished_rows([fast_path]), _finished_rows(ref_paths)
-        keys = sorted(k for k in ref if k in fast and k[3] == "F1")  # F2 = F1 in every case (README)
+        L_min = least_length[0] if least_length else 0.0
+        keys = sorted(k for k in ref if k in fast and k[3] == "F1" and k[0] >= L_min)  # F2 = F1 (README)
         differ = [{"L": k[0], "G": k[1], "Kb": k[2], "fast": fast[k], "fine": ref[k]}
                   for k in keys if fast[k] != ref[k]]
         rows.append({"comparison": label, "cases": len(keys),

@@ -62,7 +62,7 @@ from .io import write_json_atomic
 SWEEP_KEYS = ("name", "base", "grid", "tiers", "tier")
 CASE_FILE, MARKER_FILE, LOG_FILE = "case.yaml", "done.json", "log.txt"
 DATASET_COLUMNS = ("case_id", "status", "filament", "L", "Kb", "G", "mu", "phi", "orbit_class", "tumbles",
-                   "peak_turning_deg")
+                   "peak_turning_deg", "link_spread")
 EXIT_INTERRUPTED = (130, -signal.SIGINT, -signal.SIGTERM, 143)
 
 
@@ -481,7 +481,8 @@ def dataset_rows(case: Case, case_dir: Path, marker: dict | None) -> list[dict]:
         rows.append({"case_id": case.id, "status": status, "filament": f"F{i + 1}", "L": fil.length,
                      "Kb": fil.bending, "G": G, "mu": mu, "phi": offset_ratio(mu, G, fil.length, fil.bending),
                      "orbit_class": a.get("orbit_class", ""), "tumbles": a.get("tumbles", {}).get("count", ""),
-                     "peak_turning_deg": a.get("orbit", {}).get("evidence", {}).get("peak_turning_deg", "")})
+                     "peak_turning_deg": a.get("orbit", {}).get("evidence", {}).get("peak_turning_deg", ""),
+                     "link_spread": a.get("point_noise", {}).get("link_spread", "")})
     return rows
 
 

@@ -52,6 +52,9 @@ def analyze_filament(t, X, *, shear_rate: float, mu: float | None = None, length
         "spectrum": spectral_summary(t, s["end_to_end"]),
         "time_at_angle": time_at_angle(t, s["alpha_deg"]),
         "final_theta_deg": float(s["theta_deg"][-1]),
+        # the largest point noise over the run (tibm.analysis.shape): a check on the discretisation
+        "point_noise": {"link_spread": float(np.max(s["link_spread"])),
+                        "point_curvature": float(np.max(s["point_curvature"]))},
     }
     if mu is not None and length is not None and bending is not None:
         out = {"phi": offset_ratio(mu, shear_rate, length, bending), "length": length, "bending": bending,

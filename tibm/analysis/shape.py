@@ -23,6 +23,10 @@ Definitions (numerics.md, section 5; the choices are ours where the paper is sil
 * end-to-end ratio R/L = |X_N - X_0| / L (L the filament's arc length in that frame).
 * self-approach: the smallest distance between two points at least SELF_GAP_FRACTION of the
   length apart along the filament, over L (a straight filament gives SELF_GAP_FRACTION).
+* point noise, at the scale of the Lagrangian points rather than of the shape: the link spread
+  max_k |l_k / <l> - 1| (0 for evenly spaced points, whatever the total stretch) and the point
+  curvature max_k |X_{k+1} - 2 X_k + X_{k-1}| / <l>^2 times L (kappa L for a circular arc of
+  curvature kappa; a kink between two links shows up here and not in the smoothed turning).
 """
 
 from __future__ import annotations
@@ -138,6 +142,22 @@ def self_approach(X, gap_fraction: float = SELF_GAP_FRACTION) -> np.ndarray:
     return d.min(axis=-1) / arc_length(X)
 
 
+def link_spread(X) -> np.ndarray:
+    """max_k |l_k / <l> - 1| over the links (module docstring: point noise)."""
+    X = _points(X)
+    links = np.linalg.norm(np.diff(X, axis=-2), axis=-1)
+    return np.max(np.abs(links / links.mean(axis=-1, keepdims=True) - 1.0), axis=-1)
+
+
+def point_curvature(X) -> np.ndarray:
+    """max_k |X_{k+1} - 2 X_k + X_{k-1}| / <l>^2 times L (module docstring: point noise)."""
+    X = _points(X)
+    length = arc_length(X)
+    ds = length / (X.shape[-2] - 1)
+    second = np.linalg.norm(X[..., 2:, :] - 2.0 * X[..., 1:-1, :] + X[..., :-2, :], axis=-1)
+    return np.max(second, axis=-1) / ds**2 * length
+
+
 def shape_series(X) -> dict[str, np.ndarray]:
     """Every per-frame measure of X (T, N, 2), as arrays of length T (angles in degrees), and the
     turning angles themselves (``turning_rad``, (T, TURNING_SEGMENTS - 1))."""
@@ -152,4 +172,6 @@ def shape_series(X) -> dict[str, np.ndarray]:
         "beta_deg": np.degrees(exterior_angle(X)),
         "end_to_end": end_to_end_ratio(X),
         "self_approach": self_approach(X),
+        "link_spread": link_spread(X),
+        "point_curvature": point_curvature(X),
     }
