@@ -78,15 +78,22 @@ class prepared:
         # key: ids of the array arguments; value: (the arrays, context, compiled kernel,
         # scalar setters, program)
         self._entries: dict = {}
-        self._usable = True  # False once Taichi's internals turn out not to be as expected
+        # (_usable, below: False where the kernel's parameters can't be read or Taichi's
+        # internals turn out not to be as expected: Taichi's own launch then)
         # template parameters are compile-time values: part of the key, not of the context
         primal = getattr(kernel, "_primal", None)
-        self._templates = tuple(
-            i for i, a in enumerate(getattr(primal, "arguments", ())) if isinstance(a.annotation, ti.template)
-        )
+        from taichi.types.ndarray_type import NdarrayType
+
+        arguments = getattr(primal, "arguments", ())
+        self._templates = tuple(i for i, a in enumerate(arguments) if isinstance(a.annotation, ti.template))
+        self._arrays = tuple(i for i, a in enumerate(arguments) if isinstance(a.annotation, NdarrayType))
+        self._usable = bool(self._arrays)  # the key needs the array parameters' positions
+
+    def _key(self, args) -> tuple:
+        return tuple([id(args[i]) for i in self._arrays] + [args[i] for i in self._templates])
 
     def __call__(self, *args):
-        key = tuple(id(a) for a in args if isinstance(a, np.ndarray)) + tuple(args[i] for i in self._templates)
+        key = self._key(args) if self._usable else None
         entry = self._entries.get(key)
         if entry is not None:
             _arrays, ctx, data, setters, prog = entry

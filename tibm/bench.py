@@ -132,7 +132,7 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
         "filament forces + implicit update": 2 * (t(lambda: s.forces.forces(s.X, s._F))
                                                   + t(lambda: s._implicit_update.displacement(s.X, s._U, dt, s._dX))),
     }
-    parts["other (copies, Python)"] = max(step - sum(parts.values()), 0.0)
+    parts["other (Python, cache misses)"] = max(step - sum(parts.values()), 0.0)
     out_cost = median_time(lambda: sim.record(None), 20)
     parts["output (amortised)"] = out_cost / sim.output_every
     ref = numpy_laplacian_time(nx, ny)

@@ -225,8 +225,10 @@ class TwoStageIB:
 
     # -- the step -----------------------------------------------------------------------
     def step(self, dt: float):
-        np.copyto(self._u_old, self.u)
-        np.copyto(self._v_old, self.v)
+        # u^n moves to the old-velocity arrays by a swap, not a copy: every stage below writes
+        # all of self.u, self.v (their wall rows of v stay zero in both pairs)
+        self.u, self._u_old = self._u_old, self.u
+        self.v, self._v_old = self._v_old, self.v
         half = 0.5 * dt
         fil = self.has_filaments
         if fil and self.implicit and (self._implicit_update is None or self._implicit_dt != dt):

@@ -33,6 +33,7 @@ mean of psi over y is removed after, which gives the zero-mean solution.
 """
 
 
+import ducc0
 import numpy as np
 import taichi as ti
 
@@ -46,6 +47,22 @@ U, V, P, PSI = range(4)
 R_U, R_V = U, V
 N_SLOTS = 4
 BLOCK = 4  # wavenumbers per block of interleaved recurrences (see _build)
+
+
+def rfft_x(a: np.ndarray, out: np.ndarray) -> None:
+    """out <- the real FFT of a along x (axis 0), as numpy.fft.rfft(a, axis=0).
+
+    ducc0's transforms (the successor of the pocketfft that NumPy and SciPy use) run several
+    columns at once in SIMD registers: measured here, an rfft along x at 256x64 took 31 us
+    with NumPy and 18 us with ducc0 (512x128: 128 / 107 us, 1024x256: 1100 / 700 us), and an
+    irfft 43 / 20 us; a step makes four of each.
+    """
+    ducc0.fft.r2c(np.asarray(a, dtype=np.float64), axes=(0,), out=out, nthreads=1)  # f32 scenes: in f64
+
+
+def irfft_x(a: np.ndarray, n: int, out: np.ndarray) -> None:
+    """out <- the inverse real FFT of a along x to n points, as numpy.fft.irfft(a, n, axis=0)."""
+    ducc0.fft.c2r(a, axes=(0,), lastsize=n, out=out, forward=False, inorm=2, nthreads=1)
 
 
 def padded_modes(nx: int) -> int:
@@ -139,8 +156,8 @@ class FourierChannelSolver:
     # the three parts of solve, separately for the benchmark's breakdown
     def forward(self, ru: np.ndarray, rv: np.ndarray, S: np.ndarray) -> None:
         M, ny = self.n_modes, self.grid.ny
-        np.fft.rfft(ru, axis=0, out=S[R_U, :M, :ny])
-        np.fft.rfft(rv[:, 1:-1], axis=0, out=S[R_V, :M, 1:ny])  # v's wall rows of the slot stay zero
+        rfft_x(ru, S[R_U, :M, :ny])
+        rfft_x(rv[:, 1:-1], S[R_V, :M, 1:ny])  # v's wall rows of the slot stay zero
 
     def solve_in_fourier(self, S: np.ndarray, tau: float, theta: float) -> None:
         g = self.grid
@@ -150,11 +167,11 @@ class FourierChannelSolver:
     def inverse(self, S: np.ndarray, u: np.ndarray, v: np.ndarray) -> None:
         M, ny, nx = self.n_modes, self.grid.ny, self.grid.nx
         if u.dtype == np.float64:
-            np.fft.irfft(S[U, :M, :ny], n=nx, axis=0, out=u)
-            np.fft.irfft(S[V, :M], n=nx, axis=0, out=v)
+            irfft_x(S[U, :M, :ny], nx, u)
+            irfft_x(S[V, :M], nx, v)
         else:  # single precision: transform in f64, then round
-            np.fft.irfft(S[U, :M, :ny], n=nx, axis=0, out=self._u64)
-            np.fft.irfft(S[V, :M], n=nx, axis=0, out=self._v64)
+            irfft_x(S[U, :M, :ny], nx, self._u64)
+            irfft_x(S[V, :M], nx, self._v64)
             u[...] = self._u64
             v[...] = self._v64
 
@@ -166,10 +183,14 @@ class FourierChannelSolver:
     # -- the pressure ----------------------------------------------------------------
     def pressure(self) -> np.ndarray:
         """p at the cell centres (physical space)."""
-        return np.fft.irfft(self.state[P, : self.n_modes, : self.grid.ny], n=self.grid.nx, axis=0)
+        p = np.empty(self.grid.p_shape)
+        irfft_x(self.state[P, : self.n_modes, : self.grid.ny], self.grid.nx, p)
+        return p
 
     def add_pressure(self, dp: np.ndarray) -> None:
-        self.state[P, : self.n_modes, : self.grid.ny] += np.fft.rfft(dp.astype(np.float64), axis=0)
+        dp_hat = np.empty((self.n_modes, self.grid.ny), dtype=np.complex128)
+        rfft_x(dp, dp_hat)
+        self.state[P, : self.n_modes, : self.grid.ny] += dp_hat
 
 
 @backend.kernel_cache

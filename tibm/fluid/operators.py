@@ -138,8 +138,9 @@ def build(grid: Grid, nu: float, rho: float, advection: bool) -> SimpleNamespace
         return i, j
 
     @ti.func
-    def u_rhs(u_adv: ti.template(), v_adv: ti.template(), u_old: ti.template(), p: ti.template(),
-              ru: ti.template(), i, j, tau, theta: ti.template(), ub, ut, e: ti.template(), grad_p: ti.template()):
+    def u_rhs(adv, u_old: ti.template(), p: ti.template(), ru: ti.template(), i, j, tau,
+              theta: ti.template(), ub, ut, e: ti.template(), grad_p: ti.template()):
+        """ru at (i, j); adv: N_u there (0 for Stokes), computed by the caller."""
         r = u_old[cu(i, j)]
         if ti.static(theta < 1.0):  # Crank-Nicolson: the explicit half of the viscous term
             r += tau * (1.0 - theta) * nu * lap_u(u_old, i, j, ub, ut, e)
@@ -149,7 +150,7 @@ def build(grid: Grid, nu: float, rho: float, advection: bool) -> SimpleNamespace
                 im = wrap(i - 1, nx)
             r -= tau * inv_rho * (p[cu(i, j)] - p[cu(im, j)]) * inv_dx
         if ti.static(advection):
-            r -= tau * adv_u(u_adv, v_adv, i, j, ub, ut, e)
+            r -= tau * adv
         if ti.static(walls and e):
             if j == 0:
                 r += tau * theta * nu * 2.0 * ub * inv_dy2
@@ -158,8 +159,9 @@ def build(grid: Grid, nu: float, rho: float, advection: bool) -> SimpleNamespace
         ru[cu(i, j)] = r
 
     @ti.func
-    def v_rhs(u_adv: ti.template(), v_adv: ti.template(), v_old: ti.template(), p: ti.template(),
-              rv: ti.template(), i, j, tau, theta: ti.template(), ub, ut, e: ti.template(), grad_p: ti.template()):
+    def v_rhs(adv, v_old: ti.template(), p: ti.template(), rv: ti.template(), i, j, tau,
+              theta: ti.template(), ub, ut, e: ti.template(), grad_p: ti.template()):
+        """rv at (i, j); adv: N_v there (0 for Stokes), computed by the caller."""
         r = v_old[cv(i, j)]
         if ti.static(theta < 1.0):
             r += tau * (1.0 - theta) * nu * lap_v(v_old, i, j, e)
@@ -169,7 +171,7 @@ def build(grid: Grid, nu: float, rho: float, advection: bool) -> SimpleNamespace
                 jp, jm = wrap(j, ny), wrap(j - 1, ny)
             r -= tau * inv_rho * (p[cu(i, jp)] - p[cu(i, jm)]) * inv_dy
         if ti.static(advection):
-            r -= tau * adv_v(u_adv, v_adv, i, j, ub, ut, e)
+            r -= tau * adv
         rv[cv(i, j)] = r
 
     # -- kernels ----------------------------------------------------------------------
@@ -189,22 +191,52 @@ def build(grid: Grid, nu: float, rho: float, advection: bool) -> SimpleNamespace
         is spread into r after. theta (1: backward Euler, 1/2: Crank-Nicolson) and grad_p
         (False: the -G p / rho term is left to the Fourier-space solver, which holds p) are
         compile-time constants."""
+        # Interior cells: along j (the inner loop, serial on every backend) the corner product
+        # above a u cell is the one below the next (and v's north flux the next one's south),
+        # so each is computed once and carried.
         ti.loop_config(serialize=SERIAL)
         for i in range(1, nx - 1):
+            below = 0.0
+            if ti.static(advection):
+                below = uv_corner(u_adv, v_adv, i, 1, ub, ut, False)
             for j in range(1, ny - 1):
-                u_rhs(u_adv, v_adv, u_old, p, ru, i, j, tau, theta, ub, ut, False, grad_p)
+                adv = 0.0
+                if ti.static(advection):
+                    above = uv_corner(u_adv, v_adv, i, j + 1, ub, ut, False)
+                    ue = 0.5 * (u_adv[cu(i, j)] + u_adv[cu(i + 1, j)])
+                    uw = 0.5 * (u_adv[cu(i - 1, j)] + u_adv[cu(i, j)])
+                    adv = (ue * ue - uw * uw) * inv_dx + (above - below) * inv_dy
+                    below = above
+                u_rhs(adv, u_old, p, ru, i, j, tau, theta, ub, ut, False, grad_p)
         ti.loop_config(serialize=SERIAL)
         for k in range(2 * ny + 2 * (nx - 2)):
             i, j = edge_cell(k, ny, 0)
-            u_rhs(u_adv, v_adv, u_old, p, ru, i, j, tau, theta, ub, ut, True, grad_p)
+            adv = 0.0
+            if ti.static(advection):
+                adv = adv_u(u_adv, v_adv, i, j, ub, ut, True)
+            u_rhs(adv, u_old, p, ru, i, j, tau, theta, ub, ut, True, grad_p)
         ti.loop_config(serialize=SERIAL)
         for i in range(1, nx - 1):
-            for j in range(v_lo + v_rim_rows, v_hi - v_rim_rows):
-                v_rhs(u_adv, v_adv, v_old, p, rv, i, j, tau, theta, ub, ut, False, grad_p)
+            j_lo = v_lo + v_rim_rows
+            south = 0.0
+            if ti.static(advection):
+                south = 0.5 * (v_adv[cv(i, j_lo - 1)] + v_adv[cv(i, j_lo)])
+            for j in range(j_lo, v_hi - v_rim_rows):
+                adv = 0.0
+                if ti.static(advection):
+                    north = 0.5 * (v_adv[cv(i, j)] + v_adv[cv(i, j + 1)])
+                    adv = (uv_corner(u_adv, v_adv, i + 1, j, ub, ut, False) - uv_corner(u_adv, v_adv, i, j, ub, ut, False)) * inv_dx + (
+                        north * north - south * south
+                    ) * inv_dy
+                    south = north
+                v_rhs(adv, v_old, p, rv, i, j, tau, theta, ub, ut, False, grad_p)
         ti.loop_config(serialize=SERIAL)
         for k in range(2 * v_rows + (0 if walls else 2 * (nx - 2))):
             i, j = edge_cell(k, v_rows, v_lo)
-            v_rhs(u_adv, v_adv, v_old, p, rv, i, j, tau, theta, ub, ut, True, grad_p)
+            adv = 0.0
+            if ti.static(advection):
+                adv = adv_v(u_adv, v_adv, i, j, ub, ut, True)
+            v_rhs(adv, v_old, p, rv, i, j, tau, theta, ub, ut, True, grad_p)
 
     @ti.kernel
     def divergence(u: ti.types.ndarray(ndim=1), v: ti.types.ndarray(ndim=1), out: ti.types.ndarray(ndim=1)):

@@ -16,6 +16,9 @@ analysis). Both have support width 4 (nodes i0 .. i0 + 3 with i0 = floor(r) - 1)
 ``weights4`` gives the four weights of a point at once: for the cosine kernel one cosine and
 one sine serve all four, since with t = s - floor(s) the distances are t + 1, t, t - 1, t - 2
 and cos(pi (t - k)/2 + pi/2) cycles through -sin, cos, sin, -cos of pi t / 2.
+``weight_pairs_of`` gives them at s and s - 1/2 at once (a point's u and v nodes in one
+direction): for the cosine kernel still one cosine and one sine, which are most of the cost
+of spreading and interpolation.
 """
 
 
@@ -53,6 +56,36 @@ def cosine4_weights(s):
     return 0.25 * ti.Vector([1.0 - sn, 1.0 + c, 1.0 + sn, 1.0 - c])
 
 
+SQRT_HALF = math.sqrt(0.5)
+
+
+@ti.func
+def cosine4_weights_pair(s):
+    """(floor(s), weights at s, floor(s - 1/2), weights at s - 1/2) from one cosine and one sine.
+
+    The two node sets of a MAC grid sit half a cell apart. With t = s - floor(s), the shifted
+    point has t' = t - 1/2 (same floor) or t + 1/2 (floor one less), and its cosine and sine
+    of pi t' / 2 follow from those of pi t / 2 by the angle sum with pi / 4.
+    """
+    fl = ti.floor(s)
+    t = s - fl
+    c, sn = ti.cos(0.5 * math.pi * t), ti.sin(0.5 * math.pi * t)
+    r = SQRT_HALF
+    c2, s2, fl2 = r * (c - sn), r * (sn + c), fl - 1.0
+    if t >= 0.5:
+        c2, s2, fl2 = r * (c + sn), r * (sn - c), fl
+    return (fl, 0.25 * ti.Vector([1.0 - sn, 1.0 + c, 1.0 + sn, 1.0 - c]),
+            fl2, 0.25 * ti.Vector([1.0 - s2, 1.0 + c2, 1.0 + s2, 1.0 - c2]))
+
+
+def generic_weights_pair(weights):
+    @ti.func
+    def pair(s):
+        return ti.floor(s), weights(s), ti.floor(s - 0.5), weights(s - 0.5)
+
+    return pair
+
+
 def generic_weights(phi):
     @ti.func
     def weights(s):
@@ -79,6 +112,7 @@ def peskin4_np(r):
 
 DELTA_KERNELS = {"cosine4": (cosine4, cosine4_np), "peskin4": (peskin4, peskin4_np)}
 WEIGHTS = {"cosine4": cosine4_weights, "peskin4": peskin4_weights}
+WEIGHT_PAIRS = {"cosine4": cosine4_weights_pair, "peskin4": generic_weights_pair(peskin4_weights)}
 
 
 def get(name: str):
@@ -91,4 +125,13 @@ def get(name: str):
 
 def weights_of(delta):
     """The Taichi four-weight function of a kernel's Taichi function."""
-    return next(WEIGHTS[name] for name, (f, _) in DELTA_KERNELS.items() if f is delta)
+    return WEIGHTS[_name_of(delta)]
+
+
+def weight_pairs_of(delta):
+    """The Taichi function giving a kernel's weights at s and at s - 1/2 (see cosine4_weights_pair)."""
+    return WEIGHT_PAIRS[_name_of(delta)]
+
+
+def _name_of(delta) -> str:
+    return next(name for name, (f, _) in DELTA_KERNELS.items() if f is delta)

@@ -124,12 +124,16 @@ def _build(bending: bool):
                         band[(r0 + r) * WIDTH + d] *= tau_c
                     band[(r0 + r) * WIDTH + BAND] += 1.0
                     out[r0 + r] = tau * U[r0 + r]
-                for r in range(m):  # elimination below the diagonal
-                    pivot = band[(r0 + r) * WIDTH + BAND]
+                # elimination below the diagonal; row r's pivot is final when r is reached and
+                # is replaced by its reciprocal (one division a row: the recurrence is a chain
+                # of dependent operations, and a division is its slowest link)
+                for r in range(m):
+                    inv_pivot = 1.0 / band[(r0 + r) * WIDTH + BAND]
+                    band[(r0 + r) * WIDTH + BAND] = inv_pivot
                     for i in ti.static(range(1, BAND + 1)):
                         if r + i < m:
-                            factor = band[(r0 + r + i) * WIDTH + BAND - i] / pivot
-                            for j in ti.static(range(BAND + 1)):
+                            factor = band[(r0 + r + i) * WIDTH + BAND - i] * inv_pivot
+                            for j in ti.static(range(1, BAND + 1)):  # column r is not read again
                                 if r + j < m:
                                     band[(r0 + r + i) * WIDTH + BAND + j - i] -= factor * band[(r0 + r) * WIDTH + BAND + j]
                             out[r0 + r + i] -= factor * out[r0 + r]
@@ -139,6 +143,6 @@ def _build(bending: bool):
                     for j in ti.static(range(1, BAND + 1)):
                         if r + j < m:
                             x -= band[(r0 + r) * WIDTH + BAND + j] * out[r0 + r + j]
-                    out[r0 + r] = x / band[(r0 + r) * WIDTH + BAND]
+                    out[r0 + r] = x * band[(r0 + r) * WIDTH + BAND]
 
     return backend.flat_arrays(update)

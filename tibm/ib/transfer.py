@@ -36,15 +36,15 @@ def build(grid: Grid, delta) -> SimpleNamespace:
     loop over points runs in parallel and its += into the grid arrays is atomic.
     """
     SERIAL = backend.serial_loops()
-    weights = delta_module.weights_of(delta)
+    weight_pair = delta_module.weight_pairs_of(delta)
     nx, ny = grid.nx, grid.ny
     dx, dy = grid.dx, grid.dy
     walls = grid.walls
     inv_area = 1.0 / (dx * dy)
-    # (x offset, y offset, first valid row, last valid row, row length of the array) for the
-    # u and v nodes, in cells; arrays come in flattened (backend.flat_arrays)
-    U_NODES = (0.0, 0.5, 0, ny - 1, ny)
-    V_NODES = (0.5, 0.0, 1, ny - 1, ny + 1) if walls else (0.5, 0.0, 0, ny - 1, ny)
+    # (first valid row, last valid row, row length of the array) for the u and v nodes;
+    # arrays come in flattened (backend.flat_arrays)
+    U_ROWS = (0, ny - 1, ny)
+    V_ROWS = (1, ny - 1, ny + 1) if walls else (0, ny - 1, ny)
 
     @ti.func
     def row(j, lo: ti.template(), hi: ti.template()):
@@ -58,34 +58,48 @@ def build(grid: Grid, delta) -> SimpleNamespace:
         return out
 
     @ti.func
-    def stencil(xk, yk, nodes: ti.template()):
-        """First node (i0, j0) of the 4 x 4 stencil around (xk, yk) and the 1-D weights."""
-        sx = xk / dx - nodes[0]
-        sy = yk / dy - nodes[1]
-        i0 = int(ti.floor(sx)) - 1
-        j0 = int(ti.floor(sy)) - 1
-        return i0, j0, weights(sx), weights(sy)
+    def wrapped(i):
+        return (i % nx + nx) % nx
 
     @ti.func
-    def spread_point(f: ti.template(), xk, yk, value, nodes: ti.template()):
-        i0, j0, wx, wy = stencil(xk, yk, nodes)
+    def stencils(xk, yk):
+        """The 4 x 4 stencils of a point for the u nodes (i dx, (j + 1/2) dy) and the v nodes
+        ((i + 1/2) dx, j dy): first node and 1-D weights of each. The v nodes' x-weights
+        and the u nodes' y-weights are the half-shifted ones of weight_pair, so a point's
+        weights cost one weight_pair per direction."""
+        fx, wx, fx_half, wx_half = weight_pair(xk / dx)
+        fy, wy, fy_half, wy_half = weight_pair(yk / dy)
+        # the first columns wrapped once here (a modulo per node cost more than the weights)
+        u_st = (wrapped(int(fx) - 1), int(fy_half) - 1, wx, wy_half)
+        v_st = (wrapped(int(fx_half) - 1), int(fy) - 1, wx_half, wy)
+        return u_st, v_st
+
+    @ti.func
+    def column(i0, a: ti.template()):
+        """The array column of stencil column i0 + a (i0 already wrapped into 0 .. nx-1)."""
+        i = i0 + a
+        return ti.select(i >= nx, i - nx, i)
+
+    @ti.func
+    def spread_point(f: ti.template(), st: ti.template(), value, rows: ti.template()):
+        i0, j0, wx, wy = st
         for b in ti.static(range(4)):
-            jj = row(j0 + b, nodes[2], nodes[3])
+            jj = row(j0 + b, rows[0], rows[1])
             if jj >= 0:
                 for a in ti.static(range(4)):
-                    ii = ((i0 + a) % nx + nx) % nx
-                    f[ii * nodes[4] + jj] += value * wy[b] * wx[a] * inv_area
+                    ii = column(i0, a)
+                    f[ii * rows[2] + jj] += value * wy[b] * wx[a] * inv_area
 
     @ti.func
-    def interp_point(f: ti.template(), xk, yk, nodes: ti.template()):
-        i0, j0, wx, wy = stencil(xk, yk, nodes)
+    def interp_point(f: ti.template(), st: ti.template(), rows: ti.template()):
+        i0, j0, wx, wy = st
         acc = 0.0
         for b in ti.static(range(4)):
-            jj = row(j0 + b, nodes[2], nodes[3])
+            jj = row(j0 + b, rows[0], rows[1])
             if jj >= 0:
                 for a in ti.static(range(4)):
-                    ii = ((i0 + a) % nx + nx) % nx
-                    acc += f[ii * nodes[4] + jj] * wy[b] * wx[a]
+                    ii = column(i0, a)
+                    acc += f[ii * rows[2] + jj] * wy[b] * wx[a]
         return acc
 
     @ti.kernel
@@ -99,8 +113,9 @@ def build(grid: Grid, delta) -> SimpleNamespace:
             fv[k] = 0.0
         ti.loop_config(serialize=SERIAL)
         for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
-            spread_point(fu, X[2 * k], X[2 * k + 1], F[2 * k], ti.static(U_NODES))
-            spread_point(fv, X[2 * k], X[2 * k + 1], F[2 * k + 1], ti.static(V_NODES))
+            u_st, v_st = stencils(X[2 * k], X[2 * k + 1])
+            spread_point(fu, u_st, F[2 * k], ti.static(U_ROWS))
+            spread_point(fv, v_st, F[2 * k + 1], ti.static(V_ROWS))
 
     @ti.kernel
     def spread_add(X: ti.types.ndarray(), F: ti.types.ndarray(), fu: ti.types.ndarray(), fv: ti.types.ndarray(),
@@ -108,16 +123,18 @@ def build(grid: Grid, delta) -> SimpleNamespace:
         """fu, fv <- fu, fv + scale S F (the force term added to a momentum right-hand side)."""
         ti.loop_config(serialize=SERIAL)
         for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
-            spread_point(fu, X[2 * k], X[2 * k + 1], scale * F[2 * k], ti.static(U_NODES))
-            spread_point(fv, X[2 * k], X[2 * k + 1], scale * F[2 * k + 1], ti.static(V_NODES))
+            u_st, v_st = stencils(X[2 * k], X[2 * k + 1])
+            spread_point(fu, u_st, scale * F[2 * k], ti.static(U_ROWS))
+            spread_point(fv, v_st, scale * F[2 * k + 1], ti.static(V_ROWS))
 
     @ti.kernel
     def interpolate(X: ti.types.ndarray(), u: ti.types.ndarray(), v: ti.types.ndarray(), out: ti.types.ndarray()):
         """out <- J (u, v) at the points X."""
         ti.loop_config(serialize=SERIAL)
         for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
-            out[2 * k] = interp_point(u, X[2 * k], X[2 * k + 1], ti.static(U_NODES))
-            out[2 * k + 1] = interp_point(v, X[2 * k], X[2 * k + 1], ti.static(V_NODES))
+            u_st, v_st = stencils(X[2 * k], X[2 * k + 1])
+            out[2 * k] = interp_point(u, u_st, ti.static(U_ROWS))
+            out[2 * k + 1] = interp_point(v, v_st, ti.static(V_ROWS))
 
     @ti.kernel
     def interpolate_mean(X: ti.types.ndarray(), u0: ti.types.ndarray(), v0: ti.types.ndarray(),
@@ -125,9 +142,8 @@ def build(grid: Grid, delta) -> SimpleNamespace:
         """out <- J (u0 + u1, v0 + v1) / 2 at the points X (the midpoint-in-time velocity)."""
         ti.loop_config(serialize=SERIAL)
         for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
-            out[2 * k] = 0.5 * (interp_point(u0, X[2 * k], X[2 * k + 1], ti.static(U_NODES))
-                               + interp_point(u1, X[2 * k], X[2 * k + 1], ti.static(U_NODES)))
-            out[2 * k + 1] = 0.5 * (interp_point(v0, X[2 * k], X[2 * k + 1], ti.static(V_NODES))
-                               + interp_point(v1, X[2 * k], X[2 * k + 1], ti.static(V_NODES)))
+            u_st, v_st = stencils(X[2 * k], X[2 * k + 1])
+            out[2 * k] = 0.5 * (interp_point(u0, u_st, ti.static(U_ROWS)) + interp_point(u1, u_st, ti.static(U_ROWS)))
+            out[2 * k + 1] = 0.5 * (interp_point(v0, v_st, ti.static(V_ROWS)) + interp_point(v1, v_st, ti.static(V_ROWS)))
 
     return SimpleNamespace(**{k.__name__: backend.flat_arrays(k) for k in (spread, spread_add, interpolate, interpolate_mean)})
