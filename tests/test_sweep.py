@@ -99,6 +99,33 @@ def test_interrupted_sweep_resumes_without_running_a_case_twice(tmp_path):
     assert [r["status"] for r in read_dataset(out)] == ["finished"] * 8
 
 
+def test_cases_whose_folders_are_gone_keep_their_rows_and_are_not_run_again(tmp_path, capsys):
+    import shutil
+
+    path, out = sweep_file(tmp_path, grid={"flow.shear_rate": [8, 16]}), tmp_path / "out"
+    assert main([str(path), "--out", str(out)]) == 0
+    before = read_dataset(out)
+    gone, pruned = sorted((out / "cases").iterdir())
+    shutil.rmtree(gone)  # the whole folder
+    (pruned / MARKER_FILE).unlink()  # or just its marker (run.h5 and analysis.json deleted too)
+    (pruned / "run.h5").unlink()
+    capsys.readouterr()
+    assert main([str(path), "--out", str(out)]) == 0
+    assert "2 already done, 0 to run" in capsys.readouterr().err
+    assert read_dataset(out) == before and not (gone / "run.h5").exists()
+    record = json.loads((out / "sweep.json").read_text())
+    assert record["counts"]["finished"] == 2 and "kept from dataset.csv" in record["cases"][0]["message"]
+    # deleting a case's rows runs it again
+    rows = [r for r in before if r["case_id"] != gone.name]
+    with open(out / "dataset.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(before[0]), lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
+    assert main([str(path), "--out", str(out)]) == 0
+    assert "1 already done, 1 to run" in capsys.readouterr().err
+    assert (gone / MARKER_FILE).exists() and read_dataset(out) == before
+
+
 def test_diverging_case_is_marked_failed_and_the_sweep_goes_on(tmp_path, capsys):
     # explicit forces with Ks = 1e6 at dt = 1e-3: far past the stretching limit 8 mu h / (pi Ks)
     path = sweep_file(tmp_path, grid={"ib.coupling": ["implicit", "explicit"], "filaments.*.stretching": [1.0e6]})

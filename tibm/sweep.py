@@ -416,12 +416,12 @@ def _fmt_eta(seconds: float) -> str:
 
 
 def run_sweep(sweep: Sweep, out, executor: Executor, workers: int, arch: str | None = None,
-              retry_failed: bool = False, log=sys.stderr) -> dict:
+              retry_failed: bool = False, log=None) -> dict:
     """Run every case without a marker on ``executor``; returns the sweep's record (sweep.json).
 
     Raises KeyboardInterrupt after stopping the running cases if interrupted (what finished keeps
     its marker)."""
-    out = Path(out)
+    out, log = Path(out), log or sys.stderr  # sys.stderr as it is at the call
     _STOPPING.clear()
     dirs = prepare(sweep, out)
     if retry_failed:
@@ -429,7 +429,8 @@ def run_sweep(sweep: Sweep, out, executor: Executor, workers: int, arch: str | N
             m = read_marker(d)
             if m and m["status"] == "failed":
                 (d / MARKER_FILE).unlink()
-    todo = [d for d in dirs if read_marker(d) is None]
+    kept = kept_rows(out)
+    todo = [d for d in dirs if read_marker(d) is None and d.name not in kept]
     n_total, n_before = len(dirs), len(dirs) - len(todo)
     print(f"[tibm sweep] {sweep.name} (tier {sweep.tier or '-'}): {n_total} cases, {n_before} already done, "
           f"{len(todo)} to run on {workers} worker(s) -> {out}", file=log, flush=True)
@@ -486,18 +487,44 @@ def dataset_rows(case: Case, case_dir: Path, marker: dict | None) -> list[dict]:
     return rows
 
 
+def kept_rows(out: Path) -> dict[str, list[dict]]:
+    """The finished rows of the sweep folder's dataset.csv, by case id.
+
+    A case whose folder has no marker but whose rows there are finished is not run again and
+    keeps those rows: its folder was pruned or lost (run.h5 of a full-tier case is tens of MB),
+    and the dataset is the record. Delete its rows to run it again.
+    """
+    path = out / "dataset.csv"
+    if not path.exists():
+        return {}
+    by_case: dict[str, list[dict]] = {}
+    with open(path, newline="") as fh:
+        for r in csv.DictReader(fh):
+            if r.get("status") == "finished":
+                by_case.setdefault(r["case_id"], []).append(r)
+    return by_case
+
+
 def write_outputs(sweep: Sweep, out: Path, dirs: list[Path]) -> dict:
-    """dataset.csv and the sweep record from the case folders as they are now."""
+    """dataset.csv and the sweep record from the case folders as they are now (and the kept rows
+    of cases without a marker, see kept_rows)."""
+    kept = kept_rows(out)
     rows, cases = [], []
     for case, d in zip(sweep.cases, dirs):
         marker = read_marker(d)
+        if marker is None and case.id in kept:
+            rows.extend(kept[case.id])
+            cases.append({"index": case.index, "id": case.id, "params": case.params, "status": "finished",
+                          "wall_s": None, "message": "kept from dataset.csv (no marker in the case folder)"})
+            continue
         rows.extend(dataset_rows(case, d, marker))
         cases.append({"index": case.index, "id": case.id, "params": case.params,
                       "status": marker["status"] if marker else "not run",
                       "wall_s": marker.get("wall_s") if marker else None,
                       "message": marker.get("message", "") if marker else ""})
     buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=DATASET_COLUMNS, lineterminator="\n")
+    # restval: kept rows from before a column was added have it empty
+    writer = csv.DictWriter(buf, fieldnames=DATASET_COLUMNS, lineterminator="\n", restval="", extrasaction="ignore")
     writer.writeheader()
     for r in rows:
         writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
