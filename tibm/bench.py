@@ -278,6 +278,8 @@ def bench_render(arch, out: Path) -> list[dict]:
 
     rows = []
     for nx, ny in ((128, 32), (512, 128)):
+        # compile this grid's kernels first, so that neither timed run pays for it
+        Simulation(paper_pair(nx, ny, arch=arch, t_end=0.002), arch=arch).run(None, progress=False)
         walls = {}
         for on in (False, True):
             scene = paper_pair(nx, ny, arch=arch, t_end=0.4)
