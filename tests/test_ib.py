@@ -47,27 +47,32 @@ def test_taichi_kernels_match_numpy_twins():
         assert np.allclose(out, f_np(R), atol=1e-15), name
 
 
-def test_four_weights_match_the_kernel_at_the_four_nodes():
-    """weights4 (one cosine and one sine for cosine4) = phi(s - (floor(s) - 1 + a)), a = 0..3."""
+def test_weight_pairs_match_the_kernel_at_both_node_sets():
+    """weight_pairs_of(s) = (floor(s), phi(s - (floor(s) - 1 + a)), and the same at s - 1/2),
+    a = 0..3 (for cosine4 all eight weights from one cosine and one sine)."""
     import taichi as ti
 
     s = np.random.default_rng(3).uniform(-5.0, 5.0, 200)
-    s[:3] = [0.0, 1.0, -2.0]  # points on nodes
+    s[:6] = [0.0, 1.0, -2.0, 0.5, 1.5, -0.5]  # points on nodes of either set
     for name in KERNELS:
         f_ti, f_np = delta.get(name)
-        weights = delta.weights_of(f_ti)
+        pair = delta.weight_pairs_of(f_ti)
 
         @ti.kernel
-        def evaluate(s: ti.types.ndarray(), out: ti.types.ndarray()):
+        def evaluate(s: ti.types.ndarray(), out: ti.types.ndarray(), floors: ti.types.ndarray()):
             for k in range(s.shape[0]):
-                w = weights(s[k])
+                fl, w, fl_half, w_half = pair(s[k])
+                floors[k, 0], floors[k, 1] = fl, fl_half
                 for a in ti.static(range(4)):
-                    out[k, a] = w[a]
+                    out[k, 0, a] = w[a]
+                    out[k, 1, a] = w_half[a]
 
-        out = np.zeros((len(s), 4))
-        evaluate(s, out)
-        nodes = np.floor(s)[:, None] - 1 + np.arange(4)[None, :]
-        assert np.allclose(out, f_np(s[:, None] - nodes), atol=1e-14), name
+        out, floors = np.zeros((len(s), 2, 4)), np.zeros((len(s), 2))
+        evaluate(s, out, floors)
+        for half, point in enumerate((s, s - 0.5)):
+            assert np.array_equal(floors[:, half], np.floor(point)), name
+            nodes = np.floor(point)[:, None] - 1 + np.arange(4)[None, :]
+            assert np.allclose(out[:, half], f_np(point[:, None] - nodes), atol=1e-14), (name, half)
 
 
 def test_unknown_kernel_lists_the_valid_ones():

@@ -13,12 +13,11 @@ The 2-D kernel is a tensor product, delta_h(x) = phi(x/dx) phi(y/dy) / (dx dy).
 
 Each entry has a Taichi function (used in the transfer kernels) and a NumPy twin (tests,
 analysis). Both have support width 4 (nodes i0 .. i0 + 3 with i0 = floor(r) - 1).
-``weights4`` gives the four weights of a point at once: for the cosine kernel one cosine and
-one sine serve all four, since with t = s - floor(s) the distances are t + 1, t, t - 1, t - 2
-and cos(pi (t - k)/2 + pi/2) cycles through -sin, cos, sin, -cos of pi t / 2.
-``weight_pairs_of`` gives them at s and s - 1/2 at once (a point's u and v nodes in one
-direction): for the cosine kernel still one cosine and one sine, which are most of the cost
-of spreading and interpolation.
+``weight_pairs_of`` gives a point's four weights at s and at s - 1/2 at once (its u and v
+nodes in one direction). For the cosine kernel one cosine and one sine serve all eight: with
+t = s - floor(s) the distances are t + 1, t, t - 1, t - 2 and cos(pi (t - k)/2 + pi/2) cycles
+through -sin, cos, sin, -cos of pi t / 2; the half-shifted set follows by the angle sum with
+pi / 4, so spreading and interpolation make two trigonometric pairs a point, not eight.
 """
 
 
@@ -46,14 +45,6 @@ def peskin4(r):
     elif a < 2.0:
         out = 0.125 * (5.0 - 2.0 * a - ti.sqrt(ti.max(-7.0 + 12.0 * a - 4.0 * a * a, 0.0)))
     return out
-
-
-@ti.func
-def cosine4_weights(s):
-    """phi(s - (i0 + a)), a = 0..3, i0 = floor(s) - 1."""
-    t = s - ti.floor(s)
-    c, sn = ti.cos(0.5 * math.pi * t), ti.sin(0.5 * math.pi * t)
-    return 0.25 * ti.Vector([1.0 - sn, 1.0 + c, 1.0 + sn, 1.0 - c])
 
 
 SQRT_HALF = math.sqrt(0.5)
@@ -95,9 +86,6 @@ def generic_weights(phi):
     return weights
 
 
-peskin4_weights = generic_weights(peskin4)
-
-
 def cosine4_np(r):
     a = np.abs(np.asarray(r, dtype=np.float64))
     return np.where(a < 2.0, 0.25 * (1.0 + np.cos(0.5 * np.pi * a)), 0.0)
@@ -111,8 +99,7 @@ def peskin4_np(r):
 
 
 DELTA_KERNELS = {"cosine4": (cosine4, cosine4_np), "peskin4": (peskin4, peskin4_np)}
-WEIGHTS = {"cosine4": cosine4_weights, "peskin4": peskin4_weights}
-WEIGHT_PAIRS = {"cosine4": cosine4_weights_pair, "peskin4": generic_weights_pair(peskin4_weights)}
+WEIGHT_PAIRS = {"cosine4": cosine4_weights_pair, "peskin4": generic_weights_pair(generic_weights(peskin4))}
 
 
 def get(name: str):
@@ -123,15 +110,6 @@ def get(name: str):
         raise ValueError(f"ib.delta: got {name!r}; allowed: {', '.join(DELTA_KERNELS)}") from None
 
 
-def weights_of(delta):
-    """The Taichi four-weight function of a kernel's Taichi function."""
-    return WEIGHTS[_name_of(delta)]
-
-
 def weight_pairs_of(delta):
     """The Taichi function giving a kernel's weights at s and at s - 1/2 (see cosine4_weights_pair)."""
-    return WEIGHT_PAIRS[_name_of(delta)]
-
-
-def _name_of(delta) -> str:
-    return next(name for name, (f, _) in DELTA_KERNELS.items() if f is delta)
+    return next(WEIGHT_PAIRS[name] for name, (f, _) in DELTA_KERNELS.items() if f is delta)
