@@ -70,23 +70,22 @@ def padded_modes(nx: int) -> int:
     return -(-(nx // 2 + 1) // BLOCK) * BLOCK
 
 
-def thomas_factors(diag: np.ndarray, off: float) -> tuple[np.ndarray, np.ndarray]:
+def thomas_factors(diag: np.ndarray, off: float) -> np.ndarray:
     """LU factors of tridiagonal systems with constant off-diagonal ``off`` (rows of ``diag``).
 
-    Returns (inv, cp) with inv_j = 1 / (diag_j - off cp_{j-1}), cp_j = off inv_j: then
-    y_j = (r_j - off y_{j-1}) inv_j and x_j = y_j - cp_j x_{j+1}. A zero pivot (the singular
-    m = 0 Poisson row) gives inv = 0 there, i.e. that unknown set to zero.
+    Returns inv with inv_j = 1 / (diag_j - off cp_{j-1}) and cp_j = off inv_j: then
+    y_j = (r_j - off y_{j-1}) inv_j and x_j = y_j - cp_j x_{j+1}. cp is not stored: the kernel
+    forms it, which halves the factors' memory (0.8 MB at 512x128). A zero pivot
+    (the singular m = 0 Poisson row) gives inv = 0 there, i.e. that unknown set to zero.
     """
     inv = np.zeros_like(diag)
-    cp = np.zeros_like(diag)
     prev = np.zeros(diag.shape[0])
     for j in range(diag.shape[1]):
         pivot = diag[:, j] - off * prev
         safe = np.abs(pivot) > 1e-10 * np.abs(diag).max()
         inv[:, j] = np.where(safe, 1.0 / np.where(safe, pivot, 1.0), 0.0)
-        cp[:, j] = off * inv[:, j]
-        prev = cp[:, j]
-    return inv, cp
+        prev = off * inv[:, j]
+    return inv
 
 
 class FourierChannelSolver:
@@ -120,23 +119,22 @@ class FourierChannelSolver:
 
     # -- factors ---------------------------------------------------------------------
     def factors(self, c: float) -> np.ndarray:
-        """Thomas factors for the Helmholtz coefficient c: (modes, 6, ny + 1), cached.
-
-        Rows 0/1: u (ny unknowns), 2/3: v (rows 1..ny-1), 4/5: psi (ny unknowns).
-        """
+        """Thomas factors (inv, see thomas_factors) for the Helmholtz coefficient c:
+        (modes, 3, ny + 1), cached. Row 0: u (ny unknowns), 1: v (rows 1..ny-1), 2: psi (ny
+        unknowns)."""
         if c not in self._factors:
             g = self.grid
             ny, idy2 = g.ny, 1.0 / g.dy**2
             lam = self.lam_x[:, None]
-            coef = np.zeros((self.n_padded, 6, ny + 1))
+            coef = np.zeros((self.n_padded, 3, ny + 1))
             d_u = np.broadcast_to(1.0 - c * lam + 2.0 * c * idy2, (self.n_padded, ny)).copy()
             d_u[:, [0, -1]] += c * idy2  # ghost rows: u_-1 = -u_0, u_ny = -u_{ny-1}
-            coef[:, 0, :ny], coef[:, 1, :ny] = thomas_factors(d_u, -c * idy2)
+            coef[:, 0, :ny] = thomas_factors(d_u, -c * idy2)
             d_v = np.broadcast_to(1.0 - c * lam + 2.0 * c * idy2, (self.n_padded, ny - 1)).copy()
-            coef[:, 2, 1:ny], coef[:, 3, 1:ny] = thomas_factors(d_v, -c * idy2)
+            coef[:, 1, 1:ny] = thomas_factors(d_v, -c * idy2)
             d_p = np.broadcast_to(lam - 2.0 * idy2, (self.n_padded, ny)).copy()
             d_p[:, [0, -1]] += idy2  # Neumann: psi_-1 = psi_0
-            coef[:, 4, :ny], coef[:, 5, :ny] = thomas_factors(d_p, idy2)
+            coef[:, 2, :ny] = thomas_factors(d_p, idy2)
             self._factors[c] = np.ascontiguousarray(coef)
         return self._factors[c]
 
@@ -215,8 +213,8 @@ def _build(nx: int, ny: int):
         return ((slot * MP + m) * NY1 + j) * 2 + c
 
     @ti.func
-    def cx(m, r, j):  # C: (MP, 6, ny + 1)
-        return (m * 6 + r) * NY1 + j
+    def cx(m, r, j):  # C: (MP, 3, ny + 1)
+        return (m * 3 + r) * NY1 + j
 
     @ti.func
     def wx(m, k):  # W: (MP, 3)
@@ -224,14 +222,14 @@ def _build(nx: int, ny: int):
 
     @ti.func
     def back_substitute(S: ti.template(), C: ti.template(), slot: ti.template(), row: ti.template(),
-                        m0, n, yr, yi):
+                        off, m0, n, yr, yi):
         """x_j = y_j - cp_j x_{j+1} for j = ny-2 down to ny-1-n, in place in ``slot``, from
-        x_{ny-1} in (yr, yi); the factors cp in row ``row`` of C."""
+        x_{ny-1} in (yr, yi); cp_j = off inv_j with inv in row ``row`` of C."""
         for k in range(n):
             j = ny - 2 - k
             for b in ti.static(range(B)):
                 m = m0 + b
-                cp = C[cx(m, row, j)]
+                cp = off * C[cx(m, row, j)]
                 yr[b] = S[sx(slot, m, j, 0)] - cp * yr[b]
                 yi[b] = S[sx(slot, m, j, 1)] - cp * yi[b]
                 S[sx(slot, m, j, 0)] = yr[b]
@@ -266,20 +264,20 @@ def _build(nx: int, ny: int):
                     yi[b] = (S[sx(R_U, m, j, 1)] + tau_rho * (dr * pi_ - di * pr) - off_h * yi[b]) * inv
                     S[sx(U, m, j, 0)] = yr[b]
                     S[sx(U, m, j, 1)] = yi[b]
-            back_substitute(S, C, U, 1, m0, ny - 1, yr, yi)  # yr, yi hold x_{ny-1}
+            back_substitute(S, C, U, 0, off_h, m0, ny - 1, yr, yi)  # yr, yi hold x_{ny-1}
             # v*: rows 1..ny-1 (v = 0 on the walls: rows 0 and ny of the slot stay zero)
             yr, yi = zeros(), zeros()
             for j in range(1, ny):
                 for b in ti.static(range(B)):
                     m = m0 + b
-                    inv = C[cx(m, 2, j)]
+                    inv = C[cx(m, 1, j)]
                     rr = S[sx(R_V, m, j, 0)] - tau_rho * idy * (S[sx(P, m, j, 0)] - S[sx(P, m, j - 1, 0)])
                     ri = S[sx(R_V, m, j, 1)] - tau_rho * idy * (S[sx(P, m, j, 1)] - S[sx(P, m, j - 1, 1)])
                     yr[b] = (rr - off_h * yr[b]) * inv
                     yi[b] = (ri - off_h * yi[b]) * inv
                     S[sx(V, m, j, 0)] = yr[b]
                     S[sx(V, m, j, 1)] = yi[b]
-            back_substitute(S, C, V, 3, m0, ny - 2, yr, yi)
+            back_substitute(S, C, V, 1, off_h, m0, ny - 2, yr, yi)
             # psi: D G psi = D u*, Neumann rows
             yr, yi = zeros(), zeros()
             for j in range(ny):
@@ -287,14 +285,14 @@ def _build(nx: int, ny: int):
                     m = m0 + b
                     dr, di = W[wx(m, 1)], W[wx(m, 2)]
                     ur, ui = S[sx(U, m, j, 0)], S[sx(U, m, j, 1)]
-                    inv = C[cx(m, 4, j)]
+                    inv = C[cx(m, 2, j)]
                     br = dr * ur - di * ui + idy * (S[sx(V, m, j + 1, 0)] - S[sx(V, m, j, 0)])
                     bi = dr * ui + di * ur + idy * (S[sx(V, m, j + 1, 1)] - S[sx(V, m, j, 1)])
                     yr[b] = (br - off_p * yr[b]) * inv
                     yi[b] = (bi - off_p * yi[b]) * inv
                     S[sx(PSI, m, j, 0)] = yr[b]
                     S[sx(PSI, m, j, 1)] = yi[b]
-            back_substitute(S, C, PSI, 5, m0, ny - 1, yr, yi)
+            back_substitute(S, C, PSI, 2, off_p, m0, ny - 1, yr, yi)
             if blk == 0:  # m = 0 is singular (constants): take the zero-mean solution
                 mean_r, mean_i = W[wx(0, 0)] * 0.0, W[wx(0, 0)] * 0.0
                 for j in range(ny):
