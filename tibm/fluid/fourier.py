@@ -53,9 +53,9 @@ def rfft_x(a: np.ndarray, out: np.ndarray) -> None:
     """out <- the real FFT of a along x (axis 0), as numpy.fft.rfft(a, axis=0).
 
     ducc0's transforms (the successor of the pocketfft that NumPy and SciPy use) run several
-    columns at once in SIMD registers: measured here, an rfft along x at 256x64 took 31 us
-    with NumPy and 18 us with ducc0 (512x128: 128 / 107 us, 1024x256: 1100 / 700 us), and an
-    irfft 43 / 20 us; a step makes four of each.
+    columns at once in SIMD registers: measured here beside a running sweep, an rfft along x
+    at 256x64 took 31 us with NumPy and 18 us with ducc0 (512x128: 128 / 107 us, 1024x256:
+    1100 / 700 us), and an irfft 43 / 20 us; a step makes four of each.
     """
     ducc0.fft.r2c(np.asarray(a, dtype=np.float64), axes=(0,), out=out, nthreads=1)  # f32 scenes: in f64
 
