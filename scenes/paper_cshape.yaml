@@ -6,8 +6,8 @@ boundary: {y: walls}
 fluid: {rho: 1.0, mu: 10.0, model: navier-stokes}
 flow: {shear_rate: 16, initial: shear}
 filaments:
-  - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.01, stretching: 1.0e4}
-  - {center: [1.15, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.01, stretching: 1.0e4}
+  - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.01, stretching: auto}
+  - {center: [1.15, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.01, stretching: auto}
 time: {t_end: 3.0, dt: 1.0e-4}
 solver: {pressure: fft}
 ib: {delta: cosine4}

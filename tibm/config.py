@@ -92,7 +92,9 @@ class Filament(_Section):
     angle: float = Field(0.0, description="degrees, counter-clockwise from the flow direction")
     points: int = Field(100, ge=3, description="Lagrangian points (points - 1 links)")
     bending: float = Field(0.01, ge=0, description="Kb")
-    stretching: float = Field(1.0e4, gt=0, description="Ks")
+    stretching: Union[Literal["auto"], Annotated[float, Field(gt=0)]] = Field(
+        "auto", description="Ks, or auto: max(1e4, mu G L / 0.005), for a length error below about 0.5 %"
+    )
 
     def initial_points(self) -> list[tuple[float, float]]:
         """Point coordinates at t = 0, evenly spaced along the straight filament."""
@@ -103,6 +105,21 @@ class Filament(_Section):
             arc = self.length * (k / (n - 1) - 0.5)
             out.append((self.center[0] + arc * c, self.center[1] + arc * s))
         return out
+
+
+# stretching: auto. Inextensibility is a penalty: a filament under tension T stretches by T / Ks.
+# The largest tension in shear is that of a straight filament through the extensional axis
+# (45 deg): a flat plate of length L in 2D Stokes flow with strain rate E = G / 2 carries
+# T = 4 mu E (L / 2) = mu G L at its middle (the traction jump 4 mu E x / sqrt(a^2 - x^2)
+# integrated over a half, a = L / 2). Measured at 512x128, (L, G, Kb) = (0.3, 32, 1): peak length
+# change 1.05 % at Ks = 1e4 and 0.35 % at 3e4, against mu G L / Ks = 0.96 % and 0.32 %.
+AUTO_STRETCHING_FLOOR = 1.0e4  # the value the paper's sweep used throughout before auto
+AUTO_STRETCHING_STRAIN = 0.005  # target length error of auto (the bound in the issue is 1 %)
+
+
+def auto_stretching(mu: float, shear_rate: float, length: float) -> float:
+    """Ks for ``stretching: auto``: max(1e4, mu |G| L / 0.005) (see above)."""
+    return max(AUTO_STRETCHING_FLOOR, mu * abs(shear_rate) * length / AUTO_STRETCHING_STRAIN)
 
 
 class Time(_Section):
@@ -213,6 +230,13 @@ class Scene(_Section):
             problems.append(f"time.dt: got {self.time.dt}; must not exceed time.t_end = {self.time.t_end}")
         if problems:
             raise ValueError("\n".join(problems))
+        # stretching: auto -> a number, so that everything downstream (and scene.yaml) sees Ks;
+        # the shear comes from the walls only (a periodic y boundary has none)
+        shear = self.flow.shear_rate if self.boundary.y == "walls" else 0.0
+        resolved = [fil if fil.stretching != "auto" else
+                    fil.model_copy(update={"stretching": auto_stretching(self.fluid.mu, shear, fil.length)})
+                    for fil in self.filaments]
+        object.__setattr__(self, "filaments", resolved)  # frozen model: set once, while validating
         return self
 
     @property

@@ -61,7 +61,7 @@ from .io import write_json_atomic
 
 SWEEP_KEYS = ("name", "base", "grid", "tiers", "tier")
 CASE_FILE, MARKER_FILE, LOG_FILE = "case.yaml", "done.json", "log.txt"
-DATASET_COLUMNS = ("case_id", "status", "filament", "L", "Kb", "G", "mu", "phi", "orbit_class", "tumbles",
+DATASET_COLUMNS = ("case_id", "status", "filament", "L", "Kb", "G", "mu", "phi", "Ks", "orbit_class", "tumbles",
                    "peak_turning_deg", "link_spread")
 EXIT_INTERRUPTED = (130, -signal.SIGINT, -signal.SIGTERM, 143)
 
@@ -480,7 +480,7 @@ def dataset_rows(case: Case, case_dir: Path, marker: dict | None) -> list[dict]:
         G, mu = case.scene.flow.shear_rate, case.scene.fluid.mu
         a = analysis["filaments"][i] if analysis else {}
         rows.append({"case_id": case.id, "status": status, "filament": f"F{i + 1}", "L": fil.length,
-                     "Kb": fil.bending, "G": G, "mu": mu, "phi": offset_ratio(mu, G, fil.length, fil.bending),
+                     "Kb": fil.bending, "G": G, "mu": mu, "phi": offset_ratio(mu, G, fil.length, fil.bending), "Ks": fil.stretching,
                      "orbit_class": a.get("orbit_class", ""), "tumbles": a.get("tumbles", {}).get("count", ""),
                      "peak_turning_deg": a.get("orbit", {}).get("evidence", {}).get("peak_turning_deg", ""),
                      "link_spread": a.get("point_noise", {}).get("link_spread", "")})
@@ -513,7 +513,9 @@ def write_outputs(sweep: Sweep, out: Path, dirs: list[Path]) -> dict:
     for case, d in zip(sweep.cases, dirs):
         marker = read_marker(d)
         if marker is None and case.id in kept:
-            rows.extend(kept[case.id])
+            # rows kept from before the Ks column: the case's scene holds the value
+            rows.extend({**r, "Ks": r.get("Ks") or fil.stretching}
+                        for r, fil in zip(kept[case.id], case.scene.filaments))
             cases.append({"index": case.index, "id": case.id, "params": case.params, "status": "finished",
                           "wall_s": None, "message": "kept from dataset.csv (no marker in the case folder)"})
             continue
