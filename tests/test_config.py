@@ -112,3 +112,22 @@ def test_arch_cuda_runs_on_a_gpu_or_exits_2_without_one(tmp_path, capsys):
     else:
         assert main(args) == 2
         assert "no CUDA device" in capsys.readouterr().err
+
+
+def test_stretching_auto_resolves_from_the_tension_scale(tmp_path):
+    """auto: Ks = max(1e4, mu G L / 0.005); a number given is kept; periodic y has no shear."""
+    s = load_scene(write(tmp_path, GOOD))  # default auto, mu G L = 10 * 16 * 0.2 = 32: the floor
+    assert s.filaments[0].stretching == 1.0e4
+    s = load_scene(write(tmp_path, GOOD), ["flow.shear_rate=32", "filaments.0.length=0.3"])
+    assert s.filaments[0].stretching == pytest.approx(10 * 32 * 0.3 / 0.005)  # 19,200
+    s = load_scene(write(tmp_path, GOOD), ["flow.shear_rate=-32", "filaments.0.length=0.3", "fluid.mu=20"])
+    assert s.filaments[0].stretching == pytest.approx(20 * 32 * 0.3 / 0.005)
+    s = load_scene(write(tmp_path, GOOD), ["flow.shear_rate=32", "filaments.0.length=0.3",
+                                           "filaments.0.stretching=5000"])
+    assert s.filaments[0].stretching == 5000.0
+    s = load_scene(write(tmp_path, GOOD), ["flow.shear_rate=64", "filaments.0.length=0.3", "boundary.y=periodic"])
+    assert s.filaments[0].stretching == 1.0e4
+    assert "stretching: 19200.0" in scene_to_yaml(
+        load_scene(write(tmp_path, GOOD), ["flow.shear_rate=32", "filaments.0.length=0.3"]))
+    with pytest.raises(SceneError, match="filaments.0.stretching"):
+        load_scene(write(tmp_path, GOOD), ["filaments.0.stretching=-1"])

@@ -81,3 +81,30 @@ def test_stiffest_case_needs_the_implicit_update_at_dt_1e_4(scenes_dir, tmp_path
     args = [str(scenes_dir / "hard/stiff_g32.yaml"), "--out", str(tmp_path), "--quiet",
             "--set", "time.t_end=0.004", "--set", "output.interval=1e-3", "--set", f"ib.coupling={coupling}"]
     assert main(args) == code
+
+
+def _peak_length_change(stretching) -> float:
+    """One stiff filament (L = 0.3, Kb = 1) through the extensional axis at G = 32, 128x32, Stokes."""
+    from tibm.config import validate_scene
+    from tibm.simulation import Simulation
+
+    scene = validate_scene({
+        "domain": {"lx": 2.0, "ly": 0.5, "nx": 128, "ny": 32}, "fluid": {"mu": 10.0, "model": "stokes"},
+        "flow": {"shear_rate": 32}, "time": {"t_end": 0.4, "dt": 4e-4}, "render": None,
+        "filaments": [{"center": [1.0, 0.25], "length": 0.3, "angle": -5.0, "bending": 1.0, "stretching": stretching}],
+        "output": {"interval": 0.005, "field_interval": 0}}, "tension")
+    sim = Simulation(scene)
+    assert sim.run(None, progress=False).status == "finished"
+    return float(sim.summary("finished", 0.0)["max_length_change"][0])
+
+
+def test_length_error_is_tension_over_ks_and_auto_keeps_it_below_one_percent():
+    """Penalty inextensibility: the strain is T / Ks, with T ~ mu G L (a flat plate through the
+    extensional axis of 2D Stokes shear, config.py): linear in 1 / Ks, of that size (the coarse
+    grid and the walls raise it: 1.6x here, 1.25x at 256x64, 1.1x at 512x128), and stretching:
+    auto (Ks = 19,200 here) keeps it under 1 %."""
+    oracle = 10.0 * 32 * 0.3  # mu G L
+    soft, stiff, auto = (_peak_length_change(ks) for ks in (1.0e4, 3.0e4, "auto"))
+    assert soft / stiff == pytest.approx(3.0, rel=0.05)
+    assert 1.0 < soft / (oracle / 1.0e4) < 2.0
+    assert auto == pytest.approx(soft * 1.0e4 / 19200, rel=0.05) and auto < 0.01

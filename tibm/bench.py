@@ -57,7 +57,7 @@ def paper_pair(nx: int, ny: int, length=0.3, shear=16.0, kb=0.01, dt=1e-4, coupl
     (README, "The initial angle")."""
     from .config import validate_scene
 
-    fil = dict(length=length, angle=-5.0, points=100, bending=kb, stretching=1.0e4)
+    fil = dict(length=length, angle=-5.0, points=100, bending=kb, stretching="auto")  # as paper_cshape.yaml
     return validate_scene({
         "name": f"bench_{nx}x{ny}",
         "domain": {"lx": 2.0, "ly": 0.5, "nx": nx, "ny": ny},
