@@ -197,8 +197,11 @@ def test_internal_forces_have_zero_net_force_and_torque():
 
 
 def test_straight_filament_at_rest_length_is_force_free():
-    layout, X = filament.FilamentLayout.from_scene([Filament(center=[0.3, 0.2], length=0.3, angle=33.0, points=9)])
+    layout, X = filament.FilamentLayout.from_scene([Filament(center=[0.3, 0.2], length=0.3, angle=33.0, points=9,
+                                                             stretching=1.0e4)])
     F = np.ones_like(X)
     filament.build(layout).forces(X, F)
     assert np.max(np.abs(F)) < 1e-9
     assert np.allclose(layout.lengths(X), 0.3, rtol=1e-14)
+    with pytest.raises(ValueError, match="filaments.0.stretching: got 'auto' outside a scene"):
+        filament.FilamentLayout.from_scene([Filament(center=[0.3, 0.2], length=0.3)])  # default auto

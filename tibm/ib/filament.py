@@ -47,6 +47,10 @@ class FilamentLayout:
     @classmethod
     def from_scene(cls, filaments, dtype=np.float64) -> "tuple[FilamentLayout, np.ndarray]":
         """(layout, X0) for the scene's filament list; X0 is (P, 2) at t = 0."""
+        unresolved = [i for i, f in enumerate(filaments) if f.stretching == "auto"]
+        if unresolved:  # a Scene resolves it from mu, G and L (config.auto_stretching)
+            raise ValueError(f"filaments.{unresolved[0]}.stretching: got 'auto' outside a scene; "
+                             "give Ks as a number or validate the filaments as part of a Scene")
         counts = np.array([f.points for f in filaments], dtype=np.int32)
         start = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int32) if len(counts) else counts
         owner = np.repeat(np.arange(len(counts), dtype=np.int32), counts)
