@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 from tibm.cli import main
-from tibm.config import Filament, load_scene
+from tibm.config import Filament, load_scene, validate_scene
 from tibm.ib import filament
 from tibm.ib.implicit import BAND, ImplicitUpdate
+from tibm.simulation import Simulation
 from tibm.timestep import TwoStageIB
 
 
@@ -85,9 +86,6 @@ def test_stiffest_case_needs_the_implicit_update_at_dt_1e_4(scenes_dir, tmp_path
 
 def _peak_length_change(stretching) -> float:
     """One stiff filament (L = 0.3, Kb = 1) through the extensional axis at G = 32, 128x32, Stokes."""
-    from tibm.config import validate_scene
-    from tibm.simulation import Simulation
-
     scene = validate_scene({
         "domain": {"lx": 2.0, "ly": 0.5, "nx": 128, "ny": 32}, "fluid": {"mu": 10.0, "model": "stokes"},
         "flow": {"shear_rate": 32}, "time": {"t_end": 0.4, "dt": 4e-4}, "render": None,
