@@ -10,6 +10,10 @@ Sections (all by default; ``--only`` picks some):
   of one output amortised over the default output interval). In the same run a NumPy 5-point
   Laplacian sweep on an array of each grid's size is timed, and the step is reported as a
   multiple of it, so the figures compare across machines.
+* ``case``: one case of the paper sweep (``--case SWEEP:TIER:INDEX``, default the full tier's
+  L = 0.3, G = 16, Kb = 2.5e-3: 512x128, dt = 1e-4, t = 3) run whole as ``python -m tibm``
+  runs it, run folder included, ``--case-repeats`` times, each between two timings of the
+  NumPy Laplacian sweep at its grid.
 * ``pressure``: each pressure solver on the same random divergence at 256x64 and 512x128:
   time and the max divergence left, relative to max|u| / h.
 * ``couette``: work-precision of start-up Couette flow, the error against the analytic series
@@ -138,6 +142,43 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
     ref = numpy_laplacian_time(nx, ny)
     return {"grid": f"{nx}x{ny}", "ms_per_step": 1e3 * step, "numpy_laplacian_ms": 1e3 * ref,
             "ratio_to_laplacian": step / ref, "parts_ms": {k: 1e3 * v for k, v in parts.items()}}
+
+
+# ------------------------------------------------------------------------------ case
+
+
+def bench_case(arch, sweep_path: Path, tier: str, index: int, repeats: int, t_end: float | None = None) -> dict:
+    """One case of a sweep run as ``python -m tibm`` runs it: the scene built, Taichi's kernels
+    compiled (a warm cache), the stepper set up, every step, and the run folder written (run.h5
+    appended and flushed at every output, summary.json), ``repeats`` times, each into a fresh
+    temporary folder. A NumPy 5-point Laplacian sweep at the case's grid is timed before and
+    after each run, so the case's time per step can be read as a multiple of it: the machine
+    here changes speed by tens of per cent within minutes (one FFT 126-330 us in one minute)."""
+    import tempfile
+
+    from .simulation import Simulation
+    from .sweep import load_sweep
+
+    case = load_sweep(sweep_path, tier).cases[index]
+    scene = case.scene
+    if t_end is not None:
+        scene = scene.model_copy(update={"time": scene.time.model_copy(update={"t_end": t_end})})
+    nx, ny = scene.domain.nx, scene.domain.ny
+    runs = []
+    for _ in range(repeats):
+        before = numpy_laplacian_time(nx, ny)
+        with tempfile.TemporaryDirectory(prefix="tibm-bench-case-") as folder:
+            start = time.perf_counter()
+            result = Simulation(scene, arch=arch).run(Path(folder) / "run", progress=False)
+            wall = time.perf_counter() - start
+        after = numpy_laplacian_time(nx, ny)
+        steps = result.summary["steps"]
+        lap = 0.5 * (before + after)
+        runs.append({"status": result.status, "steps": steps, "wall_s": wall, "ms_per_step": 1e3 * wall / steps,
+                     "numpy_laplacian_ms": [1e3 * before, 1e3 * after], "ratio_to_laplacian": wall / steps / lap})
+    walls = [r["wall_s"] for r in runs]
+    return {"case": f"{sweep_path.name} tier {tier} case {index}", "params": case.params, "grid": f"{nx}x{ny}",
+            "dt": scene.time.dt, "t_end": scene.time.t_end, "runs": runs, "median_wall_s": statistics.median(walls)}
 
 
 # -------------------------------------------------------------------------- pressure
@@ -515,6 +556,18 @@ def render_markdown(report: dict) -> str:
             md.append(f"| {r['grid']} | {r['ms_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
                       f"{r['ratio_to_laplacian']:.0f} | " + " | ".join(f"{r['parts_ms'][k]:.2f}" for k in names) + " |")
         md.append("")
+    if "case" in report:
+        sec = report["case"]
+        params = ", ".join(f"{k.split('.')[-1]} = {v:g}" for k, v in sec["params"].items())
+        md += _table(f"One case, whole ({sec['date']})",
+                     f"{sec['case']} ({params}; {sec['grid']}, dt = {sec['dt']:g}, t = {sec['t_end']:g}) run as "
+                     "`python -m tibm` runs it, run folder included; the NumPy Laplacian timed before and after "
+                     f"each run. Median wall time {sec['median_wall_s']:.1f} s.",
+                     ["run", "status", "steps", "wall (s)", "ms / step", "NumPy Laplacian before, after (ms)",
+                      "step / Laplacian"],
+                     [f"| {i + 1} | {r['status']} | {r['steps']} | {r['wall_s']:.1f} | {r['ms_per_step']:.2f} | "
+                      f"{r['numpy_laplacian_ms'][0]:.3f}, {r['numpy_laplacian_ms'][1]:.3f} | "
+                      f"{r['ratio_to_laplacian']:.0f} |" for i, r in enumerate(sec["runs"])])
     if "pressure" in report:
         sec = report["pressure"]
         md += _table(f"Pressure solvers ({sec['date']})",
@@ -575,14 +628,35 @@ def render_markdown(report: dict) -> str:
     return "\n".join(md)
 
 
+def _case_argument(parser, value: str) -> tuple[Path, str, int]:
+    """--case SWEEP:TIER:INDEX, checked against the sweep file (argparse's error: exit status 2)."""
+    from .sweep import SweepError, load_sweep
+
+    parts = value.rsplit(":", 2)
+    if len(parts) != 3 or not parts[2].isdigit():
+        parser.error(f"--case: got {value!r}; SWEEP:TIER:INDEX is required, e.g. scenes/paper_sweep.yaml:full:116")
+    path, tier, index = Path(parts[0]), parts[1], int(parts[2])
+    try:
+        n = len(load_sweep(path, tier).cases)
+    except SweepError as exc:
+        parser.error(f"--case: {exc}")
+    if index >= n:
+        parser.error(f"--case: got index {index}; {path} has cases 0 to {n - 1}")
+    return path, tier, index
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m tibm bench", description=__doc__.splitlines()[0])
     p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
     p.add_argument("--precision", default="f64", choices=("f64", "f32"))
     p.add_argument("--steps", type=int, default=100, help="timed steps per grid")
     p.add_argument("--grids", default="256x64,512x128,1024x256", help="comma-separated NXxNY")
-    p.add_argument("--only", default="step,pressure,couette,rigid,cshape,render,stability,hard",
+    p.add_argument("--only", default="step,case,pressure,couette,rigid,cshape,render,stability,hard",
                    help="sections to run")
+    p.add_argument("--case", default="scenes/paper_sweep.yaml:full:116",
+                   help="the case section's SWEEP:TIER:INDEX (default: L = 0.3, G = 16, Kb = 2.5e-3 at 512x128, dt = 1e-4)")
+    p.add_argument("--case-repeats", type=int, default=1)
+    p.add_argument("--case-t-end", type=float, default=None, help="shorten the case (default: its t_end)")
     p.add_argument("--stability-grid", default="512x128")
     p.add_argument("--stability-cases", default="corners", choices=("corners", "all"),
                    help="corners: L and Kb extremes at each G (12 cases); all: the 144-case sweep")
@@ -590,6 +664,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--hard-dir", type=Path, default=Path("scenes/hard"), help="scenes for the hard section")
     p.add_argument("--out", type=Path, default=Path("renders/bench"))
     args = p.parse_args(argv)
+    case_arg = _case_argument(p, args.case) if "case" in args.only.split(",") else None
     from . import backend
 
     arch = backend.init(args.arch, args.precision)
@@ -611,6 +686,13 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  step {r['grid']}: {r['ms_per_step']:.2f} ms (median of {args.steps}), "
                   f"{r['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
         report["step"] = {"date": date, "steps": args.steps, "rows": rows}
+    if "case" in sections:
+        sweep_file, tier, index = case_arg
+        r = bench_case(arch, sweep_file, tier, index, args.case_repeats, args.case_t_end)
+        for run in r["runs"]:
+            print(f"  case {r['case']} ({r['grid']}, {run['steps']} steps): {run['wall_s']:.1f} s, "
+                  f"{run['ms_per_step']:.2f} ms a step, {run['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
+        report["case"] = {"date": date, **r}
     if "pressure" in sections:
         rows = []
         for nx, ny in [g for g in grids if g[0] <= 512]:
