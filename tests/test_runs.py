@@ -94,11 +94,28 @@ def test_divergence_guard_stops_with_a_remedy(tmp_path, scenes_dir, capsys):
     assert np.all(np.isfinite(run.points[:-1]))
 
 
+@pytest.mark.parametrize("log_interval, writes", [(1e3, 2), (1e-9, 2 + 8)])
+def test_summary_is_rewritten_every_log_interval_not_every_output(tmp_path, scenes_dir, monkeypatch, log_interval, writes):
+    # at every output (8 here) only with a tiny interval; otherwise once at the start and once at the end
+    from tibm.io import RunWriter
+
+    seen = []
+    original = RunWriter.write_summary
+    monkeypatch.setattr(RunWriter, "write_summary", lambda self, summary: (seen.append(summary["status"]),
+                                                                           original(self, summary)))
+    scene = load_scene(scenes_dir / "demo.yaml", ["time.t_end=0.004", "time.dt=5e-4", "output.interval=5e-4",
+                                                 f"output.log_interval={log_interval}", "render=off"])
+    result = Simulation(scene).run(tmp_path, progress=False)
+    assert result.status == "finished" and len(seen) == writes
+    assert seen[0] == "running" and seen[-1] == "finished"
+    assert json.loads((tmp_path / "summary.json").read_text())["steps"] == 8
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL])
 def test_killed_process_leaves_a_readable_run(tmp_path, scenes_dir, sig):
     proc = subprocess.Popen(
         [sys.executable, "-m", "tibm", str(scenes_dir / "demo.yaml"), "--out", str(tmp_path), "--quiet",
-         "--set", "output.interval=1e-4"],
+         "--set", "output.interval=1e-4", "--set", "output.log_interval=0.2"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
     )
     summary = tmp_path / "summary.json"

@@ -150,7 +150,7 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
 def bench_case(arch, sweep_path: Path, tier: str, index: int, repeats: int, t_end: float | None = None) -> dict:
     """One case of a sweep run as ``python -m tibm`` runs it: the scene built, Taichi's kernels
     compiled (a warm cache), the stepper set up, every step, and the run folder written (run.h5
-    appended and flushed at every output, summary.json), ``repeats`` times, each into a fresh
+    appended and flushed at every output, summary.json every log_interval), ``repeats`` times, each into a fresh
     temporary folder. A NumPy 5-point Laplacian sweep at the case's grid is timed before and
     after each run, so the case's time per step can be read as a multiple of it: the machine
     here changes speed by tens of per cent within minutes (one FFT 126-330 us in one minute)."""

@@ -29,8 +29,9 @@ A run folder holds
   Root attributes: lx, ly, nx, ny, dx, dy, walls, tibm_version.
 * ``summary.json``: status (running, finished, interrupted, diverged), steps, final time, wall
   time, steps per second, max divergence, max relative length change per filament, and where
-  the run stopped. Rewritten (atomically) at every output, so even a killed run's summary says
-  how far it got.
+  the run stopped. Rewritten (atomically) at the first output after every
+  ``output.log_interval`` wall seconds and when the run ends, so even a killed run's summary
+  says how far it got (to within that interval; run.h5 is flushed at every output).
 
 This module does not import Taichi.
 """

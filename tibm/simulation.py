@@ -169,14 +169,22 @@ class Simulation:
                 renderer(s)
             if writer:
                 writer.write_summary(self.summary("running", 0.0))
+            # summary.json is rewritten at an output once output.log_interval wall seconds have
+            # passed, not at every output: replacing a file by rename makes ext4 write it back at
+            # once, and at every output (each 0.03-0.4 s here) that slowed the steps by 10-30 %
+            # (the same runs with the folder on tmpfs did not slow down)
+            summary_every = self.scene.output.log_interval
+            last_summary = wallclock.perf_counter()
             while s.step_count < self.n_steps:
                 s.step(self.dt)
                 n = s.step_count
                 last = n == self.n_steps
                 if n % self.output_every == 0 or last:
                     self.record(writer)
-                    if writer:
-                        writer.write_summary(self.summary("running", wallclock.perf_counter() - start))
+                    now = wallclock.perf_counter()
+                    if writer and now - last_summary >= summary_every:
+                        writer.write_summary(self.summary("running", now - start))
+                        last_summary = now
                 if self.field_every and (n % self.field_every == 0 or last):
                     self._fields(writer)
                 if renderer is not None and (n % self.render_every == 0 or last):

@@ -221,21 +221,6 @@ def _build(nx: int, ny: int):
         return m * 3 + k
 
     @ti.func
-    def back_substitute(S: ti.template(), C: ti.template(), slot: ti.template(), row: ti.template(),
-                        off, m0, n, yr, yi):
-        """x_j = y_j - cp_j x_{j+1} for j = ny-2 down to ny-1-n, in place in ``slot``, from
-        x_{ny-1} in (yr, yi); cp_j = off inv_j with inv in row ``row`` of C."""
-        for k in range(n):
-            j = ny - 2 - k
-            for b in ti.static(range(B)):
-                m = m0 + b
-                cp = off * C[cx(m, row, j)]
-                yr[b] = S[sx(slot, m, j, 0)] - cp * yr[b]
-                yi[b] = S[sx(slot, m, j, 1)] - cp * yi[b]
-                S[sx(slot, m, j, 0)] = yr[b]
-                S[sx(slot, m, j, 1)] = yi[b]
-
-    @ti.func
     def zeros():
         return ti.Vector([0.0] * B, dt=ti.f64)
 
@@ -245,76 +230,101 @@ def _build(nx: int, ny: int):
               idy: ti.f64, off_h: ti.f64, off_p: ti.f64):
         """Per wavenumber m: pressure-gradient term, Helmholtz (u, v), Poisson, correction.
 
+        Four passes over y per block: the u and v forward sweeps together, their back
+        substitutions together (independent recurrences side by side keep more multiply-adds
+        in flight), the psi forward sweep, and psi's back substitution with the correction
+        applied as each psi_j appears (u_j and p_j need psi_j, v_{j+1} psi_{j+1} - psi_j).
         Complex numbers are (re, im) in the last index; everything is f64 whatever the
         scene's precision (only ndarray values and f64 arguments enter the arithmetic).
-        With d_m = dr + i di, the gradient factor is g_m = -dr + i di.
+        With d_m = dr + i di, the gradient factor is g_m = -dr + i di. Thomas: forward
+        y_j = (r_j - off y_{j-1}) inv_j, back x_j = y_j - off inv_j x_{j+1}.
         """
         ti.loop_config(serialize=SERIAL)
         for blk in range(n_blocks):
             m0 = blk * B
-            # u*: rhs - (tau/rho) g_m p, forward sweep ...
-            yr, yi = zeros(), zeros()
+            # forward sweeps: u* rows 0..ny-1 with rhs - (tau/rho) g_m p; v* rows 1..ny-1
+            # with rhs - (tau/rho) D_y p (v = 0 on the walls: rows 0 and ny of the slot stay zero)
+            ur, ui, vr, vi = zeros(), zeros(), zeros(), zeros()
             for j in range(ny):
                 for b in ti.static(range(B)):
                     m = m0 + b
                     dr, di = W[wx(m, 1)], W[wx(m, 2)]
                     pr, pi_ = S[sx(P, m, j, 0)], S[sx(P, m, j, 1)]
                     inv = C[cx(m, 0, j)]
-                    yr[b] = (S[sx(R_U, m, j, 0)] + tau_rho * (dr * pr + di * pi_) - off_h * yr[b]) * inv
-                    yi[b] = (S[sx(R_U, m, j, 1)] + tau_rho * (dr * pi_ - di * pr) - off_h * yi[b]) * inv
-                    S[sx(U, m, j, 0)] = yr[b]
-                    S[sx(U, m, j, 1)] = yi[b]
-            back_substitute(S, C, U, 0, off_h, m0, ny - 1, yr, yi)  # yr, yi hold x_{ny-1}
-            # v*: rows 1..ny-1 (v = 0 on the walls: rows 0 and ny of the slot stay zero)
-            yr, yi = zeros(), zeros()
-            for j in range(1, ny):
+                    ur[b] = (S[sx(U, m, j, 0)] + tau_rho * (dr * pr + di * pi_) - off_h * ur[b]) * inv
+                    ui[b] = (S[sx(U, m, j, 1)] + tau_rho * (dr * pi_ - di * pr) - off_h * ui[b]) * inv
+                    S[sx(U, m, j, 0)] = ur[b]
+                    S[sx(U, m, j, 1)] = ui[b]
+                if j >= 1:
+                    for b in ti.static(range(B)):
+                        m = m0 + b
+                        inv = C[cx(m, 1, j)]
+                        rr = S[sx(V, m, j, 0)] - tau_rho * idy * (S[sx(P, m, j, 0)] - S[sx(P, m, j - 1, 0)])
+                        ri = S[sx(V, m, j, 1)] - tau_rho * idy * (S[sx(P, m, j, 1)] - S[sx(P, m, j - 1, 1)])
+                        vr[b] = (rr - off_h * vr[b]) * inv
+                        vi[b] = (ri - off_h * vi[b]) * inv
+                        S[sx(V, m, j, 0)] = vr[b]
+                        S[sx(V, m, j, 1)] = vi[b]
+            # back substitutions from x_{ny-1} (in the registers): u down to row 0, v to row 1
+            for k in range(ny - 1):
+                j = ny - 2 - k
                 for b in ti.static(range(B)):
                     m = m0 + b
-                    inv = C[cx(m, 1, j)]
-                    rr = S[sx(R_V, m, j, 0)] - tau_rho * idy * (S[sx(P, m, j, 0)] - S[sx(P, m, j - 1, 0)])
-                    ri = S[sx(R_V, m, j, 1)] - tau_rho * idy * (S[sx(P, m, j, 1)] - S[sx(P, m, j - 1, 1)])
-                    yr[b] = (rr - off_h * yr[b]) * inv
-                    yi[b] = (ri - off_h * yi[b]) * inv
-                    S[sx(V, m, j, 0)] = yr[b]
-                    S[sx(V, m, j, 1)] = yi[b]
-            back_substitute(S, C, V, 1, off_h, m0, ny - 2, yr, yi)
-            # psi: D G psi = D u*, Neumann rows
+                    cp = off_h * C[cx(m, 0, j)]
+                    ur[b] = S[sx(U, m, j, 0)] - cp * ur[b]
+                    ui[b] = S[sx(U, m, j, 1)] - cp * ui[b]
+                    S[sx(U, m, j, 0)] = ur[b]
+                    S[sx(U, m, j, 1)] = ui[b]
+                if j >= 1:
+                    for b in ti.static(range(B)):
+                        m = m0 + b
+                        cp = off_h * C[cx(m, 1, j)]
+                        vr[b] = S[sx(V, m, j, 0)] - cp * vr[b]
+                        vi[b] = S[sx(V, m, j, 1)] - cp * vi[b]
+                        S[sx(V, m, j, 0)] = vr[b]
+                        S[sx(V, m, j, 1)] = vi[b]
+            # psi: D G psi = D u*, Neumann rows; forward sweep (y_j kept in the PSI slot)
             yr, yi = zeros(), zeros()
             for j in range(ny):
                 for b in ti.static(range(B)):
                     m = m0 + b
                     dr, di = W[wx(m, 1)], W[wx(m, 2)]
-                    ur, ui = S[sx(U, m, j, 0)], S[sx(U, m, j, 1)]
+                    sr, si = S[sx(U, m, j, 0)], S[sx(U, m, j, 1)]
                     inv = C[cx(m, 2, j)]
-                    br = dr * ur - di * ui + idy * (S[sx(V, m, j + 1, 0)] - S[sx(V, m, j, 0)])
-                    bi = dr * ui + di * ur + idy * (S[sx(V, m, j + 1, 1)] - S[sx(V, m, j, 1)])
+                    br = dr * sr - di * si + idy * (S[sx(V, m, j + 1, 0)] - S[sx(V, m, j, 0)])
+                    bi = dr * si + di * sr + idy * (S[sx(V, m, j + 1, 1)] - S[sx(V, m, j, 1)])
                     yr[b] = (br - off_p * yr[b]) * inv
                     yi[b] = (bi - off_p * yi[b]) * inv
                     S[sx(PSI, m, j, 0)] = yr[b]
                     S[sx(PSI, m, j, 1)] = yi[b]
-            back_substitute(S, C, PSI, 2, off_p, m0, ny - 1, yr, yi)
-            if blk == 0:  # m = 0 is singular (constants): take the zero-mean solution
-                mean_r, mean_i = W[wx(0, 0)] * 0.0, W[wx(0, 0)] * 0.0
-                for j in range(ny):
-                    mean_r += S[sx(PSI, 0, j, 0)]
-                    mean_i += S[sx(PSI, 0, j, 1)]
-                for j in range(ny):
-                    S[sx(PSI, 0, j, 0)] -= mean_r / ny
-                    S[sx(PSI, 0, j, 1)] -= mean_i / ny
-            # correction u -= g_m psi, v -= D_y psi, and the pressure update
-            for j in range(ny):
+            # back substitution, correcting as psi_j appears: u -= g_m psi, p += (rho/tau) psi,
+            # v_{j+1} -= (psi_{j+1} - psi_j) / dy; (yr, yi) hold psi_{ny-1}, then psi_{j+1}
+            sum_r, sum_i = 0.0, 0.0  # sum of psi over y at m = 0 (the zero-mean fix below)
+            for k in range(ny):
+                j = ny - 1 - k
                 for b in ti.static(range(B)):
                     m = m0 + b
+                    xr, xi = yr[b], yi[b]
+                    if j < ny - 1:
+                        cp = off_p * C[cx(m, 2, j)]
+                        xr = S[sx(PSI, m, j, 0)] - cp * yr[b]
+                        xi = S[sx(PSI, m, j, 1)] - cp * yi[b]
+                        S[sx(V, m, j + 1, 0)] -= idy * (yr[b] - xr)
+                        S[sx(V, m, j + 1, 1)] -= idy * (yi[b] - xi)
                     dr, di = W[wx(m, 1)], W[wx(m, 2)]
-                    sr, si = S[sx(PSI, m, j, 0)], S[sx(PSI, m, j, 1)]
-                    S[sx(U, m, j, 0)] += dr * sr + di * si
-                    S[sx(U, m, j, 1)] += dr * si - di * sr
-                    S[sx(P, m, j, 0)] += rho_tau * sr
-                    S[sx(P, m, j, 1)] += rho_tau * si
-            for j in range(1, ny):
-                for b in ti.static(range(B)):
-                    m = m0 + b
-                    S[sx(V, m, j, 0)] -= idy * (S[sx(PSI, m, j, 0)] - S[sx(PSI, m, j - 1, 0)])
-                    S[sx(V, m, j, 1)] -= idy * (S[sx(PSI, m, j, 1)] - S[sx(PSI, m, j - 1, 1)])
+                    S[sx(U, m, j, 0)] += dr * xr + di * xi
+                    S[sx(U, m, j, 1)] += dr * xi - di * xr
+                    S[sx(P, m, j, 0)] += rho_tau * xr
+                    S[sx(P, m, j, 1)] += rho_tau * xi
+                    yr[b], yi[b] = xr, xi
+                    if ti.static(b == 0):
+                        sum_r += xr
+                        sum_i += xi
+            if blk == 0:
+                # m = 0 is singular (constants): the zero-mean psi. Its g_0 = 0 and v's
+                # differences do not see the constant, so only p moves.
+                for j in range(ny):
+                    S[sx(P, 0, j, 0)] -= rho_tau * sum_r / ny
+                    S[sx(P, 0, j, 1)] -= rho_tau * sum_i / ny
 
     return backend.flat_arrays(stage)
