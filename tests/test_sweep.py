@@ -59,6 +59,15 @@ def test_sweep_file_resolves_cases_and_ids():
     assert full.cases[17].scene.domain.nx == 512 and full.cases[17].id != c.id
 
 
+def test_shipped_sample_sweeps_are_cases_of_the_paper_sweep():
+    # check_sweep and rate_sweep are compared with (and stand for) the paper sweep's cases
+    for name, tiers in (("check_sweep", ("quick", "full")), ("rate_sweep", ("full",))):
+        for tier in tiers:
+            paper = {c.id for c in load_sweep(ROOT / "scenes/paper_sweep.yaml", tier).cases}
+            sample = [c.id for c in load_sweep(ROOT / f"scenes/{name}.yaml", tier).cases]
+            assert sample and set(sample) <= paper, (name, tier)
+
+
 def test_local_pool_and_dask_give_the_same_dataset(tmp_path):
     pytest.importorskip("dask.distributed")
     path = sweep_file(tmp_path)

@@ -1,0 +1,16 @@
+# The full study's rate on a sample (issue: speed): 12 cases of the paper sweep's full tier
+# (2 L x 2 G x 3 Kb, the extremes and the middle; the same case ids as paper_sweep.yaml),
+# run as one sweep into an empty folder on two workers; 144 / 12 times its wall time is the
+# whole study's, less the tail (README, Performance).
+#   python -m tibm sweep scenes/rate_sweep.yaml --workers 2
+name: rate
+base: paper_cshape.yaml
+grid:
+  filaments.*.length: [0.1, 0.3]
+  flow.shear_rate: [8, 32]
+  filaments.*.bending: [1.0e-4, 0.01, 1.0]
+tiers:
+  # as paper_sweep.yaml's full tier
+  full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
+         output.field_interval: 0, render: off}
+tier: full
