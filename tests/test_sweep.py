@@ -88,12 +88,14 @@ def test_local_pool_and_dask_give_the_same_dataset(tmp_path):
 
 
 def test_interrupted_sweep_resumes_without_running_a_case_twice(tmp_path):
-    path, out = sweep_file(tmp_path), tmp_path / "out"
+    # 1,500 steps a case (about a second): the third case is still running when the signal comes
+    longer = {**TINY, "time": {"t_end": 1.5, "dt": 1.0e-3}}
+    path, out = sweep_file(tmp_path, base=longer), tmp_path / "out"
     cmd = [sys.executable, "-m", "tibm", "sweep", str(path), "--out", str(out), "--workers", "1"]
     proc = subprocess.Popen(cmd, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 240
     while len(markers(out) if (out / "cases").exists() else {}) < 2 and time.time() < deadline:
-        time.sleep(0.2)
+        time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
