@@ -147,19 +147,18 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
 # ------------------------------------------------------------------------------ case
 
 
-def bench_case(arch, sweep_path: Path, tier: str, index: int, repeats: int, t_end: float | None = None) -> dict:
-    """One case of a sweep run as ``python -m tibm`` runs it: the scene built, Taichi's kernels
-    compiled (a warm cache), the stepper set up, every step, and the run folder written (run.h5
-    appended and flushed at every output, summary.json every log_interval), ``repeats`` times, each into a fresh
-    temporary folder. A NumPy 5-point Laplacian sweep at the case's grid is timed before and
-    after each run, so the case's time per step can be read as a multiple of it: the machine
-    here changes speed by tens of per cent within minutes (one FFT 126-330 us in one minute)."""
+def bench_case(arch, label: str, case, repeats: int, t_end: float | None = None) -> dict:
+    """One sweep case (a :class:`tibm.sweep.Case`) run as ``python -m tibm`` runs it: the scene
+    built, Taichi's kernels compiled (a warm cache), the stepper set up, every step, and the run
+    folder written (run.h5 appended and flushed at every output, summary.json every
+    log_interval), ``repeats`` times, each into a fresh temporary folder. A NumPy 5-point
+    Laplacian sweep at the case's grid is timed before and after each run, so the case's time
+    per step can be read as a multiple of it: the machine here changes speed by tens of per
+    cent within minutes (one FFT 126-330 us in one minute)."""
     import tempfile
 
     from .simulation import Simulation
-    from .sweep import load_sweep
 
-    case = load_sweep(sweep_path, tier).cases[index]
     scene = case.scene
     if t_end is not None:
         scene = scene.model_copy(update={"time": scene.time.model_copy(update={"t_end": t_end})})
@@ -177,7 +176,7 @@ def bench_case(arch, sweep_path: Path, tier: str, index: int, repeats: int, t_en
         runs.append({"status": result.status, "steps": steps, "wall_s": wall, "ms_per_step": 1e3 * wall / steps,
                      "numpy_laplacian_ms": [1e3 * before, 1e3 * after], "ratio_to_laplacian": wall / steps / lap})
     walls = [r["wall_s"] for r in runs]
-    return {"case": f"{sweep_path.name} tier {tier} case {index}", "params": case.params, "grid": f"{nx}x{ny}",
+    return {"case": label, "params": case.params, "grid": f"{nx}x{ny}",
             "dt": scene.time.dt, "t_end": scene.time.t_end, "runs": runs, "median_wall_s": statistics.median(walls)}
 
 
@@ -628,8 +627,9 @@ def render_markdown(report: dict) -> str:
     return "\n".join(md)
 
 
-def _case_argument(parser, value: str) -> tuple[Path, str, int]:
-    """--case SWEEP:TIER:INDEX, checked against the sweep file (argparse's error: exit status 2)."""
+def _case_argument(parser, value: str):
+    """--case SWEEP:TIER:INDEX -> (a label, the sweep's Case); argparse's error (exit status 2)
+    for anything else."""
     from .sweep import SweepError, load_sweep
 
     parts = value.rsplit(":", 2)
@@ -637,12 +637,12 @@ def _case_argument(parser, value: str) -> tuple[Path, str, int]:
         parser.error(f"--case: got {value!r}; SWEEP:TIER:INDEX is required, e.g. scenes/paper_sweep.yaml:full:116")
     path, tier, index = Path(parts[0]), parts[1], int(parts[2])
     try:
-        n = len(load_sweep(path, tier).cases)
+        cases = load_sweep(path, tier).cases
     except SweepError as exc:
         parser.error(f"--case: {exc}")
-    if index >= n:
-        parser.error(f"--case: got index {index}; {path} has cases 0 to {n - 1}")
-    return path, tier, index
+    if index >= len(cases):
+        parser.error(f"--case: got index {index}; {path} has cases 0 to {len(cases) - 1}")
+    return f"{path.name} tier {tier} case {index}", cases[index]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -665,6 +665,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=Path("renders/bench"))
     args = p.parse_args(argv)
     case_arg = _case_argument(p, args.case) if "case" in args.only.split(",") else None
+    if args.case_repeats < 1:
+        p.error(f"--case-repeats: got {args.case_repeats}; at least 1 run is needed")
     from . import backend
 
     arch = backend.init(args.arch, args.precision)
@@ -687,8 +689,7 @@ def main(argv: list[str] | None = None) -> int:
                   f"{r['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
         report["step"] = {"date": date, "steps": args.steps, "rows": rows}
     if "case" in sections:
-        sweep_file, tier, index = case_arg
-        r = bench_case(arch, sweep_file, tier, index, args.case_repeats, args.case_t_end)
+        r = bench_case(arch, *case_arg, args.case_repeats, args.case_t_end)
         for run in r["runs"]:
             print(f"  case {r['case']} ({r['grid']}, {run['steps']} steps): {run['wall_s']:.1f} s, "
                   f"{run['ms_per_step']:.2f} ms a step, {run['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
