@@ -10,5 +10,7 @@ filaments:
   - {center: [1.15, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.5, stretching: 1.0e4}
 time: {t_end: 3.0, dt: 1.0e-4}
 solver: {pressure: fft}
-ib: {delta: cosine4}
+# Peskin's 4-point kernel, not the paper's cosine kernel (ib.delta: cosine4): with the cosine
+# kernel a converged near-rigid filament turns the wrong way (README, "The delta kernel").
+ib: {delta: peskin4}
 output: {interval: 0.005, field_interval: 0.05}

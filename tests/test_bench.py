@@ -17,7 +17,7 @@ def test_bench_smoke(tmp_path):
     step = report["step"]["rows"][0]
     assert step["grid"] == "32x8" and step["ms_per_step"] > 0 and step["ratio_to_laplacian"] > 0
     assert set(step["parts_ms"]) >= {"advection", "FFTs (4 a stage)", "viscous + pressure solve (Fourier space)",
-                                     "IB spread + interpolation", "filament forces + implicit update", "output (amortised)"}
+                                     "IB spread + interpolation", "filament forces", "preconditioner: solves, factorisations, mobility (amortised)", "output (amortised)"}
     case = report["case"]
     assert case["grid"] == "256x64" and case["params"]["filaments.*.length"] == 0.3 and len(case["runs"]) == 2
     assert all(r["status"] == "finished" and r["steps"] == 10 and r["wall_s"] > 0 for r in case["runs"])

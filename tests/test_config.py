@@ -26,7 +26,7 @@ def test_defaults_and_float_spellings(tmp_path):
     s = load_scene(write(tmp_path, GOOD))
     assert s.name == "scene"
     assert s.time.t_end == 1e-3 and isinstance(s.time.dt, float)
-    assert s.fluid.mu == 10.0 and s.solver.pressure == "fft" and s.ib.delta == "cosine4"
+    assert s.fluid.mu == 10.0 and s.solver.pressure == "fft" and s.ib.delta == "peskin4" and s.ib.coupling == "implicit"
     assert s.filaments[0].points == 100 and s.backend.precision == "f64"
     assert s.wall_speeds == (-0.5 * 16.0 * 0.5, 0.5 * 16.0 * 0.5)
     for text, value in (("5E4", 5e4), (".5", 0.5), ("-2.5e-3", -2.5e-3), ("1.0e-5", 1e-5), ("3", 3)):

@@ -1,4 +1,5 @@
-"""The linearly implicit filament update: its stiffness matrix, its limits, its stability."""
+"""The stiffness matrix K = -dF/dX, the linearly implicit update (ib.coupling: damped) built on it,
+and the stability limits of the couplings."""
 
 import numpy as np
 import pytest
@@ -64,20 +65,20 @@ def test_rigid_motions_pass_unchanged():
         assert np.allclose(dX, 1e-2 * U, rtol=1e-10, atol=1e-14)
 
 
-def test_small_steps_reduce_to_the_explicit_update(scenes_dir):
+def test_small_steps_reduce_the_damped_update_to_the_explicit_one(scenes_dir):
     over = ["time.dt=1e-5"]
     runs = {}
-    for coupling in ("explicit", "implicit"):
+    for coupling in ("explicit", "damped"):
         s = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [*over, f"ib.coupling={coupling}"]))
         for _ in range(100):
             s.step(1e-5)
         runs[coupling] = s.X.copy()
     # O(tau^2 c K U) per step: far below the distance moved (about 1e-3 here)
-    assert np.max(np.abs(runs["implicit"] - runs["explicit"])) < 1e-6
+    assert np.max(np.abs(runs["damped"] - runs["explicit"])) < 1e-6
 
 
-@pytest.mark.parametrize("coupling, code", [("explicit", 3), ("implicit", 0)])
-def test_stiffest_case_needs_the_implicit_update_at_dt_1e_4(scenes_dir, tmp_path, coupling, code):
+@pytest.mark.parametrize("coupling, code", [("explicit", 3), ("implicit", 0), ("damped", 0)])
+def test_stiffest_case_needs_an_implicit_coupling_at_dt_1e_4(scenes_dir, tmp_path, coupling, code):
     """L = 0.1, Kb = 1 at 512x128: explicit forces diverge within 20 steps of dt = 1e-4."""
     args = [str(scenes_dir / "hard/stiff_g32.yaml"), "--out", str(tmp_path), "--quiet",
             "--set", "time.t_end=0.004", "--set", "output.interval=1e-3", "--set", f"ib.coupling={coupling}"]

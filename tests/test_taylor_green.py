@@ -35,3 +35,13 @@ def test_taylor_green_second_order_in_space(scenes_dir):
 def test_taylor_green_stays_divergence_free(scenes_dir):
     _, s = tg_error(scenes_dir, 16)
     assert s.max_divergence() <= 1e-10 * s.max_speed() / s.grid.h
+
+
+def test_taylor_green_second_order_in_time(scenes_dir):
+    """dt halvings on one grid against a run at dt / 8 of the finest (the time error alone)."""
+    final = {dt: tg_error(scenes_dir, 32, dt)[1].u.copy() for dt in (1e-2, 5e-3, 2.5e-3, 1.25e-3, 1.5625e-4)}
+    ref = final.pop(1.5625e-4)
+    errors = [np.max(np.abs(u - ref)) for u in final.values()]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    print("errors", errors, "orders", orders)
+    assert np.all(orders >= 1.8), (errors, orders)

@@ -22,6 +22,10 @@ Sections (all by default; ``--only`` picks some):
   turn from 80 to 40 degrees against the finest run, over grids and time steps.
 * ``cshape``: work-precision of the paper's C-shape case: F1's shape at t = 0.6 against the
   finest run (512x128, dt = 5e-5), over three grids and three time steps.
+* ``coupling``: work-precision of the coupling schemes (implicit, damped, explicit) with each
+  kernel on the C-shape case at 256x64 and 512x128 (t = 0.6) and the stiffest sweep case
+  (L = 0.1, G = 32, Kb = 1) at 512x128: F1's points against the implicit scheme at
+  dt = 1.25e-5, and the wall time per simulated time unit (long: not in the default sections).
 * ``render``: live rendering's share of the wall time at the default render settings.
 * ``agreement``: the orbit class and tumble count of the quick tier (256x64, dt = 4e-4) against
   512x128 and against dt = 1e-5, from the sweeps' dataset.csv files (``scenes/check_sweep.yaml``
@@ -54,7 +58,7 @@ DT_LADDER = (1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 2e-4, 4e-4)
 
 
 def paper_pair(nx: int, ny: int, length=0.3, shear=16.0, kb=0.01, dt=1e-4, coupling="implicit",
-               precision="f64", arch="cpu", t_end=1.0, solver=None):
+               precision="f64", arch="cpu", t_end=1.0, solver=None, delta="peskin4"):
     """The paper's two-filament scene on an nx x ny grid of the 2 x 0.5 channel.
 
     The filaments start at -5 deg, in the compressional quadrant, like the shipped scenes
@@ -68,7 +72,7 @@ def paper_pair(nx: int, ny: int, length=0.3, shear=16.0, kb=0.01, dt=1e-4, coupl
         "flow": {"shear_rate": shear},
         "filaments": [{"center": [0.85, 0.25], **fil}, {"center": [1.15, 0.25], **fil}],
         "time": {"t_end": t_end, "dt": dt},
-        "ib": {"coupling": coupling},
+        "ib": {"coupling": coupling, "delta": delta},
         "output": {"interval": 0.005, "field_interval": 0.1},
         "backend": {"arch": arch, "precision": precision},
         "solver": solver or {},
@@ -113,7 +117,12 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
     dt = sim.dt
     for _ in range(warmup):
         s.step(dt)
+    coupling = s.coupling
+    done, factored, measured = len(coupling.iterations), coupling.factorisations, coupling.measurements
     step = median_time(lambda: s.step(dt), steps)
+    solves = float(np.mean(coupling.iterations[done:]))  # stage-2 fluid solves a step
+    factor_rate = (coupling.factorisations - factored) / steps
+    measure_rate = (coupling.measurements - measured) / steps
     reps = max(20, steps // 2)
     t = lambda fn: median_time(fn, reps)  # noqa: E731
     grad_p = s.fluid.grad_p_in_rhs
@@ -124,23 +133,29 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
     fourier = s.fluid  # the default scene (walls, fft) runs the fused Fourier-space stage
     S = fourier.state.copy()
     scratch_u, scratch_v = s.u.copy(), s.v.copy()
+    stages = 1.0 + solves  # stage 1 and the trial solves of stage 2
+    res = np.zeros_like(s.X)
+    factor = t(lambda: coupling._factor(s, s.X))
     parts = {
         "advection": 2 * max(rhs - rhs_no_adv, 0.0),
         "momentum rhs, rest": 2 * rhs_no_adv,
-        "FFTs (4 a stage)": 2 * (t(lambda: fourier.forward(s._ru, s._rv, S))
-                                 + t(lambda: fourier.inverse(S, scratch_u, scratch_v))),
-        "viscous + pressure solve (Fourier space)": 2 * t(lambda: fourier.solve_in_fourier(S, dt, 0.5)),
-        "IB spread + interpolation": 2 * t(lambda: s.ib.spread_add(s.X, s._F, s._ru, s._rv, 0.0))
+        "FFTs (4 a stage)": stages * (t(lambda: fourier.forward(s._ru, s._rv, S))
+                                      + t(lambda: fourier.inverse(S, scratch_u, scratch_v))),
+        "viscous + pressure solve (Fourier space)": stages * t(lambda: fourier.solve_in_fourier(S, dt, 0.5)),
+        "IB spread + interpolation": stages * t(lambda: s.ib.spread_add(s.X, s._F, s._ru, s._rv, 0.0))
         + t(lambda: s.ib.interpolate(s.X, s.u, s.v, s._U))
-        + t(lambda: s.ib.interpolate_mean(s.X, s._u_old, s._v_old, s.u, s.v, s._U)),
-        "filament forces + implicit update": 2 * (t(lambda: s.forces.forces(s.X, s._F))
-                                                  + t(lambda: s._implicit_update.displacement(s.X, s._U, dt, s._dX))),
+        + solves * t(lambda: s.ib.interpolate_mean(s.X, s._u_old, s._v_old, s.u, s.v, s._U)),
+        "filament forces": stages * t(lambda: s.forces.forces(s.X, s._F)),
+        "preconditioner: solves, factorisations, mobility (amortised)":
+            max(solves - 1.0, 0.0) * t(lambda: coupling._precondition(res)) + factor_rate * factor
+            + measure_rate * 2 * s.X.size * t(lambda: coupling._response(s, dt, s.X, s._F, s._U)),
     }
     parts["other (Python, cache misses)"] = max(step - sum(parts.values()), 0.0)
     out_cost = median_time(lambda: sim.record(None), 20)
     parts["output (amortised)"] = out_cost / sim.output_every
     ref = numpy_laplacian_time(nx, ny)
     return {"grid": f"{nx}x{ny}", "ms_per_step": 1e3 * step, "numpy_laplacian_ms": 1e3 * ref,
+            "solves_per_step": solves, "factorisations_per_step": factor_rate, "mobility_measurements_per_step": measure_rate,
             "ratio_to_laplacian": step / ref, "parts_ms": {k: 1e3 * v for k, v in parts.items()}}
 
 
@@ -304,6 +319,85 @@ def bench_cshape(arch) -> list[dict]:
     for r, X in zip(rows, shapes):
         r["error"] = float(np.max(np.linalg.norm(X - shapes[-1], axis=1)) / 0.3)
     return rows
+
+
+# work-precision cases: label, grid, (L, G, Kb), t_end, and the runs: (coupling, kernel, time steps)
+_IMPLICIT_DT = (4e-4, 2e-4, 1e-4, 5e-5)
+WORK_PRECISION_CASES = (
+    ("C-shape", (256, 64), (0.3, 16.0, 0.01), 0.6,
+     (("implicit", "peskin4", _IMPLICIT_DT), ("implicit", "cosine4", _IMPLICIT_DT), ("damped", "peskin4", (4e-4, 2e-4, 1e-4)),
+      ("explicit", "peskin4", (4e-5, 2e-5, 1e-5)))),
+    ("C-shape", (512, 128), (0.3, 16.0, 0.01), 0.6,
+     (("implicit", "peskin4", _IMPLICIT_DT), ("implicit", "cosine4", _IMPLICIT_DT), ("damped", "peskin4", (4e-4, 2e-4, 1e-4)),
+      ("explicit", "peskin4", (1e-5, 5e-6)))),
+    ("stiffest", (512, 128), (0.1, 32.0, 1.0), 0.05,
+     (("implicit", "peskin4", _IMPLICIT_DT), ("implicit", "cosine4", _IMPLICIT_DT), ("damped", "peskin4", (4e-4, 2e-4, 1e-4)),
+      ("explicit", "peskin4", (2.5e-6, 1.25e-6)))),
+)
+WORK_PRECISION_REF_DT = 1.25e-5
+
+
+def bench_coupling(arch, cases=WORK_PRECISION_CASES, ref_dt=WORK_PRECISION_REF_DT) -> list[dict]:
+    """Work-precision of the couplings: F1's points at t_end against the implicit scheme at
+    ``ref_dt`` on the same grid and kernel (the time error alone), and the wall time per
+    simulated time unit (the implicit scheme's mobility measurement included). A run that
+    diverges (or whose length change passes 10 %) is listed with its status and no error."""
+    from .coupling import CouplingNotConverged
+
+    rows = []
+    for label, (nx, ny), (length, shear, kb), t_end, runs in cases:
+        refs = {}
+
+        def run(coupling, delta, dt):
+            scene = paper_pair(nx, ny, length, shear, kb, dt, coupling, arch=arch, delta=delta)
+            try:
+                wall, s = _timed_run(scene, arch, t_end)
+            except CouplingNotConverged:
+                return None, None, None
+            X = s.X[:100].astype(np.float64)
+            ok = bool(np.all(np.isfinite(X))) and float(np.max(np.abs(s.length_change()))) < 0.1
+            solves = float(np.mean(s.coupling.iterations)) if coupling == "implicit" else None
+            return (X if ok else None), wall, solves
+
+        for coupling, delta, ladder in runs:
+            if delta not in refs:
+                refs[delta] = run("implicit", delta, ref_dt)[0]
+            for dt in ladder:
+                X, wall, solves = run(coupling, delta, dt)
+                row = {"case": label, "grid": f"{nx}x{ny}", "delta": delta, "coupling": coupling, "dt": dt,
+                       "t_end": t_end, "status": "finished" if X is not None else "diverged",
+                       "wall_per_time_unit_s": None if wall is None else wall / t_end, "solves_per_step": solves,
+                       "error": None if X is None else float(np.max(np.linalg.norm(X - refs[delta], axis=1)) / length)}
+                rows.append(row)
+                print(f"    {label} {nx}x{ny} {delta} {coupling} dt={dt:g}: {row['status']}, error "
+                      f"{row['error'] if row['error'] is not None else float('nan'):.2e}, "
+                      f"{row['wall_per_time_unit_s'] or float('nan'):.1f} s per time unit", flush=True)
+    return rows
+
+
+def _plot_coupling(rows, path: Path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = list(dict.fromkeys((r["case"], r["grid"]) for r in rows))
+    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 4.2), squeeze=False)
+    for ax, (case, grid) in zip(axes[0], panels):
+        for (coupling, delta), fmt in zip(dict.fromkeys((r["coupling"], r["delta"]) for r in rows),
+                                          ("o-", "s-", "^-", "o--", "s--", "^--")):
+            rr = [r for r in rows if (r["case"], r["grid"], r["coupling"], r["delta"]) == (case, grid, coupling, delta)
+                  and r["error"]]
+            if rr:
+                ax.loglog([r["wall_per_time_unit_s"] for r in rr], [r["error"] for r in rr], fmt,
+                          label=f"{coupling}, {delta}")
+        ax.set_title(f"{case}, {grid}")
+        ax.set_xlabel("wall s per simulated time unit")
+        ax.set_ylabel("max |X - X_ref| / L (F1)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 # ---------------------------------------------------------------------------- render
@@ -549,10 +643,11 @@ def render_markdown(report: dict) -> str:
         names = list(rows[0]["parts_ms"])
         md += [f"## Time per step ({sec['date']})\n",
                f"Two filaments of 100 points, dt = 1e-4, median of {sec['steps']} steps; parts in ms per step.\n",
-               "| grid | ms / step | NumPy Laplacian (ms) | step / Laplacian | " + " | ".join(names) + " |",
-               "|---" * (4 + len(names)) + "|"]
+               "| grid | ms / step | stage-2 fluid solves / step | NumPy Laplacian (ms) | step / Laplacian | "
+               + " | ".join(names) + " |",
+               "|---" * (5 + len(names)) + "|"]
         for r in rows:
-            md.append(f"| {r['grid']} | {r['ms_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
+            md.append(f"| {r['grid']} | {r['ms_per_step']:.2f} | {r['solves_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
                       f"{r['ratio_to_laplacian']:.0f} | " + " | ".join(f"{r['parts_ms'][k]:.2f}" for k in names) + " |")
         md.append("")
     if "case" in report:
@@ -589,6 +684,19 @@ def render_markdown(report: dict) -> str:
                          f"Error: {what}, against the finest run (the last row).\n\n![]({name}_work_precision.png)",
                          [key, "dt", "wall (s)", "error"],
                          [f"| {r[key]} | {r['dt']:g} | {r['wall_s']:.2f} | {r['error']:.2e} |" for r in sec["rows"]])
+    if "coupling" in report:
+        sec = report["coupling"]
+        md += _table(f"Work-precision of the couplings ({sec['date']})",
+                     f"F1's points at t_end against the implicit scheme at dt = {sec['ref_dt']:g} on the same grid "
+                     "and kernel (the time error alone); wall time per simulated time unit.\n\n"
+                     "![](coupling_work_precision.png)",
+                     ["case", "grid", "kernel", "coupling", "dt", "status", "error / L", "wall s per time unit",
+                      "fluid solves / step (stage 2)"],
+                     [f"| {r['case']} | {r['grid']} | {r['delta']} | {r['coupling']} | {r['dt']:g} | {r['status']} | "
+                      + (f"{r['error']:.2e}" if r["error"] is not None else "-") + " | "
+                      + (f"{r['wall_per_time_unit_s']:.1f}" if r["wall_per_time_unit_s"] is not None else "-") + " | "
+                      + (f"{r['solves_per_step']:.2f}" if r["solves_per_step"] is not None else "-") + " |"
+                      for r in sec["rows"]])
     if "render" in report:
         sec = report["render"]
         md += _table(f"Live rendering cost ({sec['date']})",
@@ -686,6 +794,7 @@ def main(argv: list[str] | None = None) -> int:
             r = bench_step(nx, ny, arch, args.precision, args.steps)
             rows.append(r)
             print(f"  step {r['grid']}: {r['ms_per_step']:.2f} ms (median of {args.steps}), "
+                  f"{r['solves_per_step']:.2f} stage-2 fluid solves a step, "
                   f"{r['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
         report["step"] = {"date": date, "steps": args.steps, "rows": rows}
     if "case" in sections:
@@ -718,6 +827,10 @@ def main(argv: list[str] | None = None) -> int:
         _plot_work_precision(rows, "grid", args.out / "cshape_work_precision.png", "max |X - X_finest| / L at t = 0.6",
                              "C-shape case L = 0.3, G = 16, Kb = 0.01 (dt 2e-4 ... 5e-5)")
         report["cshape"] = {"date": date, "rows": rows}
+    if "coupling" in sections:
+        rows = bench_coupling(arch)
+        _plot_coupling(rows, args.out / "coupling_work_precision.png")
+        report["coupling"] = {"date": date, "rows": rows, "ref_dt": WORK_PRECISION_REF_DT}
     if "render" in sections:
         report["render"] = {"date": date, "rows": bench_render(arch, args.out)}
     if "agreement" in sections:

@@ -137,13 +137,23 @@ class Solver(_Section):
 
 
 class IB(_Section):
-    delta: Literal["cosine4", "peskin4"] = "cosine4"
-    coupling: Literal["implicit", "explicit"] = Field(
-        "implicit", description="filament update: implicit (stable at large dt) or explicit forces"
+    delta: Literal["cosine4", "peskin4"] = Field(
+        "peskin4", description="peskin4 (Peskin's 4-point) or cosine4 (the paper's; a near-rigid filament "
+                               "turns the wrong way with it, see the README)"
+    )
+    coupling: Literal["implicit", "damped", "explicit"] = Field(
+        "implicit",
+        description="time stepping of the points (tibm.coupling): implicit (implicit midpoint, fluid "
+                    "inside the solve), damped (linearly implicit, first order at best) or explicit forces",
     )
     mobility_factor: float = Field(
-        1.0, gt=0, description="implicit coupling: c = factor x the measured local one-step mobility"
+        1.0, gt=0, description="implicit, damped: c = factor x the measured local one-step mobility"
     )
+    tolerance: float = Field(
+        1e-6, gt=0, lt=1, description="implicit: stop when the points' displacement changes by less than "
+                                     "this fraction of dt max|u| (how far the fastest fluid moves in a step)"
+    )
+    max_iterations: int = Field(50, gt=0, description="implicit: fluid solves a step at most")
 
 
 class Output(_Section):

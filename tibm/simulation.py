@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import Scene
+from .coupling import CouplingNotConverged
 from .io import RunWriter
 from .stability import choose_dt
 from .timestep import TwoStageIB
@@ -195,7 +196,7 @@ class Simulation:
         except KeyboardInterrupt:
             status = "interrupted"
             message = f"interrupted at step {s.step_count}, t = {s.t:.6g}; run.h5 holds every output up to there"
-        except Diverged as exc:
+        except (Diverged, CouplingNotConverged) as exc:
             status, message = "diverged", str(exc)
         finally:
             _release_stop_signals()

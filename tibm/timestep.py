@@ -52,7 +52,8 @@ from .fluid.fourier import FourierChannelSolver
 from .fluid.spectral import SpectralSolver
 from .grid import Grid
 from .ib import delta as delta_kernels
-from .ib import filament, implicit, transfer
+from . import coupling
+from .ib import filament, transfer
 from .validation import taylor_green
 
 
@@ -75,8 +76,16 @@ class SplitFluid:
         s.spectral.helmholtz(ru, rv, tau * theta * s.nu, u, v)
         self.p += (s.rho / tau) * s.remove_divergence(u, v)
 
-    def response(self, ru, rv, tau: float, u, v):
-        self.s.spectral.helmholtz(ru, rv, tau * self.s.nu, u, v)
+    def solve_trial(self, ru, rv, tau: float, theta: float, u, v):
+        s = self.s
+        s.spectral.helmholtz(ru, rv, tau * theta * s.nu, u, v)
+        self._pending = (s.rho / tau) * s.remove_divergence(u, v)
+
+    def commit_trial(self):
+        self.p += self._pending
+
+    def response(self, ru, rv, tau: float, u, v, theta: float = 1.0):
+        self.s.spectral.helmholtz(ru, rv, tau * theta * self.s.nu, u, v)
         self.s.remove_divergence(u, v)
 
     def pressure(self) -> np.ndarray:
@@ -131,9 +140,9 @@ class TwoStageIB:
             self._F = np.empty_like(self.X)
             self._U = np.empty_like(self.X)
             self._dX = np.empty_like(self.X)
-            self.implicit = scene.ib.coupling == "implicit"
-            self._implicit_update = None  # built at the first step, when dt is known
-            self._implicit_dt = None
+            self._X_mid = np.empty_like(self.X)
+            self._ru0, self._rv0 = z(g.u_shape), z(g.v_shape)
+            self.coupling = coupling.build(scene)
         else:
             self.layout = None
 
@@ -156,8 +165,8 @@ class TwoStageIB:
         return self.fluid.pressure()
 
     # -- parts --------------------------------------------------------------------------
-    def _fluid_stage(self, u_adv, v_adv, X, tau: float, theta: float):
-        """u* from the momentum equation (force spread from X), then the projection.
+    def _fluid_stage(self, u_adv, v_adv, X, tau: float, theta: float, F=None):
+        """u* from the momentum equation (force F, by default F(X), spread from X), then the projection.
 
         Updates self.u, self.v and the pressure. u_adv, v_adv may be self.u, self.v: they are
         read into the right-hand side before the solve overwrites them.
@@ -167,8 +176,10 @@ class TwoStageIB:
             tau, theta, self.u_bottom, self.u_top, self.fluid.grad_p_in_rhs,
         )
         if X is not None:
-            self.forces.forces(X, self._F)
-            self.ib.spread_add(X, self._F, self._ru, self._rv, tau / self.rho)
+            if F is None:
+                F = self._F
+                self.forces.forces(X, F)
+            self.ib.spread_add(X, F, self._ru, self._rv, tau / self.rho)
         self.fluid.solve(self._ru, self._rv, tau, theta, self.u, self.v)
 
     def project(self, tau: float):
@@ -214,39 +225,51 @@ class TwoStageIB:
                 best = max(best, float(U[centre, d]))
         return best
 
-    def _advance_points(self, X_from, X_lin, U, tau, out):
-        """out <- X_from + dX, dX = tau U (explicit) or (I + tau c K(X_lin))^-1 tau U (implicit)."""
-        if self.implicit:
-            self._implicit_update.displacement(X_lin, U, tau, self._dX)
-            np.add(X_from, self._dX, out=out)
-        else:
-            np.multiply(U, tau, out=self._dX)
-            np.add(X_from, self._dX, out=out)
+    # -- the stages (composed into a step by the coupling scheme, tibm.coupling) ---------
+    def stage_one(self, dt: float, F=None) -> None:
+        """u^n moves to the old-velocity arrays; u <- u^{n+1/2} (force F, by default F(X^n), spread from X^n)."""
+        # a swap, not a copy: every stage writes all of self.u, self.v (their wall rows of v
+        # stay zero in both pairs)
+        self.u, self._u_old = self._u_old, self.u
+        self.v, self._v_old = self._v_old, self.v
+        self._fluid_stage(self._u_old, self._v_old, self.X if self.has_filaments else None, 0.5 * dt, 1.0, F)
+
+    def stage_two_explicit_forces(self, dt: float) -> None:
+        """u <- u^{n+1} with F(X^{n+1/2}) spread from self._X_half; self._U <- J(X^{n+1/2}) (u^n + u^{n+1}) / 2."""
+        self._fluid_stage(self.u, self.v, self._X_half, dt, 0.5)
+        self.ib.interpolate_mean(self._X_half, self._u_old, self._v_old, self.u, self.v, self._U)
+
+    def stage_two_rhs(self, dt: float) -> None:
+        """self._ru0, self._rv0 <- stage 2's momentum right-hand side without the IB force."""
+        self.ops.momentum_rhs(
+            self.u, self.v, self._u_old, self._v_old, self._p_rhs, self._ru0, self._rv0,
+            dt, 0.5, self.u_bottom, self.u_top, self.fluid.grad_p_in_rhs,
+        )
+
+    def stage_two_trial(self, dX: np.ndarray, dt: float) -> np.ndarray:
+        """Stage 2 with the force at X^m = X^n + dX/2 spread from X^m, its pressure held back.
+
+        u <- u^{n+1}; returns dt J(X^m) (u^n + u^{n+1}) / 2 (self._U scaled in place); X^m is
+        left in self._X_mid.
+        """
+        np.multiply(dX, 0.5, out=self._X_mid)
+        self._X_mid += self.X
+        self.forces.forces(self._X_mid, self._F)
+        np.copyto(self._ru, self._ru0)
+        np.copyto(self._rv, self._rv0)
+        self.ib.spread_add(self._X_mid, self._F, self._ru, self._rv, dt / self.rho)
+        self.fluid.solve_trial(self._ru, self._rv, dt, 0.5, self.u, self.v)
+        self.ib.interpolate_mean(self._X_mid, self._u_old, self._v_old, self.u, self.v, self._U)
+        self._U *= dt
+        return self._U
 
     # -- the step -----------------------------------------------------------------------
     def step(self, dt: float):
-        # u^n moves to the old-velocity arrays by a swap, not a copy: every stage below writes
-        # all of self.u, self.v (their wall rows of v stay zero in both pairs)
-        self.u, self._u_old = self._u_old, self.u
-        self.v, self._v_old = self._v_old, self.v
-        half = 0.5 * dt
-        fil = self.has_filaments
-        if fil and self.implicit and (self._implicit_update is None or self._implicit_dt != dt):
-            c = self.scene.ib.mobility_factor * self.local_mobility(dt)
-            self._implicit_update = implicit.ImplicitUpdate(self.layout, c)
-            self._implicit_dt = dt
-
-        # stage 1: to n + 1/2
-        self._fluid_stage(self._u_old, self._v_old, self.X if fil else None, half, 1.0)
-        if fil:
-            self.ib.interpolate(self.X, self.u, self.v, self._U)
-            self._advance_points(self.X, self.X, self._U, half, self._X_half)
-
-        # stage 2: to n + 1, advected by u^{n+1/2} (self.u, read before it is overwritten)
-        self._fluid_stage(self.u, self.v, self._X_half if fil else None, dt, 0.5)
-        if fil:  # J(X^{n+1/2}) (u^n + u^{n+1}) / 2
-            self.ib.interpolate_mean(self._X_half, self._u_old, self._v_old, self.u, self.v, self._U)
-            self._advance_points(self.X, self._X_half, self._U, dt, self.X)
+        if self.has_filaments:
+            self.coupling.step(self, dt)
+        else:
+            self.stage_one(dt)
+            self._fluid_stage(self.u, self.v, None, dt, 0.5)
         self.t += dt
         self.step_count += 1
 

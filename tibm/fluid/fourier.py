@@ -113,6 +113,7 @@ class FourierChannelSolver:
         )
         self.state = np.zeros((N_SLOTS, self.n_padded, ny + 1), dtype=np.complex128)
         self._rest = np.zeros_like(self.state)  # for responses from rest (local mobility)
+        self._trial = np.zeros_like(self.state)  # a stage solved without committing its pressure
         self._factors: dict[float, np.ndarray] = {}
         self._kernel = _build(nx, ny)
         self._u64, self._v64 = np.zeros(grid.u_shape), np.zeros(grid.v_shape)  # f32 scenes: irfft here first
@@ -173,10 +174,22 @@ class FourierChannelSolver:
             u[...] = self._u64
             v[...] = self._v64
 
-    def response(self, ru: np.ndarray, rv: np.ndarray, tau: float, u: np.ndarray, v: np.ndarray) -> None:
-        """One backward-Euler stage from rest with zero pressure (the local mobility)."""
+    def solve_trial(self, ru: np.ndarray, rv: np.ndarray, tau: float, theta: float, u: np.ndarray,
+                    v: np.ndarray) -> None:
+        """As :meth:`solve`, but the updated pressure is held back until :meth:`commit_trial`
+        (an implicit coupling solves the stage several times with trial forces)."""
+        self._trial[P] = self.state[P]
+        self.solve(ru, rv, tau, theta, u, v, state=self._trial)
+
+    def commit_trial(self) -> None:
+        """Keep the pressure of the last :meth:`solve_trial` (the trial state becomes the state)."""
+        self.state, self._trial = self._trial, self.state
+
+    def response(self, ru: np.ndarray, rv: np.ndarray, tau: float, u: np.ndarray, v: np.ndarray,
+                 theta: float = 1.0) -> None:
+        """One stage from rest with zero pressure (the local mobility)."""
         self._rest[...] = 0.0
-        self.solve(ru, rv, tau, 1.0, u, v, state=self._rest)
+        self.solve(ru, rv, tau, theta, u, v, state=self._rest)
 
     # -- the pressure ----------------------------------------------------------------
     def pressure(self) -> np.ndarray:

@@ -48,11 +48,11 @@ WIDTH = 2 * BAND + 1
 class ImplicitUpdate:
     """Solves (I + tau c K(X)) dX = tau U filament by filament."""
 
-    def __init__(self, layout: FilamentLayout, c: float):
+    def __init__(self, layout: FilamentLayout, c: float, full_geometric: bool = False):
         self.layout, self.c = layout, float(c)
         self._prm = np.ascontiguousarray(np.stack([layout.ds, layout.ks, layout.kb], axis=1), dtype=np.float64)
         self._band = np.zeros((2 * layout.n_points, WIDTH))  # row r: A[r, r - BAND .. r + BAND]
-        self._kernel = _build(bool(np.any(layout.kb > 0)))
+        self._kernel = _build(bool(np.any(layout.kb > 0)), full_geometric)
 
     def _run(self, X, U, out, tau: float, solve: bool):
         lay = self.layout
@@ -73,13 +73,29 @@ class ImplicitUpdate:
                     ab[BAND + r - col, col] = rows[r, d]
         return ab
 
+    def stiffness_dense(self, X: np.ndarray) -> list[np.ndarray]:
+        """K = -dF/dX of every filament at X, dense (2N x 2N each, interleaved x, y order)."""
+        scratch = np.zeros_like(X)
+        self._run(X, scratch, scratch, 0.0, False)
+        out = []
+        for s, n in zip(self.layout.start, self.layout.count):
+            m = 2 * int(n)
+            rows = self._band[2 * s:2 * s + m]
+            r = np.repeat(np.arange(m), WIDTH)
+            c = r + np.tile(np.arange(WIDTH) - BAND, m)
+            ok = (c >= 0) & (c < m)
+            K = np.zeros((m, m))
+            K[r[ok], c[ok]] = rows.ravel()[ok]
+            out.append(K)
+        return out
+
     def displacement(self, X: np.ndarray, U: np.ndarray, tau: float, out: np.ndarray) -> None:
         """out <- dX solving (I + tau c K(X)) dX = tau U, per filament."""
         self._run(X, U, out, tau, True)
 
 
 @backend.kernel_cache
-def _build(bending: bool):
+def _build(bending: bool, full_geometric: bool):
     SERIAL = backend.serial_loops()
 
     @ti.kernel
@@ -102,7 +118,9 @@ def _build(bending: bool):
                 dy = ti.cast(X[2 * (s + a + 1) + 1], ti.f64) - ti.cast(X[2 * (s + a) + 1], ti.f64)
                 ln = ti.sqrt(dx * dx + dy * dy)
                 t = ti.Vector([dx / ln, dy / ln])
-                geo = ti.max(1.0 / ds - 1.0 / ln, 0.0)
+                geo = 1.0 / ds - 1.0 / ln
+                if ti.static(not full_geometric):
+                    geo = ti.max(geo, 0.0)
                 for p in ti.static(range(2)):
                     for q in ti.static(range(2)):
                         k = ks * (t[p] * t[q] / ds + geo * ((1.0 if p == q else 0.0) - t[p] * t[q]))

@@ -1,0 +1,138 @@
+"""The coupling schemes (tibm.coupling) on the coupled problem: observed order in time, and a
+near-rigid filament that turns as the physics says (and why the cosine kernel does not)."""
+
+import numpy as np
+import pytest
+
+from tibm.analysis.shape import orientation
+from tibm.cli import main
+from tibm.config import load_scene, validate_scene
+from tibm.timestep import TwoStageIB
+
+
+def final_points(scene, dt: float, t_end: float) -> np.ndarray:
+    s = TwoStageIB(scene)
+    for _ in range(int(round(t_end / dt))):
+        s.step(dt)
+    return s.X.copy()
+
+
+def observed_orders(scenes_dir, coupling: str, dts, ref_dt: float, t_end: float):
+    """Errors (max over all points of both filaments of |X - X_ref| / L) and orders per halving."""
+    def scene(dt):
+        return load_scene(scenes_dir / "demo.yaml", ["domain.nx=128", "domain.ny=32", f"ib.coupling={coupling}",
+                                                     f"time.dt={dt}"])
+    ref = final_points(scene(ref_dt), ref_dt, t_end)
+    errors = np.array([np.max(np.linalg.norm(final_points(scene(dt), dt, t_end) - ref, axis=1)) / 0.3 for dt in dts])
+    return errors, np.log2(errors[:-1] / errors[1:])
+
+
+def test_default_coupling_is_second_order_on_the_two_filament_problem(scenes_dir):
+    """Navier-Stokes, walls, shear, both filaments, default coupling and kernel: dt = 4e-4 (the
+    quick tier's step) halved three times, against dt = 1.25e-5, at t = 0.1."""
+    errors, orders = observed_orders(scenes_dir, "implicit", (4e-4, 2e-4, 1e-4, 5e-5), 1.25e-5, 0.1)
+    print("errors", errors, "orders", orders)
+    assert np.all(orders >= 1.8), (errors, orders)
+    assert errors[2] < 1e-6  # dt = 1e-4: far below the 1e-4 L the study needs
+
+
+def test_damped_coupling_converges_at_low_order(scenes_dir):
+    """The linearly implicit update (ib.coupling: damped) that its docstring says is of order
+    0.3-0.5: the same problem, t = 0.05, against the converged implicit scheme."""
+    s = load_scene(scenes_dir / "demo.yaml", ["domain.nx=128", "domain.ny=32", "time.dt=1.25e-5"])
+    ref = final_points(s, 1.25e-5, 0.05)
+    errors = []
+    for dt in (2e-4, 1e-4, 5e-5):
+        scene = load_scene(scenes_dir / "demo.yaml", ["domain.nx=128", "domain.ny=32", "ib.coupling=damped",
+                                                      f"time.dt={dt}"])
+        errors.append(np.max(np.linalg.norm(final_points(scene, dt, 0.05) - ref, axis=1)) / 0.3)
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    print("errors", errors, "orders", orders)
+    assert np.all(orders < 1.0) and np.all(orders > 0.1), (errors, orders)
+    assert errors[1] > 1e-3  # at dt = 1e-4: over 1000 times the implicit scheme's error
+
+
+def near_rigid(delta: str, dt: float, t_end: float, angle: float = -5.0):
+    """One filament, L = 0.2, Kb = 0.5, 100 points, G = 16, centred in the 256x64 channel."""
+    scene = validate_scene({
+        "domain": {"lx": 2.0, "ly": 0.5, "nx": 256, "ny": 64}, "fluid": {"rho": 1.0, "mu": 10.0},
+        "flow": {"shear_rate": 16.0}, "ib": {"delta": delta},
+        "filaments": [{"center": [1.0, 0.25], "length": 0.2, "angle": angle, "points": 100, "bending": 0.5,
+                       "stretching": "auto"}],
+        "time": {"t_end": t_end, "dt": dt}, "output": {"interval": 0.01}}, "near_rigid")
+    return TwoStageIB(scene)
+
+
+def time_to_vertical(dt: float) -> float:
+    """When the principal axis first passes -90 deg (interpolated between steps)."""
+    s = near_rigid("peskin4", dt, 1.0)
+    prev = np.degrees(orientation(s.X))
+    while s.t < 1.0:
+        s.step(dt)
+        th = np.degrees(orientation(s.X))
+        th += 180.0 * np.round((prev - th) / 180.0)  # unwrap (the axis angle is defined mod 180)
+        if th <= -90.0:
+            return s.t - dt * (-90.0 - th) / (prev - th)
+        prev = th
+    return np.inf
+
+
+def test_near_rigid_filament_turns_like_a_material_line():
+    """From -5 deg at G = 16 a material line reaches the vertical at 1 / (G tan 5 deg) = 0.714
+    (a thin rod's Jeffery orbit tends to it); the converged step at the quick tier's dt and at
+    dt / 4 must agree within 3 % and both lie within 10 % of it."""
+    line = 1.0 / (16.0 * np.tan(np.radians(5.0)))
+    coarse, fine = time_to_vertical(4e-4), time_to_vertical(1e-4)
+    print("time to vertical", coarse, fine, "material line", line)
+    assert abs(coarse - fine) <= 0.03 * fine
+    assert abs(fine - line) <= 0.10 * line
+
+
+def test_cosine_kernel_turns_a_near_rigid_filament_the_wrong_way():
+    """Why ``cosine4`` stalls the turning. Its first moment is not exact: it interpolates the
+    shear u = G (y - y_c) with an error up to 0.021 G h that repeats every cell in y, so along a
+    tilted filament the interpolated flow stretches and compresses it with a period of
+    h / sin(phi) in arc length. The tension that holds the filament at its length against that
+    spurious strain oscillates with it and is several times the physical tension, and its
+    forces, spread and interpolated back through the kernel, turn the filament against the
+    shear: at -5 deg it turns backwards (a material line turns at -G sin^2 phi). With
+    ``peskin4`` (exact first moment) the interpolation is exact, the tension smooth, and the
+    turning rate that of a material line within 3 %."""
+    rates, spreads = {}, {}
+    for delta in ("cosine4", "peskin4"):
+        s = near_rigid(delta, 1e-4, 0.01)
+        U = np.zeros_like(s.X)
+        s.ib.interpolate(s.X, s.u, s.v, U)  # the initial shear at the points
+        error = np.max(np.abs(U[:, 0] - 16.0 * (s.X[:, 1] - 0.25))) / (16.0 * s.grid.h)
+        assert (error < 1e-12) if delta == "peskin4" else (0.015 < error < 0.025)
+        for _ in range(30):  # the tension builds up within a few steps
+            s.step(1e-4)
+        start = orientation(s.X)
+        for _ in range(50):
+            s.step(1e-4)
+        rates[delta] = (orientation(s.X) - start) / 50e-4
+        tension = s.layout.ks[0] * (np.linalg.norm(np.diff(s.X, axis=0), axis=1) / s.layout.ds[0] - 1.0)
+        interior = tension[10:-10]
+        spreads[delta] = np.ptp(interior) / np.abs(np.mean(interior))
+    line = -16.0 * np.sin(np.radians(5.0)) ** 2
+    print("turning rates", rates, "material line", line, "tension spread / mean", spreads)
+    assert abs(rates["peskin4"] - line) <= 0.03 * abs(line)
+    assert rates["cosine4"] > 0.0  # backwards
+    assert spreads["cosine4"] > 0.7 and spreads["cosine4"] > 2.5 * spreads["peskin4"]
+
+
+def test_implicit_coupling_that_does_not_converge_stops_the_run_with_a_message(scenes_dir, tmp_path, capsys):
+    code = main([str(scenes_dir / "demo.yaml"), "--out", str(tmp_path), "--quiet", "--set", "domain.nx=64",
+                 "--set", "domain.ny=16", "--set", "time.t_end=0.002", "--set", "ib.max_iterations=1",
+                 "--set", "ib.tolerance=1e-12", "--set", "render=off"])
+    assert code == 3
+    err = capsys.readouterr().err
+    assert "ib.coupling implicit: no convergence in 1 iterations at step 1" in err and "ib.max_iterations" in err
+    assert (tmp_path / "run.h5").exists()
+
+
+@pytest.mark.parametrize("coupling, name, order", [("implicit", "implicit", 2), ("damped", "damped", 0.3),
+                                                    ("explicit", "explicit", 2)])
+def test_schemes_are_chosen_by_name(scenes_dir, coupling, name, order):
+    s = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [f"ib.coupling={coupling}"]))
+    assert s.coupling.name == name and s.coupling.order == order

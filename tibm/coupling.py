@@ -1,0 +1,275 @@
+"""Fluid-filament coupling schemes: how one time step moves the points (``ib.coupling``).
+
+Each scheme is an object with a ``name``, the ``order`` in time measured for it on the coupled
+two-filament problem (tests/test_coupling.py), and ``step(stepper, dt)``, composed from the parts
+of :class:`tibm.timestep.TwoStageIB`. Notation as there: S(X) spreads, J(X) interpolates,
+F(X) = -dE/dX, K = -dF/dX (:mod:`tibm.ib.implicit`), A_tau the fluid stage (momentum equation
+with viscous terms implicit, then the projection), u^n the velocity on the grid.
+
+All three share stage 1, a half step (tau = dt/2, backward-Euler viscous term) with the force
+F(X^n) spread from X^n, which gives u^{n+1/2} for stage 2's advection term and the pressure
+p^{n+1/2}. They differ in stage 2 (tau = dt, Crank-Nicolson viscous term) and in how the points
+move:
+
+``implicit`` (the default): the implicit midpoint rule for the points, with the fluid inside
+    the implicit solve (Newren, Fogelson, Guy & Kirby, J. Comput. Phys. 222 (2007) 702:
+    spreading and interpolation at the same frozen points, unconditionally stable for linear
+    forces in unsteady Stokes flow). With X^m = X^n + dX / 2,
+
+        u^{n+1} = A_dt[ r^{n+1/2} + dt S(X^m) F(X^m) / rho ],
+        dX = dt J(X^m) (u^n + u^{n+1}) / 2,
+
+    a nonlinear system in dX (2 x points unknowns) whose every evaluation is one fluid stage.
+    It is solved by Anderson acceleration (Walker & Ni, SIAM J. Numer. Anal. 49 (2011) 1715;
+    for a linear problem it is GMRES) of the fixed-point map preconditioned by the banded solve
+    (I + (c/2) K(X^m)) of :mod:`tibm.ib.implicit`, where c is the measured local mobility
+    of the stage (the displacement per unit point force). The points are moved by the velocity
+    of the last fluid solve and the pressure of that solve is kept, so the fluid and the points
+    always agree; the iteration stops when that displacement changes by less than
+    ``ib.tolerance`` times the step's largest displacement. Second order in dt.
+``damped``: stage 2 spreads F(X^{n+1/2}) from the stage-1 points and moves the points by the
+    linearly implicit update (I + tau c K) dX = tau U (both stages). Stable at large dt, but a
+    mode of stiffness k moves tau c k times slower than the fluid moves it, an O(1) change of
+    the stiff modes' dynamics at the study's time steps: observed order 0.3-0.5.
+``explicit``: Lai & Peskin (J. Comput. Phys. 160 (2000) 705), the paper's scheme: the forces
+    at the stage-1 points X^{n+1/2} = X^n + (dt/2) J(X^n) u^{n+1/2}, then
+    X^{n+1} = X^n + dt J(X^{n+1/2}) (u^n + u^{n+1}) / 2. Second order, stable only for dt below
+    about 8 mu h^3 / (pi^3 Kb) and 8 mu h / (pi Ks) (:mod:`tibm.stability`).
+"""
+
+from __future__ import annotations
+
+import collections
+
+import numpy as np
+import scipy.linalg
+import threadpoolctl
+
+from .ib import implicit
+
+
+_BLAS = threadpoolctl.ThreadpoolController()
+
+
+class CouplingNotConverged(RuntimeError):
+    """The implicit coupling's iteration did not reach its tolerance."""
+
+
+class Explicit:
+    name = "explicit"
+    order = 2
+
+    def step(self, s, dt: float) -> None:
+        s.stage_one(dt)
+        s.ib.interpolate(s.X, s.u, s.v, s._U)
+        np.multiply(s._U, 0.5 * dt, out=s._dX)
+        np.add(s.X, s._dX, out=s._X_half)
+        s.stage_two_explicit_forces(dt)
+        np.multiply(s._U, dt, out=s._dX)
+        s.X += s._dX
+
+
+class Damped:
+    name = "damped"
+    order = 0.3  # measured 0.3-0.5 (see the module docstring)
+
+    def __init__(self):
+        self._update, self._dt = None, None
+
+    def step(self, s, dt: float) -> None:
+        if self._update is None or self._dt != dt:
+            self._update = implicit.ImplicitUpdate(s.layout, s.scene.ib.mobility_factor * s.local_mobility(dt))
+            self._dt = dt
+        s.stage_one(dt)
+        s.ib.interpolate(s.X, s.u, s.v, s._U)
+        self._update.displacement(s.X, s._U, 0.5 * dt, s._dX)
+        np.add(s.X, s._dX, out=s._X_half)
+        s.stage_two_explicit_forces(dt)
+        self._update.displacement(s._X_half, s._U, dt, s._dX)
+        s.X += s._dX
+
+
+class ImplicitMidpoint:
+    name = "implicit"
+    order = 2
+    # the preconditioner is kept while it serves: a step that needs more fluid solves than
+    # REFACTOR_ABOVE refactors it at the next step (cheap), and one that needs more than
+    # REMEASURE_ABOVE with fresh factors measures T anew (2 x points fluid solves)
+    REFACTOR_ABOVE = 3
+    REMEASURE_ABOVE = 4
+
+    def __init__(self, tolerance: float, max_iterations: int, memory: int = 20):
+        self.tolerance, self.max_iterations, self.memory = tolerance, max_iterations, memory
+        self._dt, self._stiffness = None, None
+        self._last_dX = self._prev_dX = None
+        self._F_mid = None
+        # secant pairs (change of x, change of the unpreconditioned residual), kept across
+        # steps: the Jacobian changes little from one step to the next, so they carry what the
+        # preconditioner misses
+        self._dx, self._dres = collections.deque(maxlen=memory), collections.deque(maxlen=memory)
+        self.iterations: list[int] = []  # fluid solves per step (diagnostics, benchmark)
+        self.factorisations = self.measurements = 0
+        self._refactor, self._remeasure = True, False
+
+    # -- the preconditioner --------------------------------------------------------------
+    def _response(self, s, dt: float, X: np.ndarray, F: np.ndarray, out: np.ndarray) -> None:
+        """out <- (dt/2) J(X) A_dt S(X) (dt/rho) F: stage 2's displacement from rest for forces F."""
+        self._ru[...] = 0.0
+        self._rv[...] = 0.0
+        s.ib.spread_add(X, F, self._ru, self._rv, dt / s.rho)
+        s.fluid.response(self._ru, self._rv, dt, self._u, self._v, theta=0.5)
+        s.ib.interpolate(X, self._u, self._v, out)
+        out *= 0.5 * dt
+
+    def _measure_mobility(self, s, dt: float) -> None:
+        """The stage-2 mobility T of all points (displacement per unit point force), in local frames.
+
+        Column (a, d) of T is the response of the fluid stage from rest to a unit force on
+        point a in direction d, through the same spread, Helmholtz solve, projection and
+        interpolation the step uses (2 x points fluid solves). It couples the filaments as
+        the fluid does. It is stored rotated into each point's (tangent, normal) frame, so
+        that it turns with the filaments at every factorisation (T moves with a filament in a
+        translation-invariant, unbounded fluid; walls and the kernel's grid dependence are
+        left out, which only makes the preconditioner approximate; it is measured anew when it
+        no longer serves).
+        """
+        g = s.grid
+        self._ru, self._rv = np.zeros(g.u_shape, s.dtype), np.zeros(g.v_shape, s.dtype)
+        self._u, self._v = np.zeros_like(self._ru), np.zeros_like(self._rv)
+        X = np.ascontiguousarray(s.X)
+        F, U = np.zeros_like(X), np.zeros_like(X)
+        T = np.empty((X.size, X.size))
+        for col in range(X.size):
+            F.flat[col] = 1.0
+            self._response(s, dt, X, F, U)
+            T[:, col] = U.ravel()
+            F.flat[col] = 0.0
+        self._T_local = _rotate(self._frames(s, X), 0.5 * (T + T.T), inverse=True)
+        lay = s.layout
+        self._index = np.concatenate([np.arange(n) for n in lay.count])  # each point's index in its filament
+
+    @staticmethod
+    def _frames(s, X: np.ndarray) -> np.ndarray:
+        lay = s.layout
+        return np.concatenate([_frames(X[a0:a0 + n]) for a0, n in zip(lay.start, lay.count)])
+
+    def _factor(self, s, X: np.ndarray) -> None:
+        """LU factors of I + T(X) K(X) / 2: the Jacobian of the midpoint system."""
+        lay = s.layout
+        K = self._stiffness.stiffness_dense(X)
+        T = _rotate(self._frames(s, X), self._T_local)
+        A = np.eye(X.size)
+        for f, Kf in enumerate(K):  # K is block-diagonal, one block a filament
+            c0, c1 = 2 * int(lay.start[f]), 2 * int(lay.start[f] + lay.count[f])
+            A[:, c0:c1] += 0.5 * _times_banded(T[:, c0:c1], Kf)
+        with _BLAS.limit(limits=1, user_api="blas"):  # beside Taichi's threads, one is fastest
+            self._lu = scipy.linalg.lu_factor(A, check_finite=False)
+
+    def _precondition(self, res: np.ndarray) -> np.ndarray:
+        """P^-1 res, res of shape (points, 2) or (2 x points, k) (k flattened residuals as columns)."""
+        return scipy.linalg.lu_solve(self._lu, res.reshape(self._lu[0].shape[0], -1), check_finite=False).reshape(res.shape)
+
+    # -- the step ------------------------------------------------------------------------
+    def step(self, s, dt: float) -> None:
+        if self._dt != dt:
+            self._measure_mobility(s, dt)
+            if self._stiffness is None:
+                self._stiffness = implicit.ImplicitUpdate(s.layout, 1.0, full_geometric=True)
+            if self._last_dX is not None:
+                self._last_dX *= dt / self._dt
+                self._prev_dX = None
+            self._dt, self._refactor = dt, True
+        elif self._remeasure:
+            self._measure_mobility(s, dt)
+            self.measurements += 1
+            self._refactor = True
+        # the iteration's yardstick: how far the fastest fluid moves in the step
+        scale = dt * max(s.max_speed(), 1e-300)
+        s.stage_one(dt, self._F_mid)
+        if self._last_dX is None:  # the first step: the stage-1 velocity at X^n
+            s.ib.interpolate(s.X, s.u, s.v, s._U)
+            self._last_dX = dt * s._U
+        s.stage_two_rhs(dt)  # r^{n+1/2} into s._ru0, s._rv0; s.u is free from here on
+
+        # initial guess: extrapolated from the last two steps' displacements
+        x = self._last_dX.copy() if self._prev_dX is None else 2.0 * self._last_dX - self._prev_dX
+        x_prev = res_prev = None
+        for k in range(1, self.max_iterations + 1):
+            g = s.stage_two_trial(x, dt)  # the displacement the fluid gives for forces at X^n + x/2
+            res = g - x
+            if k == 1:
+                fresh = self._refactor
+                if fresh:
+                    self._factor(s, s._X_mid)
+                    self.factorisations += 1
+            if float(np.max(np.abs(res))) <= self.tolerance * scale:
+                break
+            if x_prev is not None:  # a secant pair: the residual's change over the last change of x
+                self._dx.append((x - x_prev).ravel())
+                self._dres.append((res - res_prev).ravel())
+            x_prev, res_prev = x, res
+            f = self._precondition(res)
+            x = x + f
+            if self._dx:  # Anderson: the combination with the least (preconditioned) residual
+                dX = np.stack(self._dx, axis=1)
+                dF = self._precondition(np.stack(self._dres, axis=1))
+                gamma = np.linalg.lstsq(dF, f.ravel(), rcond=None)[0]
+                x = x - ((dX + dF) @ gamma).reshape(x.shape)
+        else:
+            raise CouplingNotConverged(
+                f"ib.coupling implicit: no convergence in {self.max_iterations} iterations at step "
+                f"{s.step_count + 1}, t = {s.t:.6g} (residual {np.max(np.abs(res)) / scale:.2e} of dt max|u|, "
+                f"ib.tolerance {self.tolerance:g}); try a smaller time.dt or raise "
+                "ib.max_iterations")
+        s.fluid.commit_trial()
+        if self._F_mid is None:
+            self._F_mid = np.empty_like(s._F)
+        self._F_mid[...] = s._F
+        s.X += g
+        self._prev_dX = self._last_dX.copy()
+        self._last_dX[...] = g
+        self.iterations.append(k)
+        self._refactor = k > self.REFACTOR_ABOVE
+        self._remeasure = fresh and k > self.REMEASURE_ABOVE
+
+
+def _frames(X: np.ndarray) -> np.ndarray:
+    """(N, 2, 2): each point's unit tangent and normal as columns (central differences)."""
+    t = np.gradient(X, axis=0)
+    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    Q = np.empty((len(X), 2, 2))
+    Q[:, :, 0] = t
+    Q[:, 0, 1], Q[:, 1, 1] = -t[:, 1], t[:, 0]
+    return Q
+
+
+def _rotate(Q: np.ndarray, T: np.ndarray, inverse: bool = False) -> np.ndarray:
+    """Q T Q^T (or Q^T T Q) for the block-diagonal rotation Q of 2 x 2 blocks, T in interleaved order."""
+    n = len(Q)
+    if inverse:
+        Q = Q.transpose(0, 2, 1)
+    T4 = T.reshape(n, 2, n, 2)
+    left = Q[:, :, 0, None, None] * T4[:, None, 0] + Q[:, :, 1, None, None] * T4[:, None, 1]  # (a, i, b, k)
+    out = left[..., 0, None] * Q[None, None, :, :, 0] + left[..., 1, None] * Q[None, None, :, :, 1]  # (a, i, b, l)
+    return out.reshape(2 * n, 2 * n)
+
+
+def _times_banded(T: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """T @ K for K with half-bandwidth implicit.BAND (column c of the product mixes 2 BAND + 1 columns of T)."""
+    m = K.shape[0]
+    out = np.zeros_like(T)
+    for d in range(-implicit.BAND, implicit.BAND + 1):
+        lo, hi = max(0, -d), min(m, m - d)  # columns c with c + d in range
+        c = np.arange(lo, hi)
+        out[:, lo:hi] += T[:, c + d] * K[c + d, c]
+    return out
+
+
+def build(scene):
+    """The coupling scheme the scene names (``ib.coupling``)."""
+    ib = scene.ib
+    if ib.coupling == "implicit":
+        return ImplicitMidpoint(ib.tolerance, ib.max_iterations)
+    if ib.coupling == "damped":
+        return Damped()
+    return Explicit()
