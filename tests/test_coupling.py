@@ -37,8 +37,8 @@ def test_default_coupling_is_second_order_on_the_two_filament_problem(scenes_dir
 
 
 def test_damped_coupling_converges_at_low_order(scenes_dir):
-    """The linearly implicit update (ib.coupling: damped) that its docstring says is of order
-    0.3-0.5: the same problem, t = 0.05, against the converged implicit scheme."""
+    """The linearly implicit update (ib.coupling: damped), of order 0.3-0.8 by its docstring:
+    the same problem, t = 0.05, against the converged implicit scheme."""
     s = load_scene(scenes_dir / "demo.yaml", ["domain.nx=128", "domain.ny=32", "time.dt=1.25e-5"])
     ref = final_points(s, 1.25e-5, 0.05)
     errors = []
@@ -131,7 +131,7 @@ def test_implicit_coupling_that_does_not_converge_stops_the_run_with_a_message(s
     assert (tmp_path / "run.h5").exists()
 
 
-@pytest.mark.parametrize("coupling, name, order", [("implicit", "implicit", 2), ("damped", "damped", 0.3),
+@pytest.mark.parametrize("coupling, name, order", [("implicit", "implicit", 2), ("damped", "damped", 0.5),
                                                     ("explicit", "explicit", 2)])
 def test_schemes_are_chosen_by_name(scenes_dir, coupling, name, order):
     s = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [f"ib.coupling={coupling}"]))

@@ -85,6 +85,7 @@ def test_interrupted_run_keeps_its_outputs(tmp_path, scenes_dir, interrupt_after
 def test_divergence_guard_stops_with_a_remedy(tmp_path, scenes_dir, capsys):
     # Ks = 1e8 with dt = 1e-3 is far past the explicit stretching limit 8 mu h / (pi Ks)
     code = main([str(scenes_dir / "demo.yaml"), "--out", str(tmp_path), "--quiet", "--set", "time.dt=1e-3",
+                 "--set", "ib.coupling=explicit",
                  "--set", "time.t_end=0.5", "--set", "filaments.0.stretching=1e8", "--set", "output.interval=1e-3"])
     err = capsys.readouterr().err
     assert code == 3

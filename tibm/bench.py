@@ -517,6 +517,7 @@ def stable(scene, steps: int) -> bool:
     The points start perturbed by 1e-3 h at random, so that an unstable mode shows within the
     probe instead of growing from round-off for longer than it lasts.
     """
+    from .coupling import CouplingNotConverged
     from .simulation import Diverged, Simulation
 
     sim = Simulation(scene, arch=scene.backend.arch)
@@ -527,7 +528,7 @@ def stable(scene, steps: int) -> bool:
             sim.stepper.step(sim.dt)
             if k % 10 == 9 or k == steps - 1:
                 sim.record(None)
-    except Diverged:
+    except (Diverged, CouplingNotConverged):
         return False
     return True
 

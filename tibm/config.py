@@ -147,7 +147,7 @@ class IB(_Section):
                     "inside the solve), damped (linearly implicit, first order at best) or explicit forces",
     )
     mobility_factor: float = Field(
-        1.0, gt=0, description="implicit, damped: c = factor x the measured local one-step mobility"
+        1.0, gt=0, description="damped: c = factor x the measured local one-step mobility"
     )
     tolerance: float = Field(
         1e-6, gt=0, lt=1, description="implicit: stop when the points' displacement changes by less than "

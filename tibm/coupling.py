@@ -30,7 +30,7 @@ move:
 ``damped``: stage 2 spreads F(X^{n+1/2}) from the stage-1 points and moves the points by the
     linearly implicit update (I + tau c K) dX = tau U (both stages). Stable at large dt, but a
     mode of stiffness k moves tau c k times slower than the fluid moves it, an O(1) change of
-    the stiff modes' dynamics at the study's time steps: observed order 0.3-0.5.
+    the stiff modes' dynamics at the study's time steps: observed order 0.3-0.8.
 ``explicit``: Lai & Peskin (J. Comput. Phys. 160 (2000) 705), the paper's scheme: the forces
     at the stage-1 points X^{n+1/2} = X^n + (dt/2) J(X^n) u^{n+1/2}, then
     X^{n+1} = X^n + dt J(X^{n+1/2}) (u^n + u^{n+1}) / 2. Second order, stable only for dt below
@@ -71,7 +71,7 @@ class Explicit:
 
 class Damped:
     name = "damped"
-    order = 0.3  # measured 0.3-0.5 (see the module docstring)
+    order = 0.5  # measured 0.3-0.8, depending on the case (see the module docstring)
 
     def __init__(self):
         self._update, self._dt = None, None
@@ -183,8 +183,10 @@ class ImplicitMidpoint:
             self._measure_mobility(s, dt)
             self.measurements += 1
             self._refactor = True
-        # the iteration's yardstick: how far the fastest fluid moves in the step
+        # the iteration's yardstick: how far the fastest fluid moves in the step; the limit is
+        # no tighter than the points' own rounding (it matters in single precision)
         scale = dt * max(s.max_speed(), 1e-300)
+        limit = max(self.tolerance * scale, 8.0 * np.finfo(s.X.dtype).eps * float(np.max(np.abs(s.X))))
         s.stage_one(dt, self._F_mid)
         if self._last_dX is None:  # the first step: the stage-1 velocity at X^n
             s.ib.interpolate(s.X, s.u, s.v, s._U)
@@ -202,7 +204,7 @@ class ImplicitMidpoint:
                 if fresh:
                     self._factor(s, s._X_mid)
                     self.factorisations += 1
-            if float(np.max(np.abs(res))) <= self.tolerance * scale:
+            if float(np.max(np.abs(res))) <= limit:
                 break
             if x_prev is not None:  # a secant pair: the residual's change over the last change of x
                 self._dx.append((x - x_prev).ravel())

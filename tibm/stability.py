@@ -7,8 +7,8 @@ Estimates (numerics.md, section 2; forward-Euler structure forces, 2-D line mobi
     stretching, explicit coupling    dt < 8 mu h / (pi Ks)
     bending, explicit coupling       dt < 8 mu h^3 / (pi^3 Kb)
 
-The viscous terms are implicit (no limit). With the default implicit coupling the filament
-limits do not apply (:mod:`tibm.ib.implicit`); the advective limit remains, and so does a
+The viscous terms are implicit (no limit). With the implicit and damped couplings the filament
+limits do not apply (:mod:`tibm.coupling`); the advective limit remains, and so does a
 displacement limit: a point should not cross more than a fraction of a cell per step, or the
 interpolated velocity no longer belongs to the path it follows. u_max is the largest speed
 at t = 0 (wall speeds for shear flow, the amplitude for the Taylor-Green vortex).

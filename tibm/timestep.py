@@ -1,21 +1,23 @@
-"""The two-stage, formally second-order IB time step (paper Eqs. 12-23), viscous terms implicit.
+"""The two-stage IB time step (paper Eqs. 12-23), viscous terms implicit: state and stages.
 
 State at step n: velocity u^n on the MAC faces, the pressure p^{n-1/2}, points X^n.
 Notation: S(X) spreads, J(X) interpolates (:mod:`tibm.ib.transfer`), F(X) = -dE/dX
 (:mod:`tibm.ib.filament`), N(u) the advection term, L the viscous Laplacian, nu = mu / rho.
 
 Stage 1, a half step tau = dt/2 (backward-Euler viscous term, everything else at n):
-    (u* - u^n) / tau = -N(u^n) - G p / rho + nu L u* + S(X^n) F(X^n) / rho
+    (u* - u^n) / tau = -N(u^n) - G p / rho + nu L u* + S(X^n) F / rho
     project:  D G psi = D u*,  u^{n+1/2} = u* - G psi,  p <- p + rho psi / tau
-    X^{n+1/2} = X^n + dX,  dX = tau J(X^n) u^{n+1/2}  (explicit), or with ib.coupling:
-                implicit (the default) (I + tau c K(X^n)) dX = tau J(X^n) u^{n+1/2}
 
 Stage 2, the full step tau = dt (Crank-Nicolson viscous term, the rest at n + 1/2):
-    (u* - u^n) / dt = -N(u^{n+1/2}) - G p / rho + nu/2 L (u* + u^n)
-                      + S(X^{n+1/2}) F(X^{n+1/2}) / rho
+    (u* - u^n) / dt = -N(u^{n+1/2}) - G p / rho + nu/2 L (u* + u^n) + S(X') F(X') / rho
     project as above (p is now p^{n+1/2}, corrected by a small increment)
-    X^{n+1} = X^n + dX,  dX = dt J(X^{n+1/2}) (u^n + u^{n+1}) / 2, or the implicit
-                solve with K(X^{n+1/2}) (:mod:`tibm.ib.implicit`)
+
+How the points move, which force F stage 1 spreads and at which points X' stage 2 spreads
+and interpolates is the coupling scheme's (``ib.coupling``, :mod:`tibm.coupling`), which
+composes a step from the parts here: :meth:`TwoStageIB.stage_one`,
+:meth:`TwoStageIB.stage_two_explicit_forces` (X' = X^{n+1/2} from stage 1),
+:meth:`TwoStageIB.stage_two_rhs` and :meth:`TwoStageIB.stage_two_trial` (X' = the midpoint of
+the implicit scheme's current iterate).
 
 This is the scheme of Lai & Peskin (2000, J. Comput. Phys. 160, 705), which the paper's
 Eqs. 12-23 follow. Where we depart from the paper's text, and why:
@@ -23,21 +25,18 @@ Eqs. 12-23 follow. Where we depart from the paper's text, and why:
   need dt < rho h^2 / (4 mu), 4e-7 at 512x128;
 * the projection is incremental (the pressure gradient from the previous solve stays in the
   momentum equation, Eq. 13's -grad p^n), which keeps the splitting error O(dt^2);
-* the force at n + 1/2 is spread from X^{n+1/2} (Eq. 17 writes X^n) and the final update
-  uses the velocity at the midpoint in time at X^{n+1/2} (Eq. 20 writes u^{n+1}): spreading
-  and interpolating at the same points keeps S = J^T, and the midpoint rule is what makes
-  the Lagrangian update second order.
+* the force at n + 1/2 is spread from the midpoint points (Eq. 17 writes X^n) and the point
+  update uses the velocity at the midpoint in time at those points (Eq. 20 writes u^{n+1}):
+  spreading and interpolating at the same points keeps S = J^T, and the midpoint rule is what
+  makes the Lagrangian update second order.
 Both Helmholtz problems have the same coefficient, tau theta nu = nu dt / 2, so one set of
 factors serves both stages. In the channel with the direct pressure solve (the default) each
 stage's Helmholtz solves and projection run fused in Fourier space
 (:class:`tibm.fluid.fourier.FourierChannelSolver`: two forward and two inverse FFTs and one
 kernel); otherwise they run one after the other (:class:`SplitFluid`, with the same interface:
-solve, response, pressure, add_pressure, grad_p_in_rhs), which is also the reference the fused
-stage is tested against. The IB force is spread straight into the momentum right-hand side.
-With ``ib.coupling: explicit`` the filament forces are
-explicit, stable for dt below about 8 mu h^3 / (pi^3 Kb) and 8 mu h / (pi Ks) (numerics.md,
-section 2); the default linearly implicit update damps the stiff modes instead (c: a measured
-local mobility, K = -dF/dX), which lets the stiffest sweep case run at dt = 1e-4.
+solve, solve_trial / commit_trial, response, pressure, add_pressure, grad_p_in_rhs), which is
+also the reference the fused stage is tested against. The IB force is spread straight into the
+momentum right-hand side.
 """
 
 from __future__ import annotations

@@ -1,4 +1,8 @@
-"""Linearly implicit Lagrangian update: stable filament forces at large time steps.
+"""The tangent stiffness K = -dF/dX of the filaments, and the linearly implicit update built on it.
+
+K (banded, or dense per filament) serves the implicit coupling's preconditioner
+(:mod:`tibm.coupling`); the update below is ``ib.coupling: damped``, stable at large time
+steps but of low order (0.3-0.8 measured), which the implicit coupling replaced as the default.
 
 With explicit forces the IB step is stable only for dt below about 8 mu h^3 / (pi^3 Kb)
 (bending) and 8 mu h / (pi Ks) (stretching) (numerics.md, section 2): at 512x128 a filament
@@ -28,7 +32,7 @@ it (a single point's response underestimates that of modes spanning a few neighb
 K is assembled per filament as a banded matrix in the interleaved order (x0, y0, x1, y1, ...):
 stretching couples neighbours (2x2 blocks, K_a = Ks [t t^T / ds + max(0, 1/ds - 1/l)(I - t t^T)]
 with the compressive, destabilising geometric term left explicit, so K stays positive
-semi-definite), bending couples points two apart (Kb / ds^3 D^T D with D the second
+semi-definite; ``full_geometric`` keeps it, which gives the exact Jacobian), bending couples points two apart (Kb / ds^3 D^T D with D the second
 difference). Bandwidth 4 on each side. One Taichi kernel assembles K and solves the banded
 system by Gaussian elimination without pivoting (I + tau c K is symmetric positive definite),
 O(N) per filament; it replaced NumPy assembly and scipy's banded LU, which cost 0.16 ms a
