@@ -29,25 +29,6 @@ def layout_and_points(stretch=1.02, seed=0):
     return layout, X
 
 
-def test_stiffness_is_the_jacobian_of_minus_the_force_when_stretched():
-    layout, X = layout_and_points(stretch=1.05)  # every link longer than ds: no clipped term
-    assert np.all(np.linalg.norm(np.diff(X, axis=0), axis=1) > layout.ds[0])
-    K = dense(ImplicitUpdate(layout, 1.0).stiffness_banded(X, 0))
-    forces = filament.build(layout).forces
-    eps, n = 1e-7, X.size
-    J = np.zeros((n, n))
-    for k in range(n):
-        Xp, Xm = X.copy(), X.copy()
-        Xp.flat[k] += eps
-        Xm.flat[k] -= eps
-        Fp, Fm = np.zeros_like(X), np.zeros_like(X)
-        forces(Xp, Fp)
-        forces(Xm, Fm)
-        J[:, k] = -(Fp - Fm).ravel() / (2 * eps)
-    assert np.max(np.abs(K - J)) <= 1e-6 * np.max(np.abs(J))
-    assert np.allclose(K, K.T)
-
-
 def finite_difference_jacobian(layout, X, eps=1e-7):
     forces = filament.build(layout).forces
     J = np.zeros((X.size, X.size))
@@ -60,6 +41,15 @@ def finite_difference_jacobian(layout, X, eps=1e-7):
         forces(Xm, Fm)
         J[:, k] = -(Fp - Fm).ravel() / (2 * eps)
     return J
+
+
+def test_stiffness_is_the_jacobian_of_minus_the_force_when_stretched():
+    layout, X = layout_and_points(stretch=1.05)  # every link longer than ds: no clipped term
+    assert np.all(np.linalg.norm(np.diff(X, axis=0), axis=1) > layout.ds[0])
+    K = dense(ImplicitUpdate(layout, 1.0).stiffness_banded(X, 0))
+    J = finite_difference_jacobian(layout, X)
+    assert np.max(np.abs(K - J)) <= 1e-6 * np.max(np.abs(J))
+    assert np.allclose(K, K.T)
 
 
 def test_full_geometric_stiffness_is_the_jacobian_under_compression_too():

@@ -6,10 +6,10 @@ of :class:`tibm.timestep.TwoStageIB`. Notation as there: S(X) spreads, J(X) inte
 F(X) = -dE/dX, K = -dF/dX (:mod:`tibm.ib.implicit`), A_tau the fluid stage (momentum equation
 with viscous terms implicit, then the projection), u^n the velocity on the grid.
 
-All three share stage 1, a half step (tau = dt/2, backward-Euler viscous term) with the force
-F(X^n) spread from X^n, which gives u^{n+1/2} for stage 2's advection term and the pressure
-p^{n+1/2}. They differ in stage 2 (tau = dt, Crank-Nicolson viscous term) and in how the points
-move:
+All three start with stage 1, a half step (tau = dt/2, backward-Euler viscous term) with a
+force spread from X^n, which gives u^{n+1/2} for stage 2's advection term and the pressure
+p^{n+1/2}. They differ in that force, in stage 2 (tau = dt, Crank-Nicolson viscous term) and
+in how the points move:
 
 ``implicit`` (the default): the implicit midpoint rule for the points, with the fluid inside
     the implicit solve (Newren, Fogelson, Guy & Kirby, J. Comput. Phys. 222 (2007) 702:
@@ -21,17 +21,22 @@ move:
 
     a nonlinear system in dX (2 x points unknowns) whose every evaluation is one fluid stage.
     It is solved by Anderson acceleration (Walker & Ni, SIAM J. Numer. Anal. 49 (2011) 1715;
-    for a linear problem it is GMRES) of the fixed-point map preconditioned by the banded solve
-    (I + (c/2) K(X^m)) of :mod:`tibm.ib.implicit`, where c is the measured local mobility
-    of the stage (the displacement per unit point force). The points are moved by the velocity
-    of the last fluid solve and the pressure of that solve is kept, so the fluid and the points
-    always agree; the iteration stops when that displacement changes by less than
-    ``ib.tolerance`` times the step's largest displacement. Second order in dt.
-``damped``: stage 2 spreads F(X^{n+1/2}) from the stage-1 points and moves the points by the
+    for a linear problem it is GMRES) of the fixed-point map preconditioned by the Jacobian
+    model (I + T K / 2): K = -dF/dX at X^m (:mod:`tibm.ib.implicit`, the compressive term
+    included) and T the stage's measured mobility, turned with the points' tangent frames
+    (:meth:`ImplicitMidpoint._measure_mobility`). The secant pairs of the iteration are kept
+    across steps. The points are moved by the velocity of the last fluid solve and the
+    pressure of that solve is kept, so the fluid and the points always agree; the iteration
+    stops when that displacement changes by less than ``ib.tolerance`` times dt max|u|.
+    Stage 1 spreads the previous step's midpoint force F(X^{m, n-1/2}) (F(X^n) at the first
+    step). Measured order 2.0-2.2 (tests/test_coupling.py; ``python -m tibm bench --only
+    coupling``).
+``damped``: stage 1 spreads F(X^n); stage 2 spreads F(X^{n+1/2}) from the stage-1 points and moves the points by the
     linearly implicit update (I + tau c K) dX = tau U (both stages). Stable at large dt, but a
     mode of stiffness k moves tau c k times slower than the fluid moves it, an O(1) change of
     the stiff modes' dynamics at the study's time steps: observed order 0.3-0.8.
-``explicit``: Lai & Peskin (J. Comput. Phys. 160 (2000) 705), the paper's scheme: the forces
+``explicit``: Lai & Peskin (J. Comput. Phys. 160 (2000) 705), the paper's scheme: F(X^n) in
+    stage 1, then the forces
     at the stage-1 points X^{n+1/2} = X^n + (dt/2) J(X^n) u^{n+1/2}, then
     X^{n+1} = X^n + dt J(X^{n+1/2}) (u^n + u^{n+1}) / 2. Second order, stable only for dt below
     about 8 mu h^3 / (pi^3 Kb) and 8 mu h / (pi Ks) (:mod:`tibm.stability`).
