@@ -99,9 +99,11 @@ class ImplicitMidpoint:
     order = 2
     # the preconditioner is kept while it serves: a step that needs more fluid solves than
     # REFACTOR_ABOVE refactors it at the next step (cheap), and one that needs more than
-    # REMEASURE_ABOVE with fresh factors measures T anew (2 x points fluid solves)
+    # REMEASURE_ABOVE with fresh factors measures T anew (2 x points fluid solves), at most
+    # every REMEASURE_AFTER steps
     REFACTOR_ABOVE = 3
-    REMEASURE_ABOVE = 4
+    REMEASURE_ABOVE = 5
+    REMEASURE_AFTER = 100  # steps at least between two measurements of T (each costs 2 x points solves)
 
     def __init__(self, tolerance: float, max_iterations: int, memory: int = 20):
         self.tolerance, self.max_iterations, self.memory = tolerance, max_iterations, memory
@@ -150,6 +152,7 @@ class ImplicitMidpoint:
             T[:, col] = U.ravel()
             F.flat[col] = 0.0
         self._T_local = _rotate(self._frames(s, X), 0.5 * (T + T.T), inverse=True)
+        self._steps_since_measured = 0
         lay = s.layout
         self._index = np.concatenate([np.arange(n) for n in lay.count])  # each point's index in its filament
 
@@ -192,10 +195,10 @@ class ImplicitMidpoint:
         # no tighter than the points' own rounding (it matters in single precision)
         scale = dt * max(s.max_speed(), 1e-300)
         limit = max(self.tolerance * scale, 8.0 * np.finfo(s.X.dtype).eps * float(np.max(np.abs(s.X))))
-        s.stage_one(dt, self._F_mid)
-        if self._last_dX is None:  # the first step: the stage-1 velocity at X^n
+        if self._last_dX is None:  # the first step: the points carried by u^n
             s.ib.interpolate(s.X, s.u, s.v, s._U)
             self._last_dX = dt * s._U
+        s.stage_one(dt, self._F_mid)
         s.stage_two_rhs(dt)  # r^{n+1/2} into s._ru0, s._rv0; s.u is free from here on
 
         # initial guess: extrapolated from the last two steps' displacements
@@ -207,7 +210,7 @@ class ImplicitMidpoint:
             if k == 1:
                 fresh = self._refactor
                 if fresh:
-                    self._factor(s, s._X_mid)
+                    self._factor(s, s.X)  # at X^n: the first iterate's midpoint may be far off
                     self.factorisations += 1
             if float(np.max(np.abs(res))) <= limit:
                 break
@@ -237,7 +240,8 @@ class ImplicitMidpoint:
         self._last_dX[...] = g
         self.iterations.append(k)
         self._refactor = k > self.REFACTOR_ABOVE
-        self._remeasure = fresh and k > self.REMEASURE_ABOVE
+        self._steps_since_measured += 1
+        self._remeasure = fresh and k > self.REMEASURE_ABOVE and self._steps_since_measured >= self.REMEASURE_AFTER
 
 
 def _frames(X: np.ndarray) -> np.ndarray:
