@@ -144,7 +144,7 @@ class IB(_Section):
     coupling: Literal["implicit", "damped", "explicit"] = Field(
         "implicit",
         description="time stepping of the points (tibm.coupling): implicit (implicit midpoint, fluid "
-                    "inside the solve), damped (linearly implicit, first order at best) or explicit forces",
+                    "inside the solve; order 2), damped (linearly implicit; order 0.3-0.8) or explicit forces",
     )
     mobility_factor: float = Field(
         1.0, gt=0, description="damped: c = factor x the measured local one-step mobility"

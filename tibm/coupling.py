@@ -115,7 +115,7 @@ class ImplicitMidpoint:
         # preconditioner misses
         self._dx, self._dres = collections.deque(maxlen=memory), collections.deque(maxlen=memory)
         self.iterations: list[int] = []  # fluid solves per step (diagnostics, benchmark)
-        self.factorisations = self.measurements = 0
+        self.factorisations = self.measurements = 0  # LU factorisations; measurements of T after the first
         self._refactor, self._remeasure = True, False
 
     # -- the preconditioner --------------------------------------------------------------
@@ -151,13 +151,14 @@ class ImplicitMidpoint:
             self._response(s, dt, X, F, U)
             T[:, col] = U.ravel()
             F.flat[col] = 0.0
-        self._T_local = _rotate(self._frames(s, X), 0.5 * (T + T.T), inverse=True)
+        self._T_local = _rotate(self._frames_all(s, X), 0.5 * (T + T.T), inverse=True)
         self._steps_since_measured = 0
         lay = s.layout
         self._index = np.concatenate([np.arange(n) for n in lay.count])  # each point's index in its filament
 
     @staticmethod
-    def _frames(s, X: np.ndarray) -> np.ndarray:
+    def _frames_all(s, X: np.ndarray) -> np.ndarray:
+        """Each point's tangent frame (:func:`_frames`), filament by filament."""
         lay = s.layout
         return np.concatenate([_frames(X[a0:a0 + n]) for a0, n in zip(lay.start, lay.count)])
 
@@ -165,7 +166,7 @@ class ImplicitMidpoint:
         """LU factors of I + T(X) K(X) / 2: the Jacobian of the midpoint system."""
         lay = s.layout
         K = self._stiffness.stiffness_dense(X)
-        T = _rotate(self._frames(s, X), self._T_local)
+        T = _rotate(self._frames_all(s, X), self._T_local)
         A = np.eye(X.size)
         for f, Kf in enumerate(K):  # K is block-diagonal, one block a filament
             c0, c1 = 2 * int(lay.start[f]), 2 * int(lay.start[f] + lay.count[f])
