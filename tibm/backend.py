@@ -171,7 +171,7 @@ def init(arch: str = "cpu", precision: str = "f64") -> str:
     fp = ti.f64 if precision == "f64" else ti.f32
     if arch == "cpu":
         # One thread: at these grid sizes the thread-pool synchronisation of every
-        # parallel loop costs more than the arithmetic it would share (numerics.md, section 6).
+        # parallel loop costs more than the arithmetic it would share.
         ti.init(arch=ti.cpu, default_fp=fp, cpu_max_num_threads=1, log_level=ti.WARN)
     else:
         ti.init(arch=ti.cuda, default_fp=fp, log_level=ti.WARN)

@@ -618,7 +618,7 @@ def _plot_work_precision(rows, key, path: Path, ylabel: str, title: str):
 
 
 def _plot_stability(rows, path: Path, ny: int = 128, mu: float = 10.0):
-    """Largest stable dt against Kb, with numerics.md's explicit bending estimate 8 mu h^3/(pi^3 Kb)."""
+    """Largest stable dt against Kb, with the explicit bending estimate 8 mu h^3/(pi^3 Kb)."""
     kb = np.array([r["Kb"] for r in rows])
     series = [(kb, [max(r[c], 1e-8) for r in rows], m, c) for c, m in (("implicit", "o"), ("explicit", "x"))]
     k = np.geomspace(kb.min(), kb.max(), 50)

@@ -1,6 +1,6 @@
 """Time-step limits of the active terms, and ``time.dt: auto``.
 
-Estimates (numerics.md, section 2; forward-Euler structure forces, 2-D line mobility
+Estimates (forward-Euler structure forces, 2-D line mobility
 1/(4 mu |k|), cut off at k = pi/h by the delta kernel):
 
     advection (Navier-Stokes only)   dt < CFL h / u_max

@@ -1,7 +1,7 @@
 """Analytic answers the tests and the benchmark compare against (NumPy only, no Taichi).
 
 * Start-up plane Couette flow between walls at y = 0 (speed ub) and y = H (speed ut), fluid at
-  rest at t = 0 (numerics.md, section 3):
+  rest at t = 0:
       u(y, t) = ut S(y, t) + ub S(H - y, t),
       S(y, t) = y/H + (2/pi) sum_n ((-1)^n / n) sin(n pi y / H) exp(-n^2 pi^2 nu t / H^2).
 * Taylor-Green vortex in a periodic box of side l, k = 2 pi / l:

@@ -1,7 +1,7 @@
 """Orbit class of a filament over a run: rigid, springy, c-shape, s-shape or complex.
 
 No published algorithm exists (the paper and Stockie & Green 1998 classify by eye from the
-exterior angle); this rule follows numerics.md, section 5, with every threshold a named constant.
+exterior angle); in this rule every threshold is a named constant.
 Shape measures per frame are those of :mod:`tibm.analysis.shape` (B total turning, Theta net
 turning, lobes, self-approach).
 

@@ -3,7 +3,7 @@
 Every function takes points X of shape (..., N, 2) (any leading axes, e.g. (T, N, 2) for a run)
 ordered along the filament, and returns one value (or row) per frame. NumPy and SciPy only.
 
-Definitions (numerics.md, section 5; the choices are ours where the paper is silent):
+Definitions (the choices are ours where the paper is silent):
 
 * orientation theta: the principal axis of the gyration tensor
       S = <(X - Xc)(X - Xc)^T>,   theta = 1/2 atan2(2 S_xy, S_xx - S_yy)   in (-pi/2, pi/2],

@@ -5,7 +5,7 @@ K (banded, or dense per filament) serves the implicit coupling's preconditioner
 steps but of low order (0.3-0.8 measured), which the implicit coupling replaced as the default.
 
 With explicit forces the IB step is stable only for dt below about 8 mu h^3 / (pi^3 Kb)
-(bending) and 8 mu h / (pi Ks) (stretching) (numerics.md, section 2): at 512x128 a filament
+(bending) and 8 mu h / (pi Ks) (stretching): at 512x128 a filament
 with Kb = 0.5 diverges within five steps of dt = 1e-4. The stiff modes are those of short
 wavelength, over which the fluid responds to a force almost at once and almost locally. We
 therefore add to each explicit position update the change of the filament's own force over
