@@ -1,5 +1,5 @@
 # The paper's parametric study: 3 lengths x 3 shear rates x 16 bending rigidities = 144
-# two-filament cases (numerics.md, section 1), on the Fig. 2 set-up of paper_cshape.yaml.
+# two-filament cases, on the Fig. 2 set-up of paper_cshape.yaml.
 #   python -m tibm sweep scenes/paper_sweep.yaml --tier quick --workers 2
 name: paper
 base: paper_cshape.yaml

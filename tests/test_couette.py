@@ -1,6 +1,6 @@
 """Start-up plane Couette flow against the analytic series: second order in time and space.
 
-u(y, t) = Ut S(y, t) + Ub S(H - y, t), with the one-moving-wall series (numerics.md)
+u(y, t) = Ut S(y, t) + Ub S(H - y, t), with the one-moving-wall series
 S(y, t) = y/H + (2/pi) sum_n ((-1)^n / n) sin(n pi y / H) exp(-n^2 pi^2 nu t / H^2).
 The run starts from the series at t0 > 0: an impulsive start puts energy in the grid's
 stiffest modes, which Crank-Nicolson carries undamped and which would mask the order.

@@ -28,7 +28,7 @@ def test_peskin4_moment_and_squares_are_exact_and_cosine4_first_moment_is_not():
     assert np.allclose((w**2).sum(axis=1), 3 / 8, atol=1e-14)
     wc = delta.cosine4_np(R[:, None] - J[None, :])
     moment = (wc * (R[:, None] - J[None, :])).sum(axis=1)
-    assert 0.015 < np.max(np.abs(moment)) < 0.025  # numerics.md: up to 0.021 h
+    assert 0.015 < np.max(np.abs(moment)) < 0.025  # up to 0.021 h
 
 
 def test_taichi_kernels_match_numpy_twins():
