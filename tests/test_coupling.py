@@ -36,6 +36,13 @@ def test_default_coupling_is_second_order_on_the_two_filament_problem(scenes_dir
     assert errors[2] < 1e-6  # dt = 1e-4: far below the 1e-4 L the study needs
 
 
+def test_explicit_coupling_is_second_order_where_it_is_stable(scenes_dir):
+    """Lai & Peskin's explicit forces on the same problem below their stability limit (t = 0.02)."""
+    errors, orders = observed_orders(scenes_dir, "explicit", (4e-5, 2e-5, 1e-5, 5e-6), 1.25e-6, 0.02)
+    print("errors", errors, "orders", orders)
+    assert np.all(orders >= 1.8), (errors, orders)
+
+
 def test_damped_coupling_converges_at_low_order(scenes_dir):
     """The linearly implicit update (ib.coupling: damped), of order 0.3-0.8 by its docstring:
     the same problem, t = 0.05, against the converged implicit scheme."""
