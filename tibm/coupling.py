@@ -106,7 +106,7 @@ class ImplicitMidpoint:
     REMEASURE_AFTER = 100  # steps at least between two measurements of T (each costs 2 x points solves)
 
     def __init__(self, tolerance: float, max_iterations: int, memory: int = 20):
-        self.tolerance, self.max_iterations, self.memory = tolerance, max_iterations, memory
+        self.tolerance, self.max_iterations = tolerance, max_iterations
         self._dt, self._stiffness = None, None
         self._last_dX = self._prev_dX = None
         self._F_mid = None

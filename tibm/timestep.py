@@ -71,9 +71,8 @@ class SplitFluid:
         self.p = np.zeros(stepper.grid.p_shape, dtype=stepper.dtype)
 
     def solve(self, ru, rv, tau: float, theta: float, u, v):
-        s = self.s
-        s.spectral.helmholtz(ru, rv, tau * theta * s.nu, u, v)
-        self.p += (s.rho / tau) * s.remove_divergence(u, v)
+        self.solve_trial(ru, rv, tau, theta, u, v)
+        self.commit_trial()
 
     def solve_trial(self, ru, rv, tau: float, theta: float, u, v):
         s = self.s

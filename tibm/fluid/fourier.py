@@ -113,7 +113,7 @@ class FourierChannelSolver:
         )
         self.state = np.zeros((N_SLOTS, self.n_padded, ny + 1), dtype=np.complex128)
         self._rest = np.zeros_like(self.state)  # for responses from rest (local mobility)
-        self._trial = np.zeros_like(self.state)  # a stage solved without committing its pressure
+        self._trial = None  # a stage solved without committing its pressure (implicit coupling only)
         self._factors: dict[float, np.ndarray] = {}
         self._kernel = _build(nx, ny)
         self._u64, self._v64 = np.zeros(grid.u_shape), np.zeros(grid.v_shape)  # f32 scenes: irfft here first
@@ -178,6 +178,8 @@ class FourierChannelSolver:
                     v: np.ndarray) -> None:
         """As :meth:`solve`, but the updated pressure is held back until :meth:`commit_trial`
         (an implicit coupling solves the stage several times with trial forces)."""
+        if self._trial is None:
+            self._trial = np.zeros_like(self.state)
         self._trial[P] = self.state[P]
         self.solve(ru, rv, tau, theta, u, v, state=self._trial)
 
