@@ -97,13 +97,13 @@ class Damped:
 class ImplicitMidpoint:
     name = "implicit"
     order = 2
-    # the preconditioner is kept while it serves: a step that needs more fluid solves than
-    # REFACTOR_ABOVE refactors it at the next step (cheap), and one that needs more than
-    # REMEASURE_ABOVE with fresh factors measures T anew (2 x points fluid solves), at most
-    # every REMEASURE_AFTER steps
-    REFACTOR_ABOVE = 3
-    REMEASURE_ABOVE = 5
-    REMEASURE_AFTER = 100  # steps at least between two measurements of T (each costs 2 x points solves)
+    # The preconditioner is renewed when what it costs to keep it exceeds what renewing costs
+    # (the rent-or-buy rule): the solves the steps need beyond the typical count right after
+    # the last factorisation add up (_Excess), and at FACTORISATION_COST of them it is factored
+    # anew; the same count since the last measurement of T, at 2 x points (the solves a
+    # measurement takes), measures T anew. Counts, not clocks: a run's iterates do not depend
+    # on the machine's load.
+    FACTORISATION_COST = 4  # a 2N x 2N LU with its assembly, in fluid solves (N = 200: 10 ms)
 
     def __init__(self, tolerance: float, max_iterations: int, memory: int = 20):
         self.tolerance, self.max_iterations = tolerance, max_iterations
@@ -114,9 +114,11 @@ class ImplicitMidpoint:
         # steps: the Jacobian changes little from one step to the next, so they carry what the
         # preconditioner misses
         self._dx, self._dres = collections.deque(maxlen=memory), collections.deque(maxlen=memory)
+        self._pdres = collections.deque(maxlen=memory)  # P^-1 of each _dres column, for the current P
         self.iterations: list[int] = []  # fluid solves per step (diagnostics, benchmark)
         self.factorisations = self.measurements = 0  # LU factorisations; measurements of T after the first
         self._refactor, self._remeasure = True, False
+        self._since_factor, self._since_measure = _Excess(), _Excess()
 
     # -- the preconditioner --------------------------------------------------------------
     def _response(self, s, dt: float, X: np.ndarray, F: np.ndarray, out: np.ndarray) -> None:
@@ -152,7 +154,7 @@ class ImplicitMidpoint:
             T[:, col] = U.ravel()
             F.flat[col] = 0.0
         self._T_local = _rotate(self._frames_all(s, X), 0.5 * (T + T.T), inverse=True)
-        self._steps_since_measured = 0
+        self._since_measure = _Excess()
         lay = s.layout
         self._index = np.concatenate([np.arange(n) for n in lay.count])  # each point's index in its filament
 
@@ -173,6 +175,9 @@ class ImplicitMidpoint:
             A[:, c0:c1] += 0.5 * _times_banded(T[:, c0:c1], Kf)
         with _BLAS.limit(limits=1, user_api="blas"):  # beside Taichi's threads, one is fastest
             self._lu = scipy.linalg.lu_factor(A, check_finite=False)
+        self._since_factor = _Excess()
+        if self._dres:  # the kept secant pairs, preconditioned by the new factors
+            self._pdres = collections.deque(self._precondition(np.stack(self._dres, axis=1)).T, maxlen=self._dres.maxlen)
 
     def _precondition(self, res: np.ndarray) -> np.ndarray:
         """P^-1 res, res of shape (points, 2) or (2 x points, k) (k flattened residuals as columns)."""
@@ -208,22 +213,20 @@ class ImplicitMidpoint:
         for k in range(1, self.max_iterations + 1):
             g = s.stage_two_trial(x, dt)  # the displacement the fluid gives for forces at X^n + x/2
             res = g - x
-            if k == 1:
-                fresh = self._refactor
-                if fresh:
-                    self._factor(s, s.X)  # at X^n: the first iterate's midpoint may be far off
-                    self.factorisations += 1
+            if k == 1 and self._refactor:
+                self._factor(s, s.X)  # at X^n: the first iterate's midpoint may be far off
+                self.factorisations += 1
             if float(np.max(np.abs(res))) <= limit:
                 break
+            f = self._precondition(res)
             if x_prev is not None:  # a secant pair: the residual's change over the last change of x
                 self._dx.append((x - x_prev).ravel())
                 self._dres.append((res - res_prev).ravel())
-            x_prev, res_prev = x, res
-            f = self._precondition(res)
+                self._pdres.append((f - f_prev).ravel())  # = P^-1 (res - res_prev), P linear
+            x_prev, res_prev, f_prev = x, res, f
             x = x + f
             if self._dx:  # Anderson: the combination with the least (preconditioned) residual
-                dX = np.stack(self._dx, axis=1)
-                dF = self._precondition(np.stack(self._dres, axis=1))
+                dX, dF = np.stack(self._dx, axis=1), np.stack(self._pdres, axis=1)
                 gamma = np.linalg.lstsq(dF, f.ravel(), rcond=None)[0]
                 x = x - ((dX + dF) @ gamma).reshape(x.shape)
         else:
@@ -240,9 +243,30 @@ class ImplicitMidpoint:
         self._prev_dX = self._last_dX.copy()
         self._last_dX[...] = g
         self.iterations.append(k)
-        self._refactor = k > self.REFACTOR_ABOVE
-        self._steps_since_measured += 1
-        self._remeasure = fresh and k > self.REMEASURE_ABOVE and self._steps_since_measured >= self.REMEASURE_AFTER
+        self._refactor = self._since_factor.add(k) >= self.FACTORISATION_COST
+        self._remeasure = self._since_measure.add(k) >= s.X.size  # a measurement: 2 x points solves
+
+
+class _Excess:
+    """Fluid solves spent beyond the typical count of the steps right after a renewal.
+
+    The typical count is the mean of the first BASELINE_STEPS steps; the excess is the running
+    sum of each later step's count less it, floored at zero, so that counts that merely
+    alternate (1, 2, 1, ...) add up to nothing.
+    """
+
+    BASELINE_STEPS = 4
+
+    def __init__(self):
+        self.first: list[int] = []
+        self.total = 0.0
+
+    def add(self, k: int) -> float:
+        if len(self.first) < self.BASELINE_STEPS:
+            self.first.append(k)
+        else:
+            self.total = max(0.0, self.total + k - sum(self.first) / len(self.first))
+        return self.total
 
 
 def _frames(X: np.ndarray) -> np.ndarray:
@@ -272,8 +296,7 @@ def _times_banded(T: np.ndarray, K: np.ndarray) -> np.ndarray:
     out = np.zeros_like(T)
     for d in range(-implicit.BAND, implicit.BAND + 1):
         lo, hi = max(0, -d), min(m, m - d)  # columns c with c + d in range
-        c = np.arange(lo, hi)
-        out[:, lo:hi] += T[:, c + d] * K[c + d, c]
+        out[:, lo:hi] += T[:, lo + d:hi + d] * np.diagonal(K, offset=-d)[:hi - lo]
     return out
 
 
