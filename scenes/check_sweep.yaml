@@ -1,9 +1,7 @@
-# The fast settings checked against finer ones (issue: speed against error): 24 cases of the
-# paper sweep (3 L x 2 G x 4 Kb, phi = mu G L^3 / Kb from 1.6 to 86,400: every orbit class),
-# run on the paper's grid and with a 40x smaller step, to compare with the quick tier's
-# 256x64, dt = 4e-4 (renders/sweep/paper-quick/dataset.csv; same case folders, same hashes).
-#   python -m tibm sweep scenes/check_sweep.yaml --tier full
-#   python -m tibm sweep scenes/check_sweep.yaml --tier fine_dt
+# The sweep tiers' time steps checked against a quarter of them: 24 cases of the paper sweep
+# (3 L x 2 G x 4 Kb, phi = mu G L^3 / Kb from 1.6 to 86,400: every orbit class), each tier's
+# grid at its dt and at dt / 4 (the same scheme), and the quick tier against the paper's grid.
+#   python -m tibm sweep scenes/check_sweep.yaml --tier quick      (and quick_ref, full, full_ref)
 #   python -m tibm bench --only agreement
 name: check
 base: paper_cshape.yaml
@@ -17,6 +15,11 @@ tiers:
           output.field_interval: 0, render: off}
   full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off}
+  # each tier's grid at a quarter of its dt
+  quick_ref: {domain.nx: 256, domain.ny: 64, time.dt: 1.0e-4, output.interval: 0.01,
+              output.field_interval: 0, render: off}
+  full_ref: {domain.nx: 512, domain.ny: 128, time.dt: 2.5e-5, output.interval: 0.01,
+             output.field_interval: 0, render: off}
   # the quick tier's grid at the paper's dt = 1e-5 (300,000 steps a case)
   fine_dt: {domain.nx: 256, domain.ny: 64, time.dt: 1.0e-5, output.interval: 0.01,
             output.field_interval: 0, render: off}

@@ -143,3 +143,15 @@ def test_implicit_coupling_that_does_not_converge_stops_the_run_with_a_message(s
 def test_schemes_are_chosen_by_name(scenes_dir, coupling, name, order):
     s = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [f"ib.coupling={coupling}"]))
     assert s.coupling.name == name and s.coupling.order == order
+
+
+def test_preconditioner_renewal_counts_only_the_solves_beyond_the_typical_ones():
+    """The rent-or-buy count: alternating counts add nothing; a count that grows adds its excess."""
+    from tibm.coupling import ImplicitMidpoint, _Excess
+
+    steady = _Excess()
+    assert max(steady.add(k) for k in [1, 2] * 500) == 0.5  # 1, 2, 1, 2 against a typical 1.5
+    growing = _Excess()
+    totals = [growing.add(k) for k in (2, 2, 2, 2, 3, 4, 5)]  # typical 2, then 1 + 2 + 3 beyond it
+    assert totals == [0, 0, 0, 0, 1.0, 3.0, 6.0]
+    assert totals.index(next(t for t in totals if t >= ImplicitMidpoint.FACTORISATION_COST)) == 6

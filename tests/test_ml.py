@@ -145,6 +145,7 @@ def test_study_report_from_a_sweep_folder(tmp_path):
     for part in ("Figs. 3-4", "Table 2", "Honest evaluation", "Discussion", "class_map_F1.png", "ml/accuracy.png",
                  "F1 and F2 have the same class in"):
         assert part in report, part
-    assert "Not in this sweep: L = 0.1, G = 8, Kb = 1" in report  # no case folders: figures skipped, said so
+    # no series archived: the figures are skipped and the report says why
+    assert "Finished but without series in series.h5 (run the sweep again to archive them): L = 0.1, G = 8, Kb = 1" in report
     assert (sweep / "report/class_map_F2.png").stat().st_size > 1000
     assert main(["study", str(tmp_path / "nothing")]) == 2

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from tibm.analysis.archive import ARCHIVE_FILE, read_archive
 from tibm.sweep import DATASET_COLUMNS, MARKER_FILE, SweepError, load_sweep, main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -116,6 +117,8 @@ def test_cases_whose_folders_are_gone_keep_their_rows_and_are_not_run_again(tmp_
     path, out = sweep_file(tmp_path, grid={"flow.shear_rate": [8, 16]}), tmp_path / "out"
     assert main([str(path), "--out", str(out)]) == 0
     before = read_dataset(out)
+    archived = read_archive(out / ARCHIVE_FILE)  # the series the study reads, for every finished case
+    assert sorted(archived) == sorted({r["case_id"] for r in before})
     gone, pruned = sorted((out / "cases").iterdir())
     shutil.rmtree(gone)  # the whole folder
     (pruned / MARKER_FILE).unlink()  # or just its marker (run.h5 and analysis.json deleted too)
@@ -126,6 +129,10 @@ def test_cases_whose_folders_are_gone_keep_their_rows_and_are_not_run_again(tmp_
     assert read_dataset(out) == before and not (gone / "run.h5").exists()
     record = json.loads((out / "sweep.json").read_text())
     assert record["counts"]["finished"] == 2 and "kept from dataset.csv" in record["cases"][0]["message"]
+    kept = read_archive(out / ARCHIVE_FILE)  # the pruned cases keep their archived series
+    assert sorted(kept) == sorted(archived)
+    for cid, (t, series, analysis) in archived.items():
+        assert (kept[cid][1][1]["alpha_deg"] == series[1]["alpha_deg"]).all() and kept[cid][2] == analysis
     # deleting a case's rows runs it again
     rows = [r for r in before if r["case_id"] != gone.name]
     with open(out / "dataset.csv", "w", newline="") as fh:

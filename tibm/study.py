@@ -1,7 +1,8 @@
 """``python -m tibm study SWEEP_DIR``: the paper's results regenerated from a sweep, as one report.
 
-Reads the sweep folder's dataset.csv and case folders (``python -m tibm sweep`` wrote them) and
-writes ``SWEEP_DIR/report/`` (or --out): ``report.md`` with
+Reads the sweep folder's dataset.csv and series.h5 (``python -m tibm sweep`` wrote them; both are
+committed for the shipped sweeps, so no case folder is needed) and writes ``SWEEP_DIR/report/``
+(or --out): ``report.md`` with
 
 * orbit-class maps for F1 and F2 over G, L and Kb (Figs. 3-4);
 * time at each inclination for near-rigid and complex filaments at G = 8, 16, 32 (Figs. 7-8);
@@ -13,7 +14,9 @@ writes ``SWEEP_DIR/report/`` (or --out): ``report.md`` with
   the honest evaluation;
 * a short discussion whose numbers are computed from the data.
 
-Cases the paper's figures name but the sweep lacks are skipped with a note in the report.
+Cases the paper's figures name but the sweep lacks are skipped with a note in the report. Where
+every case's filaments have identical results (a symmetric set-up) the report shows one filament
+and says so.
 """
 
 from __future__ import annotations
@@ -55,8 +58,9 @@ def _case(rows, L, G, Kb):
     return None
 
 
-def class_maps(rows: list[dict], out: Path) -> list[Path]:
-    """Figs. 3-4: per filament, the class over Kb (columns) and (G, L) (rows, G = 8 at the bottom)."""
+def class_maps(rows: list[dict], out: Path, names: dict | None = None) -> list[Path]:
+    """Figs. 3-4: per filament, the class over Kb (columns) and (G, L) (rows, G = 8 at the bottom);
+    ``names``: how the title names each filament (e.g. "F1 = F2")."""
     Ls, Gs, Kbs = (sorted({r[k] for r in rows}) for k in ("L", "G", "Kb"))
     paths = []
     for fil in sorted({r["filament"] for r in rows}):
@@ -76,7 +80,7 @@ def class_maps(rows: list[dict], out: Path) -> list[Path]:
         ax.set_xlabel("Kb")
         handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in CLASS_COLOURS]
         ax.legend(handles, CLASSES, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
-        ax.set_title(f"orbit class of {fil}", fontsize=9)
+        ax.set_title(f"orbit class of {(names or {}).get(fil, fil)}", fontsize=9)
         fig.tight_layout()
         path = out / f"class_map_{fil}.png"
         fig.savefig(path, dpi=120)
@@ -85,22 +89,28 @@ def class_maps(rows: list[dict], out: Path) -> list[Path]:
     return paths
 
 
-def _figure_set(sweep_dir: Path, rows, picks: list[tuple[float, float, float]], out: Path) -> tuple[list, list]:
-    """combined figures for the cases (L, G, Kb) that exist; returns (written, missing)."""
+def _figure_set(archive: dict, rows, picks: list[tuple[float, float, float]], out: Path) -> tuple[list, list]:
+    """combined figures for the cases (L, G, Kb) in the archive; returns (written, missing)."""
     from .analysis.figures import combined_figures
-    from .analysis.run import analyze_run, run_series
-    from .io import load_run
 
     runs, missing = [], []
     for L, G, Kb in picks:
         cid = _case(rows, L, G, Kb)
-        if cid is None or not (sweep_dir / "cases" / cid / "run.h5").exists():
+        if cid is None or cid not in archive:
             missing.append((L, G, Kb))
             continue
-        run = load_run(sweep_dir / "cases" / cid, fields=False)
-        series = run_series(run)
-        runs.append((run.time, series, analyze_run(run, series)))
-    return (combined_figures(runs, out) if len(runs) >= 1 else []), missing
+        runs.append(archive[cid])
+    return (combined_figures(runs, out) if runs else []), missing
+
+
+def _archive(sweep_dir: Path, finished: list[dict]) -> dict:
+    """The sweep's series.h5, written first from the case folders if it is missing."""
+    from .analysis.archive import ARCHIVE_FILE, read_archive, update_archive
+
+    path = sweep_dir / ARCHIVE_FILE
+    if not path.exists() and (sweep_dir / "cases").is_dir():
+        update_archive(sweep_dir, {r["case_id"]: sweep_dir / "cases" / r["case_id"] for r in finished})
+    return read_archive(path)
 
 
 def _first_of_class(rows, L, G, label):
@@ -114,65 +124,116 @@ def _md_image(path: Path, base: Path, alt: str) -> str:
     return f"![{alt}]({path.relative_to(base).as_posix()})\n"
 
 
+def _progress(msg: str) -> None:
+    print(f"[tibm study] {msg}", file=sys.stderr, flush=True)
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}" + ("" if n == 1 else "s")
+
+
+def identical_filaments(finished: list[dict]) -> bool:
+    """True if every case has more than one filament and all its filaments agree: the same class
+    and tumble count, peak turning to 1e-4 and point noise to 1e-3 (relative; the dataset keeps six
+    digits, and the noise is a round-off-sized quantity). Then the set-up is symmetric and one
+    filament stands for all."""
+    by_case: dict[str, list[dict]] = {}
+    for r in finished:
+        by_case.setdefault(r["case_id"], []).append(r)
+
+    def close(a, b, rtol):
+        try:
+            return bool(np.isclose(float(a), float(b), rtol=rtol, atol=0.0))
+        except ValueError:
+            return a == b
+
+    def agree(a, b):
+        return (a["orbit_class"] == b["orbit_class"] and str(a["tumbles"]) == str(b["tumbles"])
+                and close(a.get("peak_turning_deg", ""), b.get("peak_turning_deg", ""), 1e-4)
+                and close(a.get("link_spread", ""), b.get("link_spread", ""), 1e-3))
+
+    return bool(by_case) and all(len(v) > 1 and all(agree(v[0], r) for r in v[1:]) for v in by_case.values())
+
+
 def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
     sweep_dir, out = Path(sweep_dir), Path(out)
     rows = _read_rows(sweep_dir)
     out.mkdir(parents=True, exist_ok=True)
-    md = [f"# The paper's study, regenerated from `{sweep_dir}`\n\n",
-          "Made by `python -m tibm study` from the sweep's dataset.csv and case folders; every number below is "
-          "computed from them. The paper's values are quoted beside ours where it gives them.\n"]
     finished = [r for r in rows if r["status"] == "finished"]
+    _progress(f"{sweep_dir}: reading dataset.csv and series.h5")
+    archive = _archive(sweep_dir, finished)
+    fils = sorted({r["filament"] for r in finished})
+    symmetric = identical_filaments(finished)
+    shown = fils[:1] if symmetric else fils  # the filaments the report shows
+    name = {f: (" = ".join(fils) if symmetric else f) for f in shown}
+    md = [f"# The paper's study, regenerated from `{sweep_dir.as_posix()}`\n\n",
+          "Made by `python -m tibm study` from the sweep folder's dataset.csv (one row per case and filament) and "
+          "series.h5 (each finished case's analysis and its series at the output interval), both committed with "
+          "the sweep: no case folder is read, and every number and figure below is computed from those two files. "
+          "The paper's values are quoted beside ours where it gives them.\n"]
     n_cases = len({r["case_id"] for r in rows})
     n_done = len({r["case_id"] for r in finished})
-    md.append(f"Cases: {n_cases}, finished {n_done}, failed or not run {n_cases - n_done}.\n")
+    md.append(f"\nCases: {n_cases}, finished {n_done}, failed or not run {n_cases - n_done}.\n")
+    if symmetric:
+        md.append(f"\n{' and '.join(fils)} have identical results in all {_plural(n_done, 'case')} (class, tumbles, peak "
+                  "turning, point noise): in this set-up they are images of each other under a half turn about the "
+                  f"channel centre. They are shown once, as {name[shown[0]]}.\n")
 
+    _progress("orbit-class maps")
     md.append("\n## Orbit classes over G, L and Kb (Figs. 3-4)\n\n")
-    for p in class_maps(finished, out):
-        md.append(_md_image(p, out, p.stem))
-    counts = {f: {c: sum(1 for r in finished if r["filament"] == f and r["orbit_class"] == c) for c in CLASSES}
-              for f in sorted({r["filament"] for r in finished})}
+    for p in class_maps([r for r in finished if r["filament"] in shown], out, name):
+        md.append(_md_image(p, out, f"orbit class of {name[p.stem.split('_')[-1]]}"))
     md.append("\n| filament | " + " | ".join(CLASSES) + " |\n|---|" + "---|" * len(CLASSES) + "\n")
-    for f, c in counts.items():
-        md.append(f"| {f} | " + " | ".join(str(c[k]) for k in CLASSES) + " |\n")
+    for f in shown:
+        md.append(f"| {name[f]} | " + " | ".join(str(sum(1 for r in finished if r["filament"] == f and r["orbit_class"] == c))
+                                             for c in CLASSES) + " |\n")
     by_case: dict[str, dict] = {}
     for r in finished:
         by_case.setdefault(r["case_id"], {})[r["filament"]] = r["orbit_class"]
     same = sum(1 for v in by_case.values() if len(set(v.values())) == 1)
-    md.append(f"\nF1 and F2 have the same class in {same} of {len(by_case)} cases.\n")
-    md.append("\nphi range of each class (F1):\n\n| class | cases | phi min | phi max |\n|---|---|---|---|\n")
+    if not symmetric and len(fils) > 1:
+        md.append(f"\n{' and '.join(fils)} have the same class in {same} of {_plural(len(by_case), 'case')}.\n")
+    md.append(f"\nphi range of each class ({name[shown[0]]}):\n\n| class | cases | phi min | phi max |\n|---|---|---|---|\n")
     for c in CLASSES:
-        phis = [r["phi"] for r in finished if r["filament"] == "F1" and r["orbit_class"] == c]
+        phis = [r["phi"] for r in finished if r["filament"] == shown[0] and r["orbit_class"] == c]
         if phis:
             md.append(f"| {c} | {len(phis)} | {min(phis):.3g} | {max(phis):.3g} |\n")
 
     sections = [
         ("Time at each inclination, near-rigid filaments (Fig. 7: L = 0.1, Kb = 1)", "fig07",
-         [(0.1, g, 1.0) for g in (8, 16, 32)], ("time_at_angle_F1",)),
+         [(0.1, g, 1.0) for g in (8, 16, 32)], ("time_at_angle",)),
         ("Time at each inclination, complex filaments (Fig. 8: L = 0.3, Kb = 1e-4)", "fig08",
-         [(0.3, g, 1e-4) for g in (8, 16, 32)], ("time_at_angle_F1",)),
+         [(0.3, g, 1e-4) for g in (8, 16, 32)], ("time_at_angle",)),
         ("Inclination against time, G = 32, Kb = 0.05, three lengths (Figs. 9-10)", "fig09_10",
-         [(L, 32, 0.05) for L in (0.1, 0.2, 0.3)], ("angle_F1", "angle_F2")),
+         [(L, 32, 0.05) for L in (0.1, 0.2, 0.3)], ("angle",)),
         ("Inclination against time, L = 0.1, Kb = 0.025, three shear rates (Figs. 11-12)", "fig11_12",
-         [(0.1, g, 0.025) for g in (8, 16, 32)], ("angle_F1", "angle_F2")),
+         [(0.1, g, 0.025) for g in (8, 16, 32)], ("angle",)),
         ("Deformation spectra at L = 0.3, Kb = 0.01 over G (Figs. 13-14)", "fig13_14",
-         [(0.3, g, 0.01) for g in (8, 16, 32)], ("spectra_F1", "spectra_F2")),
+         [(0.3, g, 0.01) for g in (8, 16, 32)], ("spectra",)),
     ]
     for g, fig in ((8, "15"), (16, "16"), (32, "17")):
         picks = [(0.3, g, kb) for kb in (_first_of_class(finished, 0.3, g, "c-shape"),
                                          _first_of_class(finished, 0.3, g, "complex")) if kb is not None]
-        sections.append((f"C-shape beside complex at G = {g}, L = 0.3 (Fig. {fig})", f"fig{fig}", picks,
-                         ("spectra_F1", "spectra_F2")))
-    for title, folder, picks, shown in sections:
+        sections.append((f"C-shape beside complex at G = {g}, L = 0.3 (Fig. {fig})", f"fig{fig}", picks, ("spectra",)))
+    for title, folder, picks, kinds in sections:
+        _progress(f"figures: {title.split(' (')[0]}")
         md.append(f"\n## {title}\n\n")
-        written, missing = _figure_set(sweep_dir, finished, picks, out / folder)
-        for name in shown:
-            p = out / folder / f"{name}.png"
-            if p.exists():
-                md.append(_md_image(p, out, name))
-        if missing:
-            md.append("\nNot in this sweep: " + ", ".join(f"L = {a:g}, G = {b:g}, Kb = {c:g}" for a, b, c in missing) + ".\n")
-        tumbles = [(r["L"], r["G"], r["Kb"], r["filament"], r["tumbles"], r["orbit_class"]) for r in finished
-                   if any(np.isclose(r["L"], a) and np.isclose(r["G"], b) and np.isclose(r["Kb"], c) for a, b, c in picks)]
+        written, missing = _figure_set(archive, finished, picks, out / folder)
+        written = {Path(p).name for p in written}
+        for kind in kinds:
+            for f in shown:
+                if f"{kind}_{f}.png" in written:
+                    md.append(_md_image(out / folder / f"{kind}_{f}.png", out, f"{kind} {name[f]}"))
+        absent = [k for k in missing if _case(finished, *k) is None]
+        unarchived = [k for k in missing if k not in absent]
+        if absent:
+            md.append("\nNot in this sweep (no finished case): " + ", ".join(f"L = {a:g}, G = {b:g}, Kb = {c:g}" for a, b, c in absent) + ".\n")
+        if unarchived:
+            md.append("\nFinished but without series in series.h5 (run the sweep again to archive them): "
+                      + ", ".join(f"L = {a:g}, G = {b:g}, Kb = {c:g}" for a, b, c in unarchived) + ".\n")
+        tumbles = [(r["L"], r["G"], r["Kb"], name[r["filament"]], r["tumbles"], r["orbit_class"]) for r in finished
+                   if r["filament"] in shown and any(np.isclose(r["L"], a) and np.isclose(r["G"], b) and np.isclose(r["Kb"], c)
+                                                     for a, b, c in picks)]
         if tumbles:
             md.append("\n| L | G | Kb | filament | tumbles | class |\n|---|---|---|---|---|---|\n")
             md.extend(f"| {a:g} | {b:g} | {c:g} | {f} | {t} | {k} |\n" for a, b, c, f, t, k in tumbles)
@@ -190,58 +251,57 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
         md.append(f"The ML stage could not run on this dataset: {exc}\n")
         datasets = None
     if datasets:
-        res = run_ml(datasets, out / "ml", repeats=repeats)
+        datasets = {f: d for f, d in datasets.items() if f in shown}
+        _progress(f"ML stage: the paper's protocol and the nested CV ({_plural(repeats, 'repeat')}; the longest stage)")
+        res = run_ml(datasets, out / "ml", repeats=repeats, same={f: fils if symmetric else [f] for f in datasets})
         md.append("Samples per class (classes with fewer than 2 samples would be left out): "
-                  + "; ".join(f"{f}: " + ", ".join(f"{c} {n}" for c, n in cc.items()) for f, cc in res["class_counts"].items())
+                  + "; ".join(f"{name[f]}: " + ", ".join(f"{c} {n}" for c, n in cc.items()) for f, cc in res["class_counts"].items())
                   + ".\n\n")
         md.append("Paper's protocol (pooled 10-fold stratified CV, seed 1, inputs L, Kb, G scaled to [0, 1]); "
-                  "ours beside the paper's:\n\n")
+                  "ours with the paper's value in brackets:\n\n")
         md.append((out / "ml/table2.md").read_text())
         md.append("\n" + _md_image(out / "ml/accuracy.png", out, "accuracy"))
         for f in sorted(datasets):
-            md.append(_md_image(out / f"ml/confusion_{f}.png", out, f"confusion {f}"))
-        md.append("\nHonest evaluation (nested CV: hyper-parameters tuned inside each training fold; "
-                  f"{res['repeats']} repeats; 95 % Wilson intervals):\n\n")
+            md.append(_md_image(out / f"ml/confusion_{f}.png", out, f"confusion {name[f]}"))
+        md.append("\nHonest evaluation (nested CV: hyper-parameters, and in the first table the model and feature "
+                  f"set too, chosen inside each outer training fold; {_plural(res['repeats'], 'repeat')}; "
+                  "95 % Wilson intervals):\n\n")
         md.append((out / "ml/honest.md").read_text())
-        md.append(_discussion(res, same, len(by_case), finished))
+        md.append(_discussion(res, name, finished, shown))
     report = out / "report.md"
     report.write_text("".join(md))
+    _progress(f"wrote {report}")
     return report
 
 
-def _discussion(res: dict, same: int, n_cases: int, finished: list[dict]) -> str:
+def _discussion(res: dict, name: dict, finished: list[dict], shown: list[str]) -> str:
     lines = ["\n## Discussion\n\n"]
-    for f, best in sorted(res["saved_models"].items()):
+    for f in sorted(res["saved_models"]):
         knn = res["paper_protocol"][f]["rows"]["KNN"]
         honest = [r for r in res["honest"] if r["filament"] == f]
-        top = max(honest, key=lambda r: r["accuracy"])
+        sel = res["selected"][f]
         raw_knn = next(r for r in honest if r["model"] == "KNN" and r["features"] == "raw")
+        top_choice = next(iter(sel["chosen"]))
         lines.append(
-            f"* {f}: the paper's protocol gives KNN ({knn['chosen']}) accuracy {knn['accuracy']:.3f} "
+            f"* {name[f]}: the paper's protocol gives KNN ({knn['chosen']}) accuracy {knn['accuracy']:.3f} "
             f"[{knn['accuracy_low']:.2f}, {knn['accuracy_high']:.2f}] and ROC area {knn['roc_area']:.3f} (paper, "
             f"KNN on F2: 0.889 and 0.929). With k chosen inside the training folds KNN on the same inputs reaches "
-            f"{raw_knn['accuracy']:.3f} [{raw_knn['accuracy_low']:.2f}, {raw_knn['accuracy_high']:.2f}]. The best "
-            f"honest model is {top['model']} on {top['features']}: {top['accuracy']:.3f} "
-            f"[{top['accuracy_low']:.2f}, {top['accuracy_high']:.2f}], "
-            + ("above" if top["accuracy_low"] > 0.889 else "not clearly above" if top["accuracy"] > 0.889 else "below")
-            + " the paper's best (0.889, on the paper's data) once its interval is counted; being the best of "
-            f"{len(honest)} configurations scored on the same folds, it is itself a little optimistic.\n")
-    if same == n_cases and n_cases:
-        lines.append(f"* F1 and F2 have the same class in all {n_cases} cases: in this set-up they are images of "
-                     "each other under a half turn about the channel centre, so the paper's F1/F2 differences "
-                     "cannot arise here, and the two filaments' models are the same model.\n")
-    else:
-        lines.append(f"* F1 and F2 have the same class in {same} of {n_cases} cases.\n")
-    for f in sorted(res["saved_models"]):
-        best = {kind: max((r["accuracy"] for r in res["honest"] if r["filament"] == f and r["features"] == kind),
-                          default=float("nan")) for kind in ("raw", "logphi", "raw+logphi")}
-        lines.append(f"* {f}, best honest accuracy by inputs: raw (L, Kb, G) {best['raw']:.3f}, log phi alone "
-                     f"{best['logphi']:.3f}, both {best['raw+logphi']:.3f}.\n")
-    counts = [int(r["tumbles"]) for r in finished if r["filament"] == "F1" and str(r["tumbles"]).isdigit()]
-    if counts:
-        values, n = np.unique(counts, return_counts=True)
-        lines.append("* Tumbles (half turns) of F1 over the run: " + ", ".join(f"{v}: {c} cases" for v, c in zip(values, n))
-                     + ". The paper counts up to 4-6 rotations over t = 2 for L = 0.1 at G = 32.\n")
+            f"{raw_knn['accuracy']:.3f} [{raw_knn['accuracy_low']:.2f}, {raw_knn['accuracy_high']:.2f}]. Choosing the "
+            f"model and inputs inside each training fold as well gives {sel['accuracy']:.3f} "
+            f"[{sel['accuracy_low']:.2f}, {sel['accuracy_high']:.2f}] (most often chosen: {top_choice}), "
+            + ("above" if sel["accuracy_low"] > 0.889 else "not clearly above" if sel["accuracy"] > 0.889 else "below")
+            + " the paper's best (0.889, on the paper's data) once its interval is counted.\n")
+        best = {kind: max((r["accuracy"] for r in honest if r["features"] == kind), default=float("nan"))
+                for kind in ("raw", "logphi", "raw+logphi")}
+        lines.append(f"* {name[f]}, best single configuration by inputs (optimistic, picked on the same folds): "
+                     f"raw (L, Kb, G) {best['raw']:.3f}, log phi alone {best['logphi']:.3f}, both {best['raw+logphi']:.3f}.\n")
+    for f in shown:
+        counts = [int(r["tumbles"]) for r in finished if r["filament"] == f and str(r["tumbles"]).isdigit()]
+        if counts:
+            values, n = np.unique(counts, return_counts=True)
+            lines.append(f"* Tumbles (half turns) of {name[f]} over the run: "
+                         + ", ".join(f"{_plural(int(v), 'tumble')} in {_plural(int(c), 'case')}" for v, c in zip(values, n))
+                         + ". The paper counts up to 4-6 rotations over t = 2 for L = 0.1 at G = 32.\n")
     return "".join(lines)
 
 
@@ -256,5 +316,4 @@ def main(argv: list[str]) -> int:
     except ValueError as exc:
         print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    print(f"[tibm study] {report}", file=sys.stderr)
     return 0

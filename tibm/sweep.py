@@ -24,7 +24,9 @@ finished or failed, exit status, wall time, message). Every file the sweep write
 temporary name and renamed. A case with a marker is skipped on rerun; an interrupted case has none
 and runs again (from the start) next time.
 
-After the cases, ``OUT/dataset.csv`` has one row per case and filament (DATASET_COLUMNS) and
+After the cases, ``OUT/dataset.csv`` has one row per case and filament (DATASET_COLUMNS),
+``OUT/series.h5`` the finished cases' series and analyses (:mod:`tibm.analysis.archive`: what the
+study's figures read, a few MB for the paper sweep, committed with the dataset) and
 ``OUT/sweep.json`` the cases, their parameters, statuses and wall times.
 
 Execution: a local pool of ``workers`` threads, each feeding cases to a worker process of its
@@ -531,6 +533,9 @@ def write_outputs(sweep: Sweep, out: Path, dirs: list[Path]) -> dict:
     for r in rows:
         writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     _write_text_atomic(out / "dataset.csv", buf.getvalue())
+    from .analysis.archive import update_archive
+
+    update_archive(out, {c["id"]: d for c, d in zip(cases, dirs) if c["status"] == "finished"})
     counts = {s: sum(c["status"] == s for c in cases) for s in ("finished", "failed", "not run")}
     walls = [c["wall_s"] for c in cases if c["wall_s"] is not None]
     return {"name": sweep.name, "tier": sweep.tier, "cases": cases, "counts": counts,

@@ -14,6 +14,9 @@ The paper chose KNN's k by these test-fold numbers, which flatters it. Honest pr
 hyper-parameter is chosen by an inner CV on the training folds only (GridSearchCV inside
 cross_val_predict: nested CV), and the outer 10-fold CV is repeated with ``repeats`` different
 shuffles; the metrics are their means (with the spread) and the interval is Wilson's at n.
+Reporting the best of several configurations scored on the same folds is optimistic again, so
+:func:`evaluate_selected` also chooses the configuration inside each outer training fold (by the
+inner-CV score) and scores only the chosen one on the test rows: the estimate to quote.
 """
 
 from __future__ import annotations
@@ -39,18 +42,32 @@ def wilson_interval(correct: int, n: int) -> tuple[float, float]:
 def pooled_predictions(estimator, X, y, seed: int = PAPER_SEED, folds: int = FOLDS):
     """(predicted labels, class scores (n, classes present in y)) pooled over a stratified k-fold
     CV; one fit per fold serves both (a class missing from a training fold scores 0)."""
-    classes = np.unique(y)
+    y_pred, proba, _ = fold_predictions(estimator, X, y, seed, folds)
+    return y_pred, proba
+
+
+def outer_folds(y, seed: int, folds: int = FOLDS) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The stratified k-fold split of the rows (it depends on y and the seed only, so every model
+    and feature set of one filament sees the same folds)."""
     folds = min(folds, int(np.bincount(y).max()))
-    cv = StratifiedKFold(folds, shuffle=True, random_state=seed)
+    return list(StratifiedKFold(folds, shuffle=True, random_state=seed).split(np.zeros(y.size), y))
+
+
+def fold_predictions(estimator, X, y, seed: int = PAPER_SEED, folds: int = FOLDS):
+    """pooled_predictions and, per fold, the fitted estimator's ``best_score_`` (its inner-CV score
+    on the training rows; nan for an estimator without a search)."""
+    classes = np.unique(y)
     y_pred = np.empty_like(y)
     proba = np.zeros((y.size, classes.size))
+    inner = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # classes smaller than the folds; convergence chatter
-        for train, test in cv.split(X, y):
+        for train, test in outer_folds(y, seed, folds):
             model = clone(estimator).fit(X[train], y[train])
             y_pred[test] = model.predict(X[test])
             proba[np.ix_(test, np.searchsorted(classes, model.classes_))] = model.predict_proba(X[test])
-    return y_pred, proba
+            inner.append(float(getattr(model, "best_score_", np.nan)))
+    return y_pred, proba, np.array(inner)
 
 
 def metrics(y, y_pred, proba) -> dict:
@@ -77,13 +94,52 @@ def evaluate_paper(estimator, X, y) -> tuple[dict, np.ndarray]:
     return metrics(y, y_pred, proba), confusion_matrix(y, y_pred, labels=np.unique(y))
 
 
+def nested_runs(search, X, y, repeats: int = 3) -> list[dict]:
+    """The honest protocol's fits: per repeat (outer shuffle seed 100 + r) the pooled test-fold
+    predictions, class scores and each fold's inner-CV score."""
+    runs = []
+    for r in range(repeats):
+        y_pred, proba, inner = fold_predictions(search, X, y, seed=100 + r)
+        runs.append({"seed": 100 + r, "y_pred": y_pred, "proba": proba, "inner": inner})
+    return runs
+
+
+def summarise_runs(runs: list[dict], y) -> dict:
+    """Means over the repeats, the spread of the accuracy and Wilson's interval at n."""
+    per = [metrics(y, r["y_pred"], r["proba"]) for r in runs]
+    out = {k: float(np.mean([m[k] for m in per])) for k in per[0] if k not in ("n", "correct")}
+    out["n"] = int(y.size)
+    out["accuracy_std"] = float(np.std([m["accuracy"] for m in per]))
+    out["accuracy_low"], out["accuracy_high"] = wilson_interval(round(out["accuracy"] * y.size), y.size)
+    out["repeats"] = len(runs)
+    return out
+
+
 def evaluate_nested(search, X, y, repeats: int = 3) -> dict:
     """The honest protocol: nested CV (``search`` tunes inside each training fold), repeated with
     ``repeats`` shuffles; means, the spread of the accuracy and Wilson's interval at n."""
-    runs = [metrics(y, *pooled_predictions(search, X, y, seed=100 + r)) for r in range(repeats)]
-    out = {k: float(np.mean([m[k] for m in runs])) for k in runs[0] if k not in ("n", "correct")}
-    out["n"] = int(y.size)
-    out["accuracy_std"] = float(np.std([m["accuracy"] for m in runs]))
-    out["accuracy_low"], out["accuracy_high"] = wilson_interval(round(out["accuracy"] * y.size), y.size)
-    out["repeats"] = repeats
-    return out
+    return summarise_runs(nested_runs(search, X, y, repeats), y)
+
+
+def evaluate_selected(configs: dict[str, list[dict]], y) -> dict:
+    """The honest estimate of choosing the configuration too: in each outer training fold the
+    configuration (model and feature set) with the best inner-CV score is chosen, and only its
+    predictions on that fold's test rows count. ``configs``: name -> :func:`nested_runs` output,
+    all with the same repeats (hence the same folds). Returns the metrics and, per repeat, the
+    configuration chosen in each fold."""
+    names = sorted(configs)
+    repeats = len(configs[names[0]])
+    runs, chosen = [], []
+    for r in range(repeats):
+        folds = outer_folds(y, configs[names[0]][r]["seed"])
+        y_pred = np.empty_like(y)
+        proba = np.zeros_like(configs[names[0]][r]["proba"])
+        picks = []
+        for i, (_, test) in enumerate(folds):
+            best = max(names, key=lambda n: (configs[n][r]["inner"][i], n))  # ties: a fixed order
+            y_pred[test] = configs[best][r]["y_pred"][test]
+            proba[test] = configs[best][r]["proba"][test]
+            picks.append(best)
+        runs.append({"y_pred": y_pred, "proba": proba})
+        chosen.append(picks)
+    return {**summarise_runs(runs, y), "chosen": chosen}

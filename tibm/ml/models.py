@@ -65,8 +65,9 @@ def paper_pipeline(name: str, n_features: int, n_classes: int) -> Pipeline:
 
 
 def honest_search(name: str, n_features: int, n_classes: int, inner_folds: int = 3):
-    """One of HONEST_MODELS with its hyper-parameters chosen by an inner stratified CV
-    (a GridSearchCV; the plain pipeline where the settings are fixed)."""
+    """One of HONEST_MODELS with its hyper-parameters chosen by an inner stratified CV (a
+    GridSearchCV; with one candidate where the settings are fixed, so that every model has the
+    inner-CV score that choosing among the models needs)."""
     grids = {
         "NB": (_scaled(GaussianNB()), {"model__var_smoothing": [1e-9, 1e-3, 1e-1]}),
         "SVM": (_scaled(SoftmaxSVC()), {"model__kernel": ["linear", "rbf"], "model__C": [1, 10, 100]}),
@@ -83,7 +84,5 @@ def honest_search(name: str, n_features: int, n_classes: int, inner_folds: int =
     if name not in grids:
         raise ValueError(f"model {name!r}; allowed: {', '.join(HONEST_MODELS)}")
     pipe, grid = grids[name]
-    if not grid:
-        return pipe
-    return GridSearchCV(pipe, grid, cv=StratifiedKFold(inner_folds, shuffle=True, random_state=SEED),
+    return GridSearchCV(pipe, grid or [{}], cv=StratifiedKFold(inner_folds, shuffle=True, random_state=SEED),
                         scoring="accuracy", error_score="raise")

@@ -2,11 +2,13 @@
 
 ``run_ml(datasets, out)`` writes into ``out``:
 
-* ``table2.md`` / ``table2.csv``: the paper's protocol on the paper's inputs (L, Kb, G), per model
-  and filament, beside the paper's numbers; KNN as the paper reports it (the best of k = 1, 2, 3
-  on the test folds) and each k;
-* ``honest.md`` / ``honest.csv``: nested, repeated CV for every model and feature set
-  (raw, log phi, raw + log phi), with Wilson intervals, balanced accuracy and macro F1;
+* ``table2.md`` / ``table2.csv``: the paper's protocol on the paper's inputs (L, Kb, G), one
+  table per filament with the models as rows, ours beside the paper's numbers; KNN as the paper
+  reports it (the best of k = 1, 2, 3 on the test folds);
+* ``honest.md`` / ``honest.csv``: the honest estimate (the model and feature set chosen inside
+  each outer training fold too, :func:`tibm.ml.evaluate.evaluate_selected`) and, beside it,
+  nested, repeated CV for every model and feature set (raw, log phi, raw + log phi), with
+  Wilson intervals, balanced accuracy and macro F1;
 * ``accuracy.png`` (Fig. 19), ``confusion_F1.png`` and ``confusion_F2.png`` (Figs. 20-21, the
   paper's KNN);
 * ``model.joblib``: per filament the best model of the honest evaluation, refitted on all rows,
@@ -31,7 +33,7 @@ import numpy as np  # noqa: E402
 
 from ..analysis.orbits import CLASSES  # noqa: E402
 from .data import FEATURE_SETS, Dataset  # noqa: E402
-from .evaluate import evaluate_nested, evaluate_paper  # noqa: E402
+from .evaluate import evaluate_paper, evaluate_selected, nested_runs, summarise_runs  # noqa: E402
 from .models import HONEST_MODELS, PAPER_MODELS, honest_search, paper_pipeline  # noqa: E402
 
 METRICS = ("accuracy", "precision", "recall", "f1", "roc_area")
@@ -60,10 +62,9 @@ def _paper_rows(data: Dataset) -> dict:
             "classes": [CLASSES[c] for c in data.present]}
 
 
-def _honest_row(data: Dataset, kind: str, name: str, repeats: int) -> dict:
+def _honest_runs(data: Dataset, kind: str, name: str, repeats: int) -> tuple[str, str, str, list[dict]]:
     X = data.features(kind)
-    m = evaluate_nested(honest_search(name, X.shape[1], data.present.size), X, data.y, repeats)
-    return {"filament": data.filament, "features": kind, "model": name, **m}
+    return data.filament, kind, name, nested_runs(honest_search(name, X.shape[1], data.present.size), X, data.y, repeats)
 
 
 def _fmt(v) -> str:
@@ -84,23 +85,19 @@ def _csv(header: list[str], rows: list[list]) -> str:
     return buf.getvalue()
 
 
-def table2(paper: dict[str, dict]) -> tuple[list[str], list[list]]:
-    """Table 2: rows metric, columns model x filament, ours beside the paper's."""
-    fils = sorted(paper)
-    header = ["metric"] + [f"{m} {f} ({src})" for m in TABLE2_MODELS for f in fils for src in ("ours", "paper")]
+def table2(paper_f: dict, filaments: list[str]) -> tuple[list[str], list[list]]:
+    """Table 2 for one dataset: rows the models, columns the metrics, each cell ours with the
+    paper's value for ``filaments`` in brackets (both of the paper's where F1 and F2 are one)."""
+    header = ["model"] + [m.replace("_", " ") for m in METRICS] + ["balanced accuracy", "accuracy 95 % interval"]
     rows = []
-    for i, metric in enumerate(METRICS):
-        row = [metric.replace("_", " ")]
-        for m in TABLE2_MODELS:
-            for f in fils:
-                row.append(paper[f]["rows"][m][metric])
-                row.append(PAPER_TABLE2[m].get(f, (None,) * 5)[i] if f in PAPER_TABLE2[m] else "")
-        rows.append(row)
-    rows.append(["balanced accuracy"] + [x for m in TABLE2_MODELS for f in fils
-                                         for x in (paper[f]["rows"][m]["balanced_accuracy"], "")])
-    rows.append(["accuracy 95 % interval"] + [x for m in TABLE2_MODELS for f in fils
-                                              for x in (f"[{paper[f]['rows'][m]['accuracy_low']:.2f}, "
-                                                        f"{paper[f]['rows'][m]['accuracy_high']:.2f}]", "")])
+    for m in TABLE2_MODELS:
+        r = paper_f["rows"][m]
+        name = m + (f" ({r['chosen'].split()[-1]})" if m == "KNN" else "")
+        cells = []
+        for i, metric in enumerate(METRICS):
+            ref = " / ".join(f"{PAPER_TABLE2[m][f][i]:.3f}" for f in filaments if f in PAPER_TABLE2[m])
+            cells.append(f"{r[metric]:.3f} ({ref})" if ref else f"{r[metric]:.3f}")
+        rows.append([name, *cells, r["balanced_accuracy"], f"[{r['accuracy_low']:.2f}, {r['accuracy_high']:.2f}]"])
     return header, rows
 
 
@@ -166,21 +163,45 @@ def fit_best(data: Dataset, honest: list[dict]) -> dict:
             "classes": [CLASSES[c] for c in fitted.classes_]}
 
 
-def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1) -> dict:
-    """Everything in the module docstring; returns results.json's content."""
+def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
+           same: dict[str, list[str]] | None = None) -> dict:
+    """Everything in the module docstring; returns results.json's content.
+
+    ``same``: dataset name -> the filaments it stands for (default: itself), for datasets that
+    are one for several filaments (F1 and F2 of a symmetric set-up): the paper's numbers of all
+    of them are quoted beside it."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    same = same or {f: [f] for f in datasets}
     start = time.perf_counter()
     paper = {f: _paper_rows(d) for f, d in datasets.items()}
     tasks = [(d, kind, name) for d in datasets.values() for kind in FEATURE_SETS for name in HONEST_MODELS]
-    honest = joblib.Parallel(n_jobs=jobs)(joblib.delayed(_honest_row)(d, k, n, repeats) for d, k, n in tasks)
-    header, rows = table2(paper)
-    (out / "table2.md").write_text(_table(header, rows))
-    (out / "table2.csv").write_text(_csv(header, rows))
+    fits = joblib.Parallel(n_jobs=jobs)(joblib.delayed(_honest_runs)(d, k, n, repeats) for d, k, n in tasks)
+    honest = [{"filament": f, "features": k, "model": n, **summarise_runs(runs, datasets[f].y)} for f, k, n, runs in fits]
+    selected = {}
+    for f, d in datasets.items():
+        sel = evaluate_selected({f"{n} on {k}": runs for g, k, n, runs in fits if g == f}, d.y)
+        picks = [p for rep in sel.pop("chosen") for p in rep]
+        sel["chosen"] = {c: picks.count(c) for c in sorted(set(picks), key=lambda c: (-picks.count(c), c))}
+        selected[f] = sel
+    md, csv_rows = [], []
+    for f in sorted(paper):
+        header, rows = table2(paper[f], same[f])
+        md.append(f"{' = '.join(same[f])} (paper: {' / '.join(same[f])} in brackets)\n\n" + _table(header, rows))
+        csv_rows += [[" = ".join(same[f]), *r] for r in rows]
+    (out / "table2.md").write_text("\n".join(md))
+    (out / "table2.csv").write_text(_csv(["filament", *header], csv_rows))
     hcols = ["filament", "features", "model", "accuracy", "accuracy_low", "accuracy_high", "accuracy_std",
              "precision", "recall", "f1", "roc_area", "balanced_accuracy", "macro_f1"]
-    hrows = [[r[c] for c in hcols] for r in honest]
-    (out / "honest.md").write_text(_table(hcols, hrows))
+    scols = ["filament", "accuracy", "accuracy_low", "accuracy_high", "accuracy_std", "balanced_accuracy", "macro_f1",
+             "chosen in the outer folds (of 10 x repeats)"]
+    srows = [[" = ".join(same[f]), *(selected[f][c] for c in scols[1:-1]),
+              ", ".join(f"{c} {n}" for c, n in selected[f]["chosen"].items())] for f in sorted(selected)]
+    hrows = [[" = ".join(same[r["filament"]]), *(r[c] for c in hcols[1:])] for r in honest]
+    (out / "honest.md").write_text(
+        "Model and feature set chosen inside each outer training fold (the estimate to quote):\n\n"
+        + _table(scols, srows) + "\nEach configuration on its own (the best of these is optimistic: "
+        "it was picked on the same folds):\n\n" + _table(hcols, hrows))
     (out / "honest.csv").write_text(_csv(hcols, hrows))
     figures = [accuracy_figure(paper, out / "accuracy.png")]
     figures += [confusion_figure(paper[f], f, out / f"confusion_{f}.png") for f in sorted(paper)]
@@ -189,7 +210,8 @@ def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1) 
     results = {"samples": {f: int(d.y.size) for f, d in datasets.items()},
                "class_counts": {f: {CLASSES[c]: int(n) for c, n in zip(*np.unique(d.y, return_counts=True))}
                                 for f, d in datasets.items()},
-               "paper_protocol": paper, "honest": honest, "repeats": repeats,
+               "paper_protocol": paper, "honest": honest, "selected": selected, "repeats": repeats,
+               "stands_for": same,
                "saved_models": {f: {k: v for k, v in m.items() if k != "estimator"} for f, m in models.items()},
                "wall_s": time.perf_counter() - start}
     (out / "results.json").write_text(json.dumps(results, indent=2, default=str) + "\n")

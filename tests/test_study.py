@@ -1,0 +1,84 @@
+"""The study report rebuilt from a sweep folder's committed files alone (dataset.csv, series.h5)."""
+
+import csv
+import re
+
+import numpy as np
+
+from tibm.analysis.archive import ARCHIVED_SERIES, read_archive, write_archive
+from tibm.analysis.run import analyze_filament, filament_series
+from tibm.cli import main
+
+PICKED = [(0.1, 32, 0.05), (0.2, 32, 0.05)]  # two of Figs. 9-10's three lengths; L = 0.3 left out
+
+
+def rod(L, G, t):
+    """A rigid rod turning as a material line from -5 deg (theta' = -G sin^2 theta)."""
+    theta = np.arctan2(1.0, 1.0 / np.tan(np.radians(-5.0)) + G * t)  # cot theta = cot theta0 + G t
+    s = np.linspace(-L / 2, L / 2, 20)
+    return np.stack([np.cos(theta)[:, None] * s, np.sin(theta)[:, None] * s], axis=-1)
+
+
+def symmetric_sweep(folder):
+    """dataset.csv (F1 = F2) and series.h5 for PICKED plus a grid of other finished cases."""
+    t = np.linspace(0.0, 3.0, 301)
+    rows, entries = [], {}
+    cases = PICKED + [(L, G, kb) for L in (0.1, 0.2, 0.3) for G in (8, 16) for kb in (1e-3, 0.1)]
+    for i, (L, G, Kb) in enumerate(cases):
+        X = rod(L, G, t)
+        a = analyze_filament(t, X, shear_rate=G, mu=10.0, length=L, bending=Kb)
+        cid = f"case{i:02d}"
+        phi = 10 * G * L**3 / Kb
+        label = "rigid" if phi < 20 else "c-shape" if phi < 500 else "complex"  # the ML stage's labels
+        for f in ("F1", "F2"):
+            rows.append([cid, "finished", f, L, Kb, G, 10, phi, 1e4, label,
+                         a["tumbles"]["count"], a["orbit"]["evidence"]["peak_turning_deg"], 0.001])
+        s = filament_series(t, X)
+        series = [{k: s[k] for k in ARCHIVED_SERIES}] * 2
+        entries[cid] = (t, series, {"scene": cid, "filaments": [{"name": "F1", **a}, {"name": "F2", **a}]})
+    with open(folder / "dataset.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["case_id", "status", "filament", "L", "Kb", "G", "mu", "phi", "Ks", "orbit_class", "tumbles",
+                    "peak_turning_deg", "link_spread"])
+        w.writerows(rows)
+    write_archive(folder / "series.h5", entries)
+    return entries
+
+
+def test_archive_round_trip(tmp_path):
+    entries = symmetric_sweep(tmp_path)
+    back = read_archive(tmp_path / "series.h5")
+    assert sorted(back) == sorted(entries)
+    t, series, analysis = back["case00"]
+    np.testing.assert_allclose(series[0]["alpha_deg"], entries["case00"][1][0]["alpha_deg"], rtol=1e-6)
+    assert series[0]["alpha_deg"].dtype == np.float32 and analysis == entries["case00"][2] | analysis
+
+
+def test_study_report_from_committed_files_only(tmp_path, capsys):
+    sweep = tmp_path / "sweep"
+    sweep.mkdir()
+    symmetric_sweep(sweep)
+    assert not (sweep / "cases").exists()
+    assert main(["study", str(sweep), "--repeats", "1"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("[tibm study]") >= 10  # a progress line per stage
+    report = (sweep / "report/report.md").read_text()
+    # symmetric: said once, shown once
+    assert "F1 and F2 have identical results in all 14 cases" in report
+    assert "angle_F2.png" not in report and "class_map_F2.png" not in report
+    assert "| F1 = F2 | " in report
+    # Figs. 9-10: the two archived lengths drawn from series.h5, the missing one said to be missing
+    section = report.split("## Inclination against time, G = 32")[1].split("\n## ")[0]
+    assert "![angle F1 = F2](fig09_10/angle_F1.png)" in section
+    assert (sweep / "report/fig09_10/angle_F1.png").stat().st_size > 5000
+    assert "Not in this sweep (no finished case): L = 0.3, G = 32, Kb = 0.05." in section
+    table = [line for line in section.splitlines() if line.startswith("| 0.")]
+    assert [line.split(" | ")[0] for line in table] == ["| 0.1", "| 0.2"]  # the table lists only what exists
+    # no section says a case is missing that its own table lists
+    for sec in report.split("\n## ")[1:]:
+        missing = re.findall(r"L = ([\d.]+), G = (\d+), Kb = ([\d.e-]+)", sec.split("\n|")[0])
+        listed = {tuple(line.split(" | ")[:3]) for line in sec.splitlines() if line.startswith("| 0.")}
+        assert not {(f"| {a}", b, c) for a, b, c in missing} & listed, sec[:80]
+    # plurals and the honest headline
+    assert not re.search(r"\b1 (cases|tumbles|repeats)\b", report)
+    assert "Model and feature set chosen inside each outer training fold" in report
