@@ -79,6 +79,10 @@ def test_study_report_from_committed_files_only(tmp_path, capsys):
         missing = re.findall(r"L = ([\d.]+), G = (\d+), Kb = ([\d.e-]+)", sec.split("\n|")[0])
         listed = {tuple(line.split(" | ")[:3]) for line in sec.splitlines() if line.startswith("| 0.")}
         assert not {(f"| {a}", b, c) for a, b, c in missing} & listed, sec[:80]
+    # the paper comparison: Jeffery aspect ratios for its counts (4 half turns at G = 32 in t = 2: r_e = 4.89)
+    against = report.split("## Against the paper")[1].split("\n## ")[0]
+    assert "| 0.1 | 32 | 0.05 |" in against and "| 4 | 4.89 | 2.06 |" in against
+    assert "| 0.3 | 32 | 0.05 | not in this sweep |" in against
     # plurals and the honest headline
     assert not re.search(r"\b1 (cases|tumbles|repeats)\b", report)
     assert "Model and feature set chosen inside each outer training fold" in report

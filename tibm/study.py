@@ -241,6 +241,9 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
               "t = 2, and 4, 2, 1 for G = 32, 16, 8 at L = 0.1 (Kb = 0.025); our tumbles are half turns "
               "(passages through the vertical) over t = 3.\n")
 
+    _progress("against the paper")
+    md.append(paper_comparison(finished, archive, shown, name))
+
     md.append("\n## Predicting the orbit class (Table 2, Figs. 19-21)\n\n")
     from .ml.data import DatasetError, load_dataset
     from .ml.report import run_ml
@@ -272,6 +275,83 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
     report.write_text("".join(md))
     _progress(f"wrote {report}")
     return report
+
+
+# the paper's rotation counts over t = 2 (Figs. 9-12, F1): (L, G, Kb) -> count
+PAPER_ROTATIONS = {(0.1, 32, 0.05): 4, (0.2, 32, 0.05): 2, (0.3, 32, 0.05): 1,
+                   (0.1, 32, 0.025): 4, (0.1, 16, 0.025): 2, (0.1, 8, 0.025): 1}
+PAPER_SPAN = 2.0
+# the paper's Fig. 2 cases: (L, G, Kb) -> its class
+PAPER_FIG2 = {(0.3, 8, 0.5): "rigid", (0.3, 16, 0.5): "springy", (0.3, 16, 0.01): "c-shape / s-shape / complex"}
+# linear stability of a straight inextensible line held at -45 deg in unbounded 2-D Stokes shear:
+# the first (C) mode is unstable above phi = 10.6, the second (S) above 46.8 (README, "Orbit class")
+LINEAR_PHI_C, LINEAR_PHI_S = 10.6, 46.8
+BUCKLED = ("c-shape", "s-shape", "complex")
+
+
+def jeffery_aspect_ratio(shear_rate: float, half_turns: float, span: float) -> float:
+    """The Jeffery aspect ratio r_e >= 1 whose orbit makes ``half_turns`` half turns in ``span``
+    (half period pi (r + 1/r) / G); nan where no Jeffery orbit is that fast (r + 1/r < 2)."""
+    q = abs(shear_rate) * span / (np.pi * half_turns)  # r + 1/r
+    return float((q + np.sqrt(q * q - 4.0)) / 2.0) if q >= 2.0 else float("nan")
+
+
+def _fmt_r(r: float) -> str:
+    return "none (faster than any Jeffery orbit)" if np.isnan(r) else f"{r:.2f}"
+
+
+def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name: dict) -> str:
+    """The paper's tumbling counts, buckling onset and class map against ours (markdown)."""
+    f0 = shown[0]
+    rows = {(r["L"], r["G"], r["Kb"]): r for r in finished if r["filament"] == f0}
+    md = ["\n## Against the paper\n\n",
+          f"Tumbling ({name[f0]}; Figs. 9-12). The paper counts rotations over t = {PAPER_SPAN:g} without saying "
+          "whether a rotation is a half turn (the filament's direction reversed, our tumble) or a full one. A rigid "
+          "rod's Jeffery orbit makes a half turn every pi (r_e + 1/r_e) / G; the last two columns give the aspect "
+          "ratio r_e a Jeffery orbit needs to make the paper's count either way, beside the r_e fitted to our run "
+          "(near-rigid classes only).\n\n",
+          f"| L | G | Kb | our class | our tumbles by t = {PAPER_SPAN:g} | over the run | our fitted r_e | paper's count "
+          "| r_e for the paper's count as half turns | as full turns |\n|---|---|---|---|---|---|---|---|---|---|\n"]
+    for (L, G, Kb), n in PAPER_ROTATIONS.items():
+        r = next((v for k, v in rows.items() if np.allclose(k, (L, G, Kb))), None)
+        if r is None:
+            md.append(f"| {L:g} | {G:g} | {Kb:g} | not in this sweep | | | | {n} | "
+                      f"{_fmt_r(jeffery_aspect_ratio(G, n, PAPER_SPAN))} | {_fmt_r(jeffery_aspect_ratio(G, 2 * n, PAPER_SPAN))} |\n")
+            continue
+        entry = archive.get(r["case_id"])
+        a = next((f for f in entry[2]["filaments"] if f["name"] == f0), None) if entry else None
+        by_span = sum(1 for t in a["tumbles"]["times"] if t <= PAPER_SPAN) if a else "not archived"
+        fit = f"{a['jeffery']['aspect_ratio']:.2f}" if a and a.get("jeffery") else "-"
+        md.append(f"| {L:g} | {G:g} | {Kb:g} | {r['orbit_class']} | {by_span} | {r['tumbles']} | {fit} | {n} | "
+                  f"{_fmt_r(jeffery_aspect_ratio(G, n, PAPER_SPAN))} | {_fmt_r(jeffery_aspect_ratio(G, 2 * n, PAPER_SPAN))} |\n")
+
+    md.append("\nBuckling onset: per (G, L), the largest phi = mu G L^3 / Kb whose filament stays unbuckled (rigid or "
+              "springy) and the smallest that buckles (c-shape, s-shape or complex). For comparison: the paper's "
+              "Fig. 2 cases, " + "; ".join(f"L = {L:g}, G = {G:g}, Kb = {Kb:g} (phi = {10 * G * L**3 / Kb:.3g}): {c}"
+                                           for (L, G, Kb), c in PAPER_FIG2.items())
+              + f"; and a linear estimate, the first shape mode of a straight line held at -45 deg in unbounded 2-D "
+              f"Stokes shear unstable above phi = {LINEAR_PHI_C:g} (C) and {LINEAR_PHI_S:g} (S).\n\n"
+              "| G | L | unbuckled up to phi | buckled from phi | buckled cases (of the Kb values) |\n|---|---|---|---|---|\n")
+    Gs, Ls = sorted({k[1] for k in rows}), sorted({k[0] for k in rows})
+    for G in Gs:
+        for L in Ls:
+            sub = [v for k, v in rows.items() if k[1] == G and k[0] == L]
+            flat = [v["phi"] for v in sub if v["orbit_class"] not in BUCKLED]
+            bent = [v["phi"] for v in sub if v["orbit_class"] in BUCKLED]
+            md.append(f"| {G:g} | {L:g} | {max(flat):.3g} | " if flat else f"| {G:g} | {L:g} | - | ")
+            md.append(f"{min(bent):.3g} | {len(bent)} of {len(sub)} |\n" if bent else f"- | 0 of {len(sub)} |\n")
+
+    md.append("\nClass map by the paper's sub-groups (its Figs. 3-4 are read in nine blocks of shear rate and length; "
+              "its text: the low-shear, short block is dominated by rigid orbits and the high-shear, long block by "
+              "complex ones). Ours, the classes of each block over its Kb values:\n\n"
+              "| G | L | " + " | ".join(CLASSES) + " | most common |\n|---|---|" + "---|" * (len(CLASSES) + 1) + "\n")
+    for G in Gs:
+        for L in Ls:
+            sub = [v["orbit_class"] for k, v in rows.items() if k[1] == G and k[0] == L]
+            counts = [sub.count(c) for c in CLASSES]
+            md.append(f"| {G:g} | {L:g} | " + " | ".join(str(c) for c in counts)
+                      + f" | {CLASSES[int(np.argmax(counts))]} |\n")
+    return "".join(md)
 
 
 def _discussion(res: dict, name: dict, finished: list[dict], shown: list[str]) -> str:
