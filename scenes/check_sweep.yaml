@@ -20,7 +20,4 @@ tiers:
               output.field_interval: 0, render: off}
   full_ref: {domain.nx: 512, domain.ny: 128, time.dt: 2.5e-5, output.interval: 0.01,
              output.field_interval: 0, render: off}
-  # the quick tier's grid at the paper's dt = 1e-5 (300,000 steps a case)
-  fine_dt: {domain.nx: 256, domain.ny: 64, time.dt: 1.0e-5, output.interval: 0.01,
-            output.field_interval: 0, render: off}
 tier: full

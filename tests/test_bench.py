@@ -26,3 +26,33 @@ def test_bench_smoke(tmp_path):
     assert len(report["stability"]["rows"]) == 12 and (tmp_path / "stability_map.png").exists()
     text = (tmp_path / "bench.md").read_text()
     assert "Time per step" in text and "One case, whole" in text
+
+
+def test_agreement_and_change_tables_from_datasets(tmp_path):
+    """Cases matched by (L, G, Kb) across two datasets; differences listed, classes counted."""
+    import csv
+
+    from tibm.bench import bench_agreement, bench_changes, render_markdown
+
+    def dataset(name, rows):
+        path = tmp_path / f"{name}.csv"
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["case_id", "status", "filament", "L", "Kb", "G", "orbit_class", "tumbles"])
+            for i, (L, cls, n) in enumerate(rows):
+                for f in ("F1", "F2"):
+                    w.writerow([f"{name}{i}", "finished", f, L, 0.01, 16, cls, n])
+        return str(path)
+
+    before = dataset("before", [(0.1, "rigid", 1), (0.2, "springy", 1), (0.3, "complex", 2)])
+    after = dataset("after", [(0.1, "rigid", 1), (0.2, "c-shape", 1), (0.3, "complex", 1)])
+    agree = bench_agreement((("after against before", after, (before,)),))[0]
+    assert (agree["cases"], agree["class_agree"], agree["tumbles_agree"]) == (3, 2, 2)
+    change = bench_changes((("tier", before, after),))[0]
+    assert (change["class_changed"], change["tumbles_changed"]) == (1, 1)
+    assert [(d["L"], d["before"], d["after"]) for d in change["changed"]] == [
+        (0.2, ("springy", 1), ("c-shape", 1)), (0.3, ("complex", 2), ("complex", 1))]
+    assert change["before"]["springy"] == 1 and change["after"]["springy"] == 0 and change["after"]["c-shape"] == 1
+    md = render_markdown({"machine": "m", "arch": "cpu", "precision": "f64",
+                          "agreement": {"date": "d", "rows": [agree], "changes": [change]}})
+    assert "| tier | 3 | 1 | 1 | 1 -> 1 | 1 -> 0 | 0 -> 1 | 0 -> 0 | 1 -> 1 |" in md

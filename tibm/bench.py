@@ -27,9 +27,11 @@ Sections (all by default; ``--only`` picks some):
   (L = 0.1, G = 32, Kb = 1) at 512x128: F1's points against the implicit scheme at
   dt = 1.25e-5, and the wall time per simulated time unit (long: not in the default sections).
 * ``render``: live rendering's share of the wall time at the default render settings.
-* ``agreement``: the orbit class and tumble count of the quick tier (256x64, dt = 4e-4) against
-  512x128 and against dt = 1e-5, from the sweeps' dataset.csv files (``scenes/check_sweep.yaml``
-  runs the finer settings; not in the default sections, the sweeps take hours).
+* ``agreement``: the orbit class and tumble count of each sweep tier against its dt / 4 and of
+  the quick tier against the full tier, and what the converged step changed against the sweeps
+  made with the damped step and the cosine kernel, from the sweeps' dataset.csv files
+  (``scenes/check_sweep.yaml`` runs the finer settings; not in the default sections, the sweeps
+  take hours).
 * ``hard``: every scene of ``scenes/hard/`` run to its t_end (status, length change, wall time).
 * ``stability``: the largest stable dt of a ladder, default (implicit) scheme and explicit
   forces, for (L, G, Kb) cases at a grid (``--stability-grid``; ``--stability-cases all``
@@ -432,19 +434,22 @@ def bench_render(arch, out: Path) -> list[dict]:
 
 # ------------------------------------------------------------------------ agreement
 
-# (label, the fast settings' dataset, the datasets of the finer settings[, the least L]), from the sweeps in
+# (label, the fast settings' dataset, the datasets of the finer settings), from the sweeps in
 # scenes/paper_sweep.yaml and scenes/check_sweep.yaml (same case folders for the same case)
 AGREEMENT = (
-    ("256x64 against 512x128 (dt 4e-4 and 1e-4)", "renders/sweep/paper-quick/dataset.csv",
-     ("renders/sweep/check-full/dataset.csv", "renders/sweep/paper-full/dataset.csv")),
-    ("dt = 4e-4 against dt = 1e-5 (256x64)", "renders/sweep/paper-quick/dataset.csv",
-     ("renders/sweep/check-fine_dt/dataset.csv",)),
-    # the same without L = 0.1, whose points (0.13 h apart) carry noise at small dt (README)
-    ("dt = 4e-4 against dt = 1e-5 (256x64), L >= 0.2", "renders/sweep/paper-quick/dataset.csv",
-     ("renders/sweep/check-fine_dt/dataset.csv",), 0.2),
-    # the same settings: the quick tier as run before the fused Fourier-space stage and with it
-    ("quick tier, before against after the fused stage", "renders/sweep/paper-quick/dataset.csv",
-     ("renders/sweep/check-quick/dataset.csv",)),
+    ("quick tier: dt = 4e-4 against dt / 4 (256x64)", "renders/sweep/check-quick/dataset.csv",
+     ("renders/sweep/check-quick_ref/dataset.csv",)),
+    ("full tier: dt = 1e-4 against dt / 4 (512x128)", "renders/sweep/check-full/dataset.csv",
+     ("renders/sweep/check-full_ref/dataset.csv",)),
+    ("quick tier against full tier", "renders/sweep/paper-quick/dataset.csv",
+     ("renders/sweep/paper-full/dataset.csv",)),
+)
+# (label, the dataset before, the dataset after): what the converged step and the peskin4 kernel
+# changed against the sweeps made with ib.coupling: damped and ib.delta: cosine4 (kept in the
+# *-damped folders)
+CHANGES = (
+    ("quick tier", "renders/sweep/paper-quick-damped/dataset.csv", "renders/sweep/paper-quick/dataset.csv"),
+    ("full tier", "renders/sweep/paper-full-damped/dataset.csv", "renders/sweep/paper-full/dataset.csv"),
 )
 
 
@@ -467,10 +472,12 @@ def _finished_rows(paths) -> dict:
 def bench_agreement(pairs=AGREEMENT) -> list[dict]:
     """Orbit class and tumble count of the fast settings against finer ones, case by case (F1)."""
     rows = []
-    for label, fast_path, ref_paths, *least_length in pairs:
+    for label, fast_path, ref_paths in pairs:
         fast, ref = _finished_rows([fast_path]), _finished_rows(ref_paths)
-        L_min = least_length[0] if least_length else 0.0
-        keys = sorted(k for k in ref if k in fast and k[3] == "F1" and k[0] >= L_min)  # F2 = F1 (README)
+        keys = sorted(k for k in ref if k in fast and k[3] == "F1")  # F2 = F1 (README)
+        if not keys:
+            print(f"    {label}: no cases in both (run the sweeps first)", flush=True)
+            continue
         differ = [{"L": k[0], "G": k[1], "Kb": k[2], "fast": fast[k], "fine": ref[k]}
                   for k in keys if fast[k] != ref[k]]
         rows.append({"comparison": label, "cases": len(keys),
@@ -478,6 +485,30 @@ def bench_agreement(pairs=AGREEMENT) -> list[dict]:
                      "tumbles_agree": sum(fast[k][1] == ref[k][1] for k in keys), "differ": differ})
         print(f"    {label}: {len(keys)} cases, class {rows[-1]['class_agree']}, tumbles {rows[-1]['tumbles_agree']}",
               flush=True)
+    return rows
+
+
+def bench_changes(pairs=CHANGES) -> list[dict]:
+    """Per tier, the cases (F1) whose class or tumble count changed between two datasets of the same
+    cases, and the number of cases of each class before and after."""
+    from .analysis.orbits import CLASSES
+
+    rows = []
+    for label, before_path, after_path in pairs:
+        before, after = _finished_rows([before_path]), _finished_rows([after_path])
+        keys = sorted(k for k in after if k in before and k[3] == "F1")
+        if not keys:
+            print(f"    {label}: no cases in both (run the sweeps first)", flush=True)
+            continue
+        changed = [{"L": k[0], "G": k[1], "Kb": k[2], "before": before[k], "after": after[k]}
+                   for k in keys if before[k] != after[k]]
+        rows.append({"tier": label, "cases": len(keys), "changed": changed,
+                     "class_changed": sum(before[k][0] != after[k][0] for k in keys),
+                     "tumbles_changed": sum(before[k][1] != after[k][1] for k in keys),
+                     "before": {c: sum(before[k][0] == c for k in keys) for c in CLASSES},
+                     "after": {c: sum(after[k][0] == c for k in keys) for c in CLASSES}})
+        print(f"    {label}: {len(keys)} cases, class changed in {rows[-1]['class_changed']}, "
+              f"tumbles in {rows[-1]['tumbles_changed']}", flush=True)
     return rows
 
 
@@ -715,14 +746,28 @@ def render_markdown(report: dict) -> str:
                       f"{100 * r['max_length_change']:.3g} % | {r['wall_s']:.0f} |" for r in sec["rows"]])
     if "agreement" in report:
         sec = report["agreement"]
-        md += _table(f"Accuracy of the fast settings ({sec['date']})",
-                     "Orbit class and tumble count of F1 (F2 is the same in every case) in the quick tier "
-                     "(256x64, dt = 4e-4) against finer runs of the same cases (t = 3).",
+        md += _table(f"Accuracy of the sweep tiers ({sec['date']})",
+                     "Orbit class and tumble count of F1 (F2 is the same in every case) against finer runs of the same "
+                     "cases (t = 3), from the sweeps' dataset.csv.",
                      ["comparison", "cases", "class agrees", "tumbles agree", "cases that differ (L, G, Kb: fast / fine)"],
                      [f"| {r['comparison']} | {r['cases']} | {r['class_agree']} | {r['tumbles_agree']} | "
                       + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}: {d['fast'][0]} {d['fast'][1]} / "
                                    f"{d['fine'][0]} {d['fine'][1]}" for d in r["differ"]) or "none") + " |"
                       for r in sec["rows"]])
+        if sec.get("changes"):
+            from .analysis.orbits import CLASSES
+
+            md += _table("What the converged step changed",
+                         "F1's class and tumble count with the defaults (implicit coupling, peskin4) against the "
+                         "same cases made with `ib.coupling: damped` and `ib.delta: cosine4`; classes counted "
+                         "before -> after.",
+                         ["tier", "cases", "class changed", "tumbles changed",
+                          *CLASSES, "changed cases (L, G, Kb: before / after)"],
+                         [f"| {r['tier']} | {r['cases']} | {r['class_changed']} | {r['tumbles_changed']} | "
+                          + " | ".join(f"{r['before'][c]} -> {r['after'][c]}" for c in CLASSES) + " | "
+                          + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}: {d['before'][0]} {d['before'][1]} / "
+                                       f"{d['after'][0]} {d['after'][1]}" for d in r["changed"]) or "none") + " |"
+                          for r in sec["changes"]])
     if "stability" in report:
         sec = report["stability"]
         md += [f"## Stability map at {sec['grid']} ({sec['date']})\n",
@@ -835,7 +880,7 @@ def main(argv: list[str] | None = None) -> int:
     if "render" in sections:
         report["render"] = {"date": date, "rows": bench_render(arch, args.out)}
     if "agreement" in sections:
-        report["agreement"] = {"date": date, "rows": bench_agreement()}
+        report["agreement"] = {"date": date, "rows": bench_agreement(), "changes": bench_changes()}
     if "hard" in sections:
         report["hard"] = {"date": date, "rows": bench_hard(args.hard_dir, args.out)}
     if "stability" in sections:
