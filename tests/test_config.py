@@ -131,3 +131,14 @@ def test_stretching_auto_resolves_from_the_tension_scale(tmp_path):
         load_scene(write(tmp_path, GOOD), ["flow.shear_rate=32", "filaments.0.length=0.3"]))
     with pytest.raises(SceneError, match="filaments.0.stretching"):
         load_scene(write(tmp_path, GOOD), ["filaments.0.stretching=-1"])
+
+
+@pytest.mark.parametrize("grid, length, expected", [((512, 128), 0.1, 53), ((256, 64), 0.1, 27), ((256, 64), 0.3, 78)])
+def test_points_auto_makes_links_of_at_most_half_a_cell(tmp_path, grid, length, expected):
+    s = load_scene(write(tmp_path, GOOD), [f"domain.nx={grid[0]}", f"domain.ny={grid[1]}", "filaments.0.points=auto",
+                                           f"filaments.0.length={length}"])
+    h, n = 2.0 / grid[0], s.filaments[0].points
+    assert n == expected and length / (n - 1) <= h / 2 < length / (n - 2)  # the fewest with links <= h / 2
+    assert f"points: {n}" in scene_to_yaml(s)
+    with pytest.raises(SceneError, match="filaments.0.points: got 2; input should be 'auto' or"):
+        load_scene(write(tmp_path, GOOD), ["filaments.0.points=2"])

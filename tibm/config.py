@@ -90,7 +90,9 @@ class Filament(_Section):
     center: list[float] = Field(min_length=2, max_length=2)
     length: float = Field(gt=0)
     angle: float = Field(0.0, description="degrees, counter-clockwise from the flow direction")
-    points: int = Field(100, ge=3, description="Lagrangian points (points - 1 links)")
+    points: Union[Literal["auto"], Annotated[int, Field(ge=3)]] = Field(
+        100, description="Lagrangian points (points - 1 links), or auto: links of at most half a grid cell"
+    )
     bending: float = Field(0.01, ge=0, description="Kb")
     stretching: Union[Literal["auto"], Annotated[float, Field(gt=0)]] = Field(
         "auto", description="Ks, or auto: max(1e4, mu G L / 0.005), for a length error below about 0.5 %"
@@ -120,6 +122,12 @@ AUTO_STRETCHING_STRAIN = 0.005  # target length error of auto (the bound in the 
 def auto_stretching(mu: float, shear_rate: float, length: float) -> float:
     """Ks for ``stretching: auto``: max(1e4, mu |G| L / 0.005) (see above)."""
     return max(AUTO_STRETCHING_FLOOR, mu * abs(shear_rate) * length / AUTO_STRETCHING_STRAIN)
+
+
+def auto_points(length: float, h: float) -> int:
+    """Points for ``points: auto``: the fewest whose links are at most h / 2 (the usual IB rule,
+    close enough that the fluid sees no gap between points, and no closer)."""
+    return max(3, math.ceil(2.0 * length / h - 1e-9) + 1)
 
 
 class Time(_Section):
@@ -213,6 +221,14 @@ class Scene(_Section):
     def _consistent(self):
         problems = []
         d = self.domain
+        # stretching and points: auto -> numbers, so that everything downstream (and scene.yaml)
+        # sees them; the shear comes from the walls only (a periodic y boundary has none)
+        shear = self.flow.shear_rate if self.boundary.y == "walls" else 0.0
+        resolved = [fil.model_copy(update={
+            "stretching": auto_stretching(self.fluid.mu, shear, fil.length) if fil.stretching == "auto" else fil.stretching,
+            "points": auto_points(fil.length, max(d.dx, d.dy)) if fil.points == "auto" else fil.points})
+            for fil in self.filaments]
+        object.__setattr__(self, "filaments", resolved)  # frozen model: set once, while validating
         for i, fil in enumerate(self.filaments):
             pts = fil.initial_points()
             cx, cy = fil.center
@@ -240,13 +256,6 @@ class Scene(_Section):
             problems.append(f"time.dt: got {self.time.dt}; must not exceed time.t_end = {self.time.t_end}")
         if problems:
             raise ValueError("\n".join(problems))
-        # stretching: auto -> a number, so that everything downstream (and scene.yaml) sees Ks;
-        # the shear comes from the walls only (a periodic y boundary has none)
-        shear = self.flow.shear_rate if self.boundary.y == "walls" else 0.0
-        resolved = [fil if fil.stretching != "auto" else
-                    fil.model_copy(update={"stretching": auto_stretching(self.fluid.mu, shear, fil.length)})
-                    for fil in self.filaments]
-        object.__setattr__(self, "filaments", resolved)  # frozen model: set once, while validating
         return self
 
     @property
@@ -377,7 +386,7 @@ def validate_scene(data: Any, name: str = "scene") -> Scene:
 
 def _is_union_tag(part) -> bool:
     """pydantic names Union branches in error locations, e.g. "literal['auto']", "constrained-float"."""
-    return isinstance(part, str) and ("[" in part or part in ("constrained-float", "float", "int", "str"))
+    return isinstance(part, str) and ("[" in part or part in ("constrained-float", "constrained-int", "float", "int", "str"))
 
 
 def load_scene(path: Union[str, Path], overrides: list[str] = ()) -> Scene:
