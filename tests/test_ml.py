@@ -134,18 +134,3 @@ def test_drop_rare_and_predict_without_a_model(tmp_path, capsys):
     assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16",
                  "--model", str(tmp_path / "none.joblib")]) == 2
     assert "no such model" in capsys.readouterr().err
-
-
-def test_study_report_from_a_sweep_folder(tmp_path):
-    sweep = tmp_path / "sweep"
-    sweep.mkdir()
-    write_dataset(sweep / "dataset.csv")
-    assert main(["study", str(sweep), "--repeats", "1"]) == 0
-    report = (sweep / "report/report.md").read_text()
-    for part in ("Figs. 3-4", "Table 2", "Honest evaluation", "Discussion", "class_map_F1.png", "ml/accuracy.png",
-                 "F1 and F2 have the same class in"):
-        assert part in report, part
-    # no series archived: the figures are skipped and the report says why
-    assert "Finished but without series in series.h5 (run the sweep again to archive them): L = 0.1, G = 8, Kb = 1" in report
-    assert (sweep / "report/class_map_F2.png").stat().st_size > 1000
-    assert main(["study", str(tmp_path / "nothing")]) == 2

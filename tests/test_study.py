@@ -86,3 +86,9 @@ def test_study_report_from_committed_files_only(tmp_path, capsys):
     # plurals and the honest headline
     assert not re.search(r"\b1 (cases|tumbles|repeats)\b", report)
     assert "Model and feature set chosen inside each outer training fold" in report
+
+
+def test_study_of_a_folder_without_a_dataset_exits_2(tmp_path, capsys):
+    assert main(["study", str(tmp_path / "nothing")]) == 2
+    err = capsys.readouterr().err
+    assert "no dataset.csv" in err and "Traceback" not in err
