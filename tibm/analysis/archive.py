@@ -4,11 +4,11 @@
 
 * attribute ``analysis``: the case's analysis.json, as JSON text;
 * ``time``: the output times;
-* per filament (group F1, F2, ...), float32 at the output interval: ``alpha_deg`` (inclination),
+* ``series``: float32 (filaments, ARCHIVED_SERIES, outputs): ``alpha_deg`` (inclination),
   ``theta_deg`` (orientation, unwrapped), ``total_turning_deg`` (B, the orbit-class measure) and
-  ``end_to_end`` (R / L; the deformation is 1 - R / L).
+  ``end_to_end`` (R / L; the deformation is 1 - R / L) of each filament at the output interval.
 
-About 10 kB a case with compression (the case folders' run.h5 are megabytes), so it is committed
+About 20 kB a case (the case folders' run.h5 are megabytes), so it is committed
 beside dataset.csv and ``python -m tibm study`` rebuilds every figure from it alone. The sweep
 writes it after its cases (:func:`write_archive`); a case whose folder is gone keeps its entry.
 """
@@ -45,8 +45,8 @@ def read_archive(path: Path) -> dict[str, tuple[np.ndarray, list[dict], dict]]:
     out = {}
     with h5py.File(path, "r") as f:
         for cid, g in f.items():
-            n = int(g.attrs["filaments"])
-            series = [{k: g[f"F{i + 1}/{k}"][...] for k in ARCHIVED_SERIES} for i in range(n)]
+            data = g["series"][...]
+            series = [{k: data[i, j] for j, k in enumerate(ARCHIVED_SERIES)} for i in range(data.shape[0])]
             out[cid] = (g["time"][...], series, json.loads(g.attrs["analysis"]))
     return out
 
@@ -60,12 +60,9 @@ def write_archive(path: Path, entries: dict[str, tuple[np.ndarray, list[dict], d
             t, series, analysis = entries[cid]
             g = f.create_group(cid)
             g.attrs["analysis"] = json.dumps(analysis, sort_keys=True)
-            g.attrs["filaments"] = len(series)
-            g.create_dataset("time", data=np.asarray(t, dtype=np.float64), compression="gzip", track_times=False)
-            for i, s in enumerate(series):
-                for k in ARCHIVED_SERIES:
-                    g.create_dataset(f"F{i + 1}/{k}", data=np.asarray(s[k], dtype=np.float32), compression="gzip",
-                                     shuffle=True, track_times=False)
+            g.create_dataset("time", data=np.asarray(t, dtype=np.float64), track_times=False)
+            data = np.array([[s[k] for k in ARCHIVED_SERIES] for s in series], dtype=np.float32)
+            g.create_dataset("series", data=data, compression="gzip", shuffle=True, track_times=False)
     tmp.replace(path)
 
 
