@@ -86,6 +86,11 @@ def test_study_report_from_committed_files_only(tmp_path, capsys):
     # plurals and the honest headline
     assert not re.search(r"\b1 (cases|tumbles|repeats)\b", report)
     assert "Model and feature set chosen inside each outer training fold" in report
+    # the study's model stands for both filaments, and predict says so
+    capsys.readouterr()
+    assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16",
+                 "--model", str(sweep / "report/ml/model.joblib")]) == 0
+    assert "F1 = F2: " in capsys.readouterr().out
 
 
 def test_study_of_a_folder_without_a_dataset_exits_2(tmp_path, capsys):

@@ -92,10 +92,11 @@ def predict_main(argv: list[str]) -> int:
 
     phi = args.mu * args.shear_rate * args.length**3 / args.bending
     print(f"L = {args.length:g}, Kb = {args.bending:g}, G = {args.shear_rate:g}, mu = {args.mu:g}: phi = {phi:.4g}")
+    stands_for = saved.get("stands_for", {})  # one model for filaments with identical results
     for f, m in models.items():
         X = make_features(m["features"], args.length, args.bending, args.shear_rate, args.mu)
         proba = m["estimator"].predict_proba(X)[0]
         order = sorted(zip(m["classes"], proba), key=lambda cp: -cp[1])
-        print(f"{f}: {order[0][0]}  (" + ", ".join(f"{c} {p:.2f}" for c, p in order if p > 0.005)
+        print(f"{' = '.join(stands_for.get(f, [f]))}: {order[0][0]}  (" + ", ".join(f"{c} {p:.2f}" for c, p in order if p > 0.005)
               + f"; {m['model']} on {m['features']})")
     return 0

@@ -206,7 +206,7 @@ def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
     figures = [accuracy_figure(paper, out / "accuracy.png")]
     figures += [confusion_figure(paper[f], f, out / f"confusion_{f}.png") for f in sorted(paper)]
     models = {f: fit_best(d, honest) for f, d in datasets.items()}
-    joblib.dump({"models": models, "classes": list(CLASSES)}, out / MODEL_FILE)
+    joblib.dump({"models": models, "classes": list(CLASSES), "stands_for": same}, out / MODEL_FILE)
     results = {"samples": {f: int(d.y.size) for f, d in datasets.items()},
                "class_counts": {f: {CLASSES[c]: int(n) for c, n in zip(*np.unique(d.y, return_counts=True))}
                                 for f, d in datasets.items()},
