@@ -1,5 +1,6 @@
 """Scene files: defaults, float spellings, --set overrides, and bad scenes that must exit 2."""
 
+import re
 import subprocess
 import sys
 
@@ -142,3 +143,19 @@ def test_points_auto_makes_links_of_at_most_half_a_cell(tmp_path, grid, length, 
     assert f"points: {n}" in scene_to_yaml(s)
     with pytest.raises(SceneError, match="filaments.0.points: got 2; input should be 'auto' or"):
         load_scene(write(tmp_path, GOOD), ["filaments.0.points=2"])
+
+
+def test_top_level_help_lists_every_command_and_a_misspelt_one_gets_a_suggestion(capsys):
+    from tibm.cli import SUBCOMMANDS, SUMMARIES
+
+    assert main(["--help"]) == 0
+    out = capsys.readouterr().out
+    assert set(SUMMARIES) == set(SUBCOMMANDS) | {"run"}
+    for name in SUMMARIES:
+        assert re.search(rf"^  {name} +\S", out, flags=re.M), name
+    assert main(["analyse", "renders/demo"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown command 'analyse'; did you mean 'analyze'?" in err and "Traceback" not in err
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    assert capsys.readouterr().out.startswith("usage: python -m tibm run ")

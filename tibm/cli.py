@@ -35,12 +35,42 @@ SUBCOMMANDS = {  # name: (module, function taking the remaining arguments)
     "study": (".study", "main"),
     "bench": (".bench", "main"),
 }
+SUMMARIES = {  # one line each, for python -m tibm --help
+    "run": "run a scene file (the default: python -m tibm SCENE.yaml)",
+    "render": "frames and a movie of a finished run",
+    "figures": "streamline close-ups and the shape strip of a run at chosen times",
+    "analyze": "orbit class, tumbles, spectra of runs (analysis.json, figures)",
+    "sweep": "a parametric sweep of scenes, resumable, local pool or dask",
+    "ml": "the classifiers on a sweep's dataset.csv (Table 2, honest CV, a saved model)",
+    "predict": "the orbit class a saved model predicts for L, Kb, G",
+    "study": "the paper's report from a sweep folder",
+    "bench": "benchmarks: step cost, work-precision, stability, hard cases",
+}
+
+
+def _usage() -> str:
+    width = max(map(len, SUMMARIES))
+    return ("usage: python -m tibm SCENE.yaml [--out DIR] [--set KEY=VALUE ...]\n"
+            "       python -m tibm COMMAND [ARGS]   (python -m tibm COMMAND --help for its arguments)\n\n"
+            "Immersed-boundary filaments in shear flow.\n\ncommands:\n"
+            + "".join(f"  {name:<{width}}  {line}\n" for name, line in SUMMARIES.items()))
+
+
+def _unknown_command(word: str) -> int:
+    import difflib
+
+    close = difflib.get_close_matches(word, list(SUMMARIES), n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    print(f"error: unknown command {word!r}{hint} (commands: {', '.join(SUMMARIES)}; or a scene file)",
+          file=sys.stderr)
+    return EXIT_SCENE
 
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="python -m tibm",
-        description="Run a tibm scene: immersed-boundary filaments in shear flow.",
+        prog="python -m tibm run",
+        description="Run a tibm scene: immersed-boundary filaments in shear flow (python -m tibm SCENE.yaml "
+                    "is the same).",
     )
     p.add_argument("scene", help="scene YAML file (see scenes/ and the README's scene reference)")
     p.add_argument("--out", type=Path, help="run folder (default: renders/<scene name>/)")
@@ -51,14 +81,24 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _looks_like_a_scene(word: str) -> bool:
+    """A path rather than a command: it exists, names a folder, or ends like a YAML file."""
+    return Path(word).exists() or "/" in word or word.endswith((".yaml", ".yml"))
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] and argv[0] in SUBCOMMANDS:
         module, function = SUBCOMMANDS[argv[0]]
         # imported on demand: a plain run does not load matplotlib, scikit-learn or dask
         return getattr(importlib.import_module(module, __package__), function)(argv[1:])
-    if argv[:1] == ["run"]:
+    if not argv or argv[0] in ("-h", "--help"):
+        print(_usage(), end="")
+        return EXIT_OK if argv else EXIT_SCENE
+    if argv[0] == "run":
         argv = argv[1:]
+    elif not argv[0].startswith("-") and not _looks_like_a_scene(argv[0]):
+        return _unknown_command(argv[0])
     args = _parser().parse_args(argv)
     from .config import SceneError, load_scene
 
@@ -100,5 +140,5 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[tibm] finished: {s['steps']} steps in {s['wall_time_s']:.1f} s "
               f"({s['steps_per_second']:.1f} steps/s), max div {s['max_divergence']:.2e}{lc_txt}", file=sys.stderr)
         return EXIT_OK
-    print(f"[tibm] {result.status}: {result.message}", file=sys.stderr)
+    print(f"[tibm] {result.message}", file=sys.stderr)  # it names what happened, where and what is kept
     return EXIT_DIVERGED if result.status == "diverged" else EXIT_INTERRUPTED

@@ -231,7 +231,8 @@ class ImplicitMidpoint:
                 x = x - ((dX + dF) @ gamma).reshape(x.shape)
         else:
             raise CouplingNotConverged(
-                f"ib.coupling implicit: no convergence in {self.max_iterations} iterations at step "
+                f"ib.coupling implicit: no convergence in {self.max_iterations} "
+                f"iteration{'' if self.max_iterations == 1 else 's'} at step "
                 f"{s.step_count + 1}, t = {s.t:.6g} (residual {np.max(np.abs(res)) / scale:.2e} of dt max|u|, "
                 f"ib.tolerance {self.tolerance:g}); try a smaller time.dt or raise "
                 "ib.max_iterations")

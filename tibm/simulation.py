@@ -196,8 +196,10 @@ class Simulation:
         except KeyboardInterrupt:
             status = "interrupted"
             message = f"interrupted at step {s.step_count}, t = {s.t:.6g}; run.h5 holds every output up to there"
-        except (Diverged, CouplingNotConverged) as exc:
+        except Diverged as exc:
             status, message = "diverged", str(exc)
+        except CouplingNotConverged as exc:  # stopped as a divergence: the step cannot be taken
+            status, message = "diverged", f"stopped at step {s.step_count}, t = {s.t:.6g}: {exc}"
         finally:
             _release_stop_signals()
             with _interrupts_deferred():  # a second Ctrl-C must not cut the clean-up short

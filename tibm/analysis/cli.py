@@ -66,7 +66,8 @@ def analyze_main(argv: list[str]) -> int:
             run_figures(run.time, series, analysis, run.path)
         done.append((run.time, series, analysis))
         print(f"[tibm analyze] {run.path}: " + "; ".join(
-            f"{f['name']} {f['orbit_class']}, {f['tumbles']['count']} tumbles" for f in analysis["filaments"]),
+            f"{f['name']} {f['orbit_class']}, {f['tumbles']['count']} tumble{'' if f['tumbles']['count'] == 1 else 's'}"
+            for f in analysis["filaments"]),
             file=sys.stderr)
     if len(done) > 1 and not args.no_figures:
         from .figures import combined_figures

@@ -43,7 +43,8 @@ def _mark_tumbles(ax, times, colour):
 def _title(f: dict) -> str:
     phi = f.get("phi")
     ptxt = f", phi = {phi:.3g}" if phi is not None else ""
-    return f"{f['name']}: {f['orbit_class']}, {f['tumbles']['count']} tumbles{ptxt}"
+    n = f["tumbles"]["count"]
+    return f"{f['name']}: {f['orbit_class']}, {n} tumble{'' if n == 1 else 's'}{ptxt}"
 
 
 def run_figures(t, series: list[dict], analysis: dict, out: Path) -> list[Path]:
