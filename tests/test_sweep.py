@@ -205,3 +205,16 @@ def test_a_case_worker_that_dies_fails_its_case_only_and_is_replaced(tmp_path):
     assert worker.proc is not first and json.loads((dirs[1] / "analysis.json").read_text())["filaments"]
     worker.proc.stdin.close()
     assert worker.proc.wait(timeout=60) == 0
+
+
+def test_sweep_runs_from_a_folder_that_holds_a_folder_named_tibm(tmp_path):
+    """A clone named tibm in the working directory must not shadow the package, in the sweep's
+    process or in its case workers."""
+    (tmp_path / "tibm").mkdir()
+    (tmp_path / "tibm" / "README.md").write_text("a clone\n")
+    path = sweep_file(tmp_path, grid={"flow.shear_rate": [8]})
+    done = subprocess.run([sys.executable, "-m", "tibm", "sweep", str(path), "--out", "out"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "Traceback" not in done.stderr
+    assert [r["status"] for r in read_dataset(tmp_path / "out")] == ["finished", "finished"]

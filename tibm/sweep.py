@@ -200,8 +200,22 @@ _RUNNING_LOCK = threading.Lock()
 _STOPPING = threading.Event()  # set once the sweep stops its cases: whatever they exit with, no marker
 
 
+def child_env() -> dict[str, str]:
+    """The environment of the case processes: this process's, with the folder that holds the
+    imported tibm first on PYTHONPATH, so that a child imports the same package whatever its
+    working directory holds (a folder named tibm there, e.g. a clone, would otherwise shadow an
+    installed package as a namespace package)."""
+    import tibm
+
+    root = str(Path(tibm.__file__).resolve().parent.parent)
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
+    return env
+
+
 def _run_logged(cmd: list[str], log, cwd: Path | None = None) -> int:
-    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=cwd, start_new_session=True)
+    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=cwd, start_new_session=True,
+                            env=child_env())
     with _RUNNING_LOCK:
         _RUNNING.add(proc)
     try:
@@ -304,7 +318,7 @@ class CaseWorker:
         if self.proc is None or self.proc.poll() is not None:
             cmd = [sys.executable, "-c", "import sys; from tibm.sweep import worker_loop; sys.exit(worker_loop())"]
             self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
-                                         start_new_session=True)
+                                         start_new_session=True, env=child_env())
             with _RUNNING_LOCK:
                 _RUNNING.add(self.proc)
         return self.proc
