@@ -159,3 +159,12 @@ def test_top_level_help_lists_every_command_and_a_misspelt_one_gets_a_suggestion
     with pytest.raises(SystemExit):
         main(["run", "--help"])
     assert capsys.readouterr().out.startswith("usage: python -m tibm run ")
+
+
+def test_quiet_run_prints_nothing_when_all_is_well(tmp_path, scenes_dir):
+    done = subprocess.run([sys.executable, "-m", "tibm", str(scenes_dir / "demo.yaml"), "--quiet", "--out",
+                           str(tmp_path / "run"), "--set", "time.t_end=0.004", "--set", "render=off",
+                           "--set", "domain.nx=32", "--set", "domain.ny=8"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and (tmp_path / "run" / "run.h5").exists()
+    assert done.stdout == "" and done.stderr == "", (done.stdout, done.stderr)

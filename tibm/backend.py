@@ -7,7 +7,9 @@ no-op, a call with other settings resets Taichi (all kernels and fields are rebu
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
 
 import numpy as np
 import taichi as ti
@@ -150,11 +152,13 @@ class prepared:
         self._entries[key] = (tuple(args) + tuple(flat), ctx, data, setters, prog)
 
 
-def init(arch: str = "cpu", precision: str = "f64") -> str:
+def init(arch: str = "cpu", precision: str = "f64", quiet: bool = False) -> str:
     """Initialise Taichi; returns the architecture actually used ("cpu" or "cuda").
 
     arch: "cpu", "cuda" or "auto" (CUDA when present, else CPU).
     precision: "f64" or "f32", Taichi's default float type for kernels and fields.
+    quiet: without Taichi's "Starting on arch" line (its version banner is printed on import,
+    unless ENABLE_TAICHI_HEADER_PRINT=0, which ``python -m tibm --quiet`` sets).
     """
     global _current
     if arch == "auto":
@@ -169,12 +173,13 @@ def init(arch: str = "cpu", precision: str = "f64") -> str:
             cache.cache_clear()
     _keep_freed_memory()
     fp = ti.f64 if precision == "f64" else ti.f32
-    if arch == "cpu":
-        # One thread: at these grid sizes the thread-pool synchronisation of every
-        # parallel loop costs more than the arithmetic it would share.
-        ti.init(arch=ti.cpu, default_fp=fp, cpu_max_num_threads=1, log_level=ti.WARN)
-    else:
-        ti.init(arch=ti.cuda, default_fp=fp, log_level=ti.WARN)
+    with contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext():
+        if arch == "cpu":
+            # One thread: at these grid sizes the thread-pool synchronisation of every
+            # parallel loop costs more than the arithmetic it would share.
+            ti.init(arch=ti.cpu, default_fp=fp, cpu_max_num_threads=1, log_level=ti.WARN)
+        else:
+            ti.init(arch=ti.cuda, default_fp=fp, log_level=ti.WARN)
     _current = (arch, precision)
     return arch
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from pathlib import Path
 
@@ -77,7 +78,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE",
                    help="override a scene key, e.g. --set flow.shear_rate=32 --set filaments.0.bending=0.01")
     p.add_argument("--arch", choices=("cpu", "cuda", "auto"), help="override backend.arch")
-    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--quiet", action="store_true",
+                   help="print warnings and errors only (no banner, progress or summary lines)")
     return p
 
 
@@ -100,6 +102,8 @@ def main(argv: list[str] | None = None) -> int:
     elif not argv[0].startswith("-") and not _looks_like_a_scene(argv[0]):
         return _unknown_command(argv[0])
     args = _parser().parse_args(argv)
+    if args.quiet:  # warnings and errors only: not even Taichi's banner (printed when it is imported)
+        os.environ["ENABLE_TAICHI_HEADER_PRINT"] = "0"
     from .config import SceneError, load_scene
 
     overrides = list(args.overrides)
@@ -116,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     from . import backend
 
     try:
-        arch = backend.init(scene.backend.arch, scene.backend.precision)
+        arch = backend.init(scene.backend.arch, scene.backend.precision, quiet=args.quiet)
     except backend.BackendError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_SCENE
@@ -124,8 +128,9 @@ def main(argv: list[str] | None = None) -> int:
 
     out = args.out or DEFAULT_ROOT / scene.name
     sim = Simulation(scene, arch=arch)
-    print(f"[tibm] {scene.name}: {sim.stepper.grid.nx}x{sim.stepper.grid.ny}, {len(scene.filaments)} filament(s), "
-          f"{sim.n_steps} steps of dt = {sim.dt:g} on {arch}/{scene.backend.precision} -> {out}", file=sys.stderr)
+    if not args.quiet:
+        print(f"[tibm] {scene.name}: {sim.stepper.grid.nx}x{sim.stepper.grid.ny}, {len(scene.filaments)} filament(s), "
+              f"{sim.n_steps} steps of dt = {sim.dt:g} on {arch}/{scene.backend.precision} -> {out}", file=sys.stderr)
     renderer = None
     if scene.render is not None:
         from .render.live import LiveRenderer
@@ -135,6 +140,8 @@ def main(argv: list[str] | None = None) -> int:
     result = sim.run(out, progress=not args.quiet, renderer=renderer)
     s = result.summary
     if result.status == "finished":
+        if args.quiet:
+            return EXIT_OK
         lc = s["max_length_change"]
         lc_txt = f", max length change {max(lc) * 100:.3g} %" if lc else ""
         print(f"[tibm] finished: {s['steps']} steps in {s['wall_time_s']:.1f} s "

@@ -258,7 +258,8 @@ def run_case(case_dir: str, arch: str | None = None, persistent: bool = False) -
     if done is not None:
         return {**done, "skipped": True}
     start = time.perf_counter()
-    run_args = ["run", str(case_dir / CASE_FILE), "--out", str(case_dir), "--quiet"] + (["--arch", arch] if arch else [])
+    # not --quiet: the case's log keeps the run's start, progress and end lines
+    run_args = ["run", str(case_dir / CASE_FILE), "--out", str(case_dir)] + (["--arch", arch] if arch else [])
     analyze_args = ["analyze", str(case_dir), "--no-figures"]  # figures later on request: they cost ~10 %
     if persistent:
         code, acode = CaseWorker.of_this_thread().run(case_dir / LOG_FILE, run_args, analyze_args)
