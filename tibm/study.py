@@ -168,8 +168,8 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
     name = {f: (" = ".join(fils) if symmetric else f) for f in shown}
     md = [f"# The paper's study, regenerated from `{sweep_dir.as_posix()}`\n\n",
           "Made by `python -m tibm study` from the sweep folder's dataset.csv (one row per case and filament) and "
-          "series.h5 (each finished case's analysis and its series at the output interval), both committed with "
-          "the sweep: no case folder is read, and every number and figure below is computed from those two files. "
+          "series.h5 (each finished case's analysis and its series at the output interval) alone: no case folder "
+          "is read, and every number and figure below is computed from those two files. "
           "The paper's values are quoted beside ours where it gives them.\n"]
     n_cases = len({r["case_id"] for r in rows})
     n_done = len({r["case_id"] for r in finished})
