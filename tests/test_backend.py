@@ -64,3 +64,32 @@ def test_flat_arrays_flatten_and_refuse_non_contiguous():
     assert np.array_equal(out, m.sum(axis=1))
     with pytest.raises(ValueError, match="C-contiguous"):
         row_sums(np.asfortranarray(np.ones((3, 4))), out, 4)
+
+
+def test_without_the_internals_prepared_falls_back_to_taichis_launch_with_one_warning(monkeypatch, scenes_dir):
+    """Forced fallback (as on a Taichi whose internals differ): a warning once, the same steps."""
+    from tibm.config import load_scene
+    from tibm.timestep import TwoStageIB
+
+    scene = load_scene(scenes_dir / "demo.yaml", ["domain.nx=32", "domain.ny=8", "render=off"])
+    backend.init("cpu", "f64")
+
+    def run():
+        s = TwoStageIB(scene, arch="cpu")
+        for _ in range(5):
+            s.step(1e-4)
+        return s.X.copy(), s.u.copy()
+
+    X_fast, u_fast = run()
+    backend.init("cpu", "f32")  # a reset: every kernel is built again, without prepared entries
+    backend.init("cpu", "f64")
+
+    def missing(self, *args):
+        raise AttributeError("no such internal")
+
+    monkeypatch.setattr(backend.prepared, "_prepare", missing)
+    monkeypatch.setattr(backend, "_fell_back", False)
+    with pytest.warns(RuntimeWarning, match="using Taichi's own launch") as caught:
+        X_slow, u_slow = run()
+    assert sum(issubclass(w.category, RuntimeWarning) and "own launch" in str(w.message) for w in caught) == 1
+    assert np.array_equal(X_fast, X_slow) and np.array_equal(u_fast, u_slow)

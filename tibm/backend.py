@@ -54,6 +54,20 @@ def _flat_view(a: np.ndarray) -> np.ndarray:
     return a.view(a.real.dtype) if np.iscomplexobj(a) else a
 
 
+_fell_back = False
+
+
+def _fall_back_once() -> None:
+    """Warn, once a process, that kernels launch through Taichi's own (slower) path."""
+    global _fell_back
+    if not _fell_back:
+        _fell_back = True
+        import warnings
+
+        warnings.warn(f"tibm: this Taichi ({ti.__version__}) lacks the internals of prepared kernel launches; "
+                      "using Taichi's own launch (correct, a little slower)", RuntimeWarning, stacklevel=3)
+
+
 class prepared:
     """A Taichi kernel whose launches with the same arrays skip Taichi's per-call Python work.
 
@@ -83,12 +97,16 @@ class prepared:
         # (_usable, below: False where the kernel's parameters can't be read or Taichi's
         # internals turn out not to be as expected: Taichi's own launch then)
         # template parameters are compile-time values: part of the key, not of the context
-        primal = getattr(kernel, "_primal", None)
-        from taichi.types.ndarray_type import NdarrayType
+        try:
+            primal = getattr(kernel, "_primal", None)
+            from taichi.types.ndarray_type import NdarrayType
 
-        arguments = getattr(primal, "arguments", ())
-        self._templates = tuple(i for i, a in enumerate(arguments) if isinstance(a.annotation, ti.template))
-        self._arrays = tuple(i for i, a in enumerate(arguments) if isinstance(a.annotation, NdarrayType))
+            arguments = getattr(primal, "arguments", ())
+            self._templates = tuple(i for i, a in enumerate(arguments) if isinstance(a.annotation, ti.template))
+            self._arrays = tuple(i for i, a in enumerate(arguments) if isinstance(a.annotation, NdarrayType))
+        except (ImportError, AttributeError):  # another Taichi: its own launch
+            _fall_back_once()
+            self._templates = self._arrays = ()
         self._usable = bool(self._arrays)  # the key needs the array parameters' positions
 
     def _key(self, args) -> tuple:
@@ -108,8 +126,9 @@ class prepared:
         if self._usable and _current is not None and _current[0] == "cpu":
             try:
                 self._prepare(key, args, flat)
-            except (AttributeError, TypeError):  # another Taichi version: keep its own launch
+            except (ImportError, AttributeError, TypeError):  # another Taichi version: keep its own launch
                 self._usable = False
+                _fall_back_once()
         return result
 
     def _prepare(self, key, args, flat) -> None:
