@@ -168,3 +168,13 @@ def test_quiet_run_prints_nothing_when_all_is_well(tmp_path, scenes_dir):
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0 and (tmp_path / "run" / "run.h5").exists()
     assert done.stdout == "" and done.stderr == "", (done.stdout, done.stderr)
+
+
+@pytest.mark.parametrize("override, key", [("filaments.0.stretching=.inf", "filaments.0.stretching"),
+                                           ("fluid.mu=.nan", "fluid.mu"), ("flow.shear_rate=-.inf", "flow.shear_rate"),
+                                           ("filaments.0.center=[.inf, 0.25]", "filaments.0.center.0"),
+                                           ("time.t_end=.inf", "time.t_end")])
+def test_non_finite_numbers_are_bad_input(tmp_path, capsys, override, key):
+    assert main([str(write(tmp_path, GOOD)), "--set", override]) == 2
+    err = capsys.readouterr().err
+    assert f"{key}: got " in err and "finite number" in err and "Traceback" not in err

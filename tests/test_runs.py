@@ -1,6 +1,7 @@
 """Whole runs: shipped scenes, the run folder, load_run, interruption and the divergence guard."""
 
 import json
+import re
 import os
 import signal
 import subprocess
@@ -185,3 +186,19 @@ def test_dt_auto_is_reported(tmp_path, scenes_dir):
     s = tibm.load_run(tmp_path).summary
     assert s["dt_from"] in limits(load_scene(tmp_path / "scene.yaml")) or s["dt_from"] == "time.dt_max"
     assert s["dt"] == pytest.approx(choose_dt(load_scene(tmp_path / "scene.yaml"))[0])
+
+
+def test_a_filament_reaching_the_kernels_reach_of_a_wall_stops_the_run(scenes_dir, tmp_path, capsys):
+    """Start 2.18 cells above the bottom wall, turning towards it: stopped at 2 cells, exit 3, run.h5 kept."""
+    out = tmp_path / "run"
+    code = main([str(scenes_dir / "demo.yaml"), "--quiet", "--out", str(out), "--set", "render=off",
+                 "--set", "domain.nx=64", "--set", "domain.ny=16", "--set", "time.t_end=0.5", "--set",
+                 "filaments=[{center: [1.0, 0.0725], length: 0.1, angle: -5, points: 20, bending: 0.01}]"])
+    err = capsys.readouterr().err
+    assert code == 3
+    m = re.search(r"stopped at step \d+, t = 0\.\d+: filaments\.0 came ([\d.]+) \(([\d.]+) cells\) from the wall "
+                  r"y = 0", err)
+    assert m and 0.06 < float(m.group(1)) <= 0.0625 and 1.9 < float(m.group(2)) <= 2.0, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "stopped" and 0.1 < summary["final_time"] < 0.5
+    assert (out / "run.h5").exists()

@@ -12,7 +12,8 @@
     python -m tibm bench [--arch ...]                                               benchmark
 
 Exit status: 0 finished; 2 bad scene or usage (one line per problem, no traceback);
-3 diverged (the guard's message names step, time, quantity and a remedy); 130 interrupted.
+3 diverged (the guard's message names step, time, quantity and a remedy) or stopped (a filament
+within the delta kernel's reach of a wall); 130 interrupted.
 Whatever happens, the run folder keeps every output written before the stop.
 """
 
@@ -148,4 +149,4 @@ def main(argv: list[str] | None = None) -> int:
               f"({s['steps_per_second']:.1f} steps/s), max div {s['max_divergence']:.2e}{lc_txt}", file=sys.stderr)
         return EXIT_OK
     print(f"[tibm] {result.message}", file=sys.stderr)  # it names what happened, where and what is kept
-    return EXIT_DIVERGED if result.status == "diverged" else EXIT_INTERRUPTED
+    return EXIT_DIVERGED if result.status in ("diverged", "stopped") else EXIT_INTERRUPTED

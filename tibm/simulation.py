@@ -43,9 +43,13 @@ class Diverged(RuntimeError):
     """The run left the stable regime; the message names step, time, quantity and a remedy."""
 
 
+class WallContact(RuntimeError):
+    """A filament came within the delta kernel's reach (2 cells) of a wall."""
+
+
 @dataclass
 class RunResult:
-    status: str  # finished | interrupted | diverged
+    status: str  # finished | interrupted | diverged | stopped (a filament at a wall)
     summary: dict
     message: str = ""
 
@@ -96,6 +100,24 @@ class Simulation:
             return
         s = self.stepper
         writer.write_fields(s.t, {"u": s.u, "v": s.v, "p": s.p, "vorticity": s.vorticity()})
+
+    def _check_walls(self, margin: float) -> None:
+        """Stop when a point comes nearer a wall than the kernel's reach: nearer, its stencil
+        would miss the wall's nodes and the force and velocity there would be wrong."""
+        s = self.stepper
+        y = s.X[:, 1]
+        ly = self.scene.domain.ly
+        near = np.minimum(y, ly - y)
+        k = int(np.argmin(near))
+        if near[k] < margin:
+            lay = s.layout
+            f = int(np.searchsorted(lay.start, k, side="right") - 1)
+            wall = "y = 0" if y[k] < ly / 2 else f"y = {ly:g}"
+            raise WallContact(
+                f"stopped at step {s.step_count}, t = {s.t:.6g}: filaments.{f} came {near[k]:.4g} "
+                f"({near[k] / self.scene.domain.dy:.3f} cells) from the wall {wall}; the delta kernel reaches 2 cells "
+                "and nearer it would miss the wall's nodes. Start the filament further from the wall or use a finer "
+                "grid; run.h5 holds every output up to there")
 
     def _guard(self, row: dict):
         s = self.stepper
@@ -161,6 +183,8 @@ class Simulation:
         reporter = _Progress(self, progress)
         start = wallclock.perf_counter()
         status, message = "finished", ""
+        # the kernel's reach, checked every step (config checks it at t = 0)
+        wall_margin = 2 * self.scene.domain.dy if s.has_filaments and self.scene.boundary.y == "walls" else 0.0
         stop: list[int] = []  # signals received; the loop stops after the step in progress
         try:
             _catch_stop_signals(stop)
@@ -178,6 +202,8 @@ class Simulation:
             last_summary = wallclock.perf_counter()
             while s.step_count < self.n_steps:
                 s.step(self.dt)
+                if wall_margin:
+                    self._check_walls(wall_margin)
                 n = s.step_count
                 last = n == self.n_steps
                 if n % self.output_every == 0 or last:
@@ -198,6 +224,8 @@ class Simulation:
             message = f"interrupted at step {s.step_count}, t = {s.t:.6g}; run.h5 holds every output up to there"
         except Diverged as exc:
             status, message = "diverged", str(exc)
+        except WallContact as exc:
+            status, message = "stopped", str(exc)
         except CouplingNotConverged as exc:  # stopped as a divergence: the step cannot be taken
             status, message = "diverged", f"stopped at step {s.step_count}, t = {s.t:.6g}: {exc}"
         finally:
