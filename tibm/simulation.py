@@ -132,14 +132,15 @@ class Simulation:
             if not np.all(np.isfinite(energy)) or np.any(energy > self._energy_bound):
                 f = int(np.argmax(energy / self._energy_bound)) if np.all(np.isfinite(energy)) else 0
                 raise Diverged(
-                    f"diverged at {where}: elastic energy of filament {f} grew to {energy[f]:.3g} "
+                    f"diverged at {where}: elastic energy of filaments.{f} grew to {energy[f]:.3g} "
                     f"(bound {self._energy_bound[f]:.3g}: {MAX_COILS} coils at {100 * MAX_LENGTH_CHANGE:.0f} % strain); "
                     f"{remedy}"
                 )
-            worst = float(np.max(np.abs(row["diagnostics/length_change"])))
+            change = np.abs(row["diagnostics/length_change"])
+            f, worst = int(np.argmax(change)), float(np.max(change))
             if worst > MAX_LENGTH_CHANGE:
                 raise Diverged(
-                    f"diverged at {where}: filament length changed by {100 * worst:.1f} % "
+                    f"diverged at {where}: the length of filaments.{f} changed by {100 * worst:.1f} % "
                     f"(> {100 * MAX_LENGTH_CHANGE:.0f} %); {remedy} or raise filaments.N.stretching"
                 )
 
