@@ -30,9 +30,9 @@ def symmetric_sweep(folder):
         cid = f"case{i:02d}"
         phi = 10 * G * L**3 / Kb
         label = "rigid" if phi < 20 else "c-shape" if phi < 500 else "complex"  # the ML stage's labels
-        for f in ("F1", "F2"):
+        for f, off in (("F1", 1.0), ("F2", 1.005)):  # images to the iteration's tolerance, not to round-off
             rows.append([cid, "finished", f, L, Kb, G, 10, phi, 1e4, label,
-                         a["tumbles"]["count"], a["orbit"]["evidence"]["peak_turning_deg"], 0.001])
+                         a["tumbles"]["count"], off * a["orbit"]["evidence"]["peak_turning_deg"], 0.001 * off])
         s = filament_series(t, X)
         series = [{k: s[k] for k in ARCHIVED_SERIES}] * 2
         entries[cid] = (t, series, {"scene": cid, "filaments": [{"name": "F1", **a}, {"name": "F2", **a}]})
@@ -64,7 +64,7 @@ def test_study_report_from_committed_files_only(tmp_path, capsys):
     assert err.count("[tibm study]") >= 10  # a progress line per stage
     report = (sweep / "report/report.md").read_text()
     # symmetric: said once, shown once
-    assert "F1 and F2 have identical results in all 14 cases" in report
+    assert "F1 and F2 have the same class and tumble count in all 14 cases" in report
     assert "angle_F2.png" not in report and "class_map_F2.png" not in report
     assert "| F1 = F2 | " in report
     # Figs. 9-10: the two archived lengths drawn from series.h5, the missing one said to be missing

@@ -124,6 +124,9 @@ def _md_image(path: Path, base: Path, alt: str) -> str:
     return f"![{alt}]({path.relative_to(base).as_posix()})\n"
 
 
+PEAK_TURNING_RTOL, PEAK_TURNING_ATOL_DEG = 0.02, 0.5  # "identical" filaments (identical_filaments)
+
+
 def _progress(msg: str) -> None:
     print(f"[tibm study] {msg}", file=sys.stderr, flush=True)
 
@@ -133,24 +136,23 @@ def _plural(n: int, word: str) -> str:
 
 
 def identical_filaments(finished: list[dict]) -> bool:
-    """True if every case has more than one filament and all its filaments agree: the same class
-    and tumble count, peak turning to 1e-4 and point noise to 1e-3 (relative; the dataset keeps six
-    digits, and the noise is a round-off-sized quantity). Then the set-up is symmetric and one
-    filament stands for all."""
+    """True if every case has more than one filament and all its filaments have the same class
+    and tumble count and a peak turning within PEAK_TURNING_RTOL (or PEAK_TURNING_ATOL_DEG): a
+    symmetric set-up, where one filament stands for all. (The implicit coupling's iteration stops
+    at a tolerance, not at round-off, so the images differ a little, most in chaotic orbits.)"""
     by_case: dict[str, list[dict]] = {}
     for r in finished:
         by_case.setdefault(r["case_id"], []).append(r)
 
-    def close(a, b, rtol):
+    def turning_close(a, b):
         try:
-            return bool(np.isclose(float(a), float(b), rtol=rtol, atol=0.0))
+            return bool(np.isclose(float(a), float(b), rtol=PEAK_TURNING_RTOL, atol=PEAK_TURNING_ATOL_DEG))
         except ValueError:
             return a == b
 
     def agree(a, b):
         return (a["orbit_class"] == b["orbit_class"] and str(a["tumbles"]) == str(b["tumbles"])
-                and close(a.get("peak_turning_deg", ""), b.get("peak_turning_deg", ""), 1e-4)
-                and close(a.get("link_spread", ""), b.get("link_spread", ""), 1e-3))
+                and turning_close(a.get("peak_turning_deg", ""), b.get("peak_turning_deg", "")))
 
     return bool(by_case) and all(len(v) > 1 and all(agree(v[0], r) for r in v[1:]) for v in by_case.values())
 
@@ -175,9 +177,10 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
     n_done = len({r["case_id"] for r in finished})
     md.append(f"\nCases: {n_cases}, finished {n_done}, failed or not run {n_cases - n_done}.\n")
     if symmetric:
-        md.append(f"\n{' and '.join(fils)} have identical results in all {_plural(n_done, 'case')} (class, tumbles, peak "
-                  "turning, point noise): in this set-up they are images of each other under a half turn about the "
-                  f"channel centre. They are shown once, as {name[shown[0]]}.\n")
+        md.append(f"\n{' and '.join(fils)} have the same class and tumble count in all {_plural(n_done, 'case')}, and "
+                  f"their peak turning agrees to {100 * PEAK_TURNING_RTOL:g} % (or {PEAK_TURNING_ATOL_DEG:g} deg): in this "
+                  "set-up they are images of each other under a half turn about the channel centre. They are shown "
+                  f"once, as {name[shown[0]]}.\n")
 
     _progress("orbit-class maps")
     md.append("\n## Orbit classes over G, L and Kb (Figs. 3-4)\n\n")

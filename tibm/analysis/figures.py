@@ -43,8 +43,11 @@ def _mark_tumbles(ax, times, colour):
 def _title(f: dict) -> str:
     phi = f.get("phi")
     ptxt = f", phi = {phi:.3g}" if phi is not None else ""
-    n = f["tumbles"]["count"]
-    return f"{f['name']}: {f['orbit_class']}, {n} tumble{'' if n == 1 else 's'}{ptxt}"
+    return f"{f['name']}: {f['orbit_class']}, {_tumbles(f['tumbles']['count'])}{ptxt}"
+
+
+def _tumbles(n: int) -> str:
+    return f"{n} tumble" + ("" if n == 1 else "s")
 
 
 def run_figures(t, series: list[dict], analysis: dict, out: Path) -> list[Path]:
@@ -137,7 +140,7 @@ def combined_figures(runs: list[tuple[np.ndarray, list[dict], dict]], out: Path)
         for i, (t, series, a) in enumerate(runs):
             f = a["filaments"][j]
             ax.plot(t, series[j]["alpha_deg"], color=colours[i % 10],
-                    label=f"{labels[i]} ({f['orbit_class']}, {f['tumbles']['count']} tumbles)")
+                    label=f"{labels[i]} ({f['orbit_class']}, {_tumbles(f['tumbles']['count'])})")
             _mark_tumbles(ax, f["tumbles"]["times"], colours[i % 10])
         ax.set_ylim(0, 90)
         ax.set_ylabel(f"alpha of {name} (deg)")
