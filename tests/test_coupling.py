@@ -134,7 +134,7 @@ def test_implicit_coupling_that_does_not_converge_stops_the_run_with_a_message(s
                  "--set", "ib.tolerance=1e-12", "--set", "render=off"])
     assert code == 3
     err = capsys.readouterr().err
-    assert "[tibm] stopped at step 0, t = 0: ib.coupling implicit: no convergence in 1 iteration at step 1" in err
+    assert "[tibm] diverged at step 1, t = 0: ib.coupling implicit: no convergence in 1 iteration (residual" in err
     assert "ib.max_iterations" in err
     assert (tmp_path / "run.h5").exists()
 

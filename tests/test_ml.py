@@ -134,3 +134,17 @@ def test_drop_rare_and_predict_without_a_model(tmp_path, capsys):
     assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16",
                  "--model", str(tmp_path / "none.joblib")]) == 2
     assert "no such model" in capsys.readouterr().err
+
+
+def test_selection_inside_the_folds_scores_only_the_configuration_each_fold_chose():
+    """Per outer fold the configuration with the best inner-CV score is the one whose test rows count."""
+    from tibm.ml.evaluate import evaluate_selected, outer_folds
+
+    y = np.repeat([0, 1], 20)
+    folds = outer_folds(y, seed=100)
+    right = {"seed": 100, "y_pred": y.copy(), "proba": np.eye(2)[y], "inner": np.full(len(folds), 0.9)}
+    wrong = {"seed": 100, "y_pred": 1 - y, "proba": np.eye(2)[1 - y], "inner": np.full(len(folds), 0.5)}
+    wrong["inner"][0] = 0.95  # in the first fold the wrong one looks better on its training rows
+    sel = evaluate_selected({"A": [right], "B": [wrong]}, y)
+    assert sel["chosen"] == [["B"] + ["A"] * (len(folds) - 1)]
+    assert sel["accuracy"] == pytest.approx(1 - folds[0][1].size / y.size)  # only fold 0's rows are wrong

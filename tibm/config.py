@@ -124,6 +124,9 @@ def auto_stretching(mu: float, shear_rate: float, length: float) -> float:
     return max(AUTO_STRETCHING_FLOOR, mu * abs(shear_rate) * length / AUTO_STRETCHING_STRAIN)
 
 
+KERNEL_REACH_CELLS = 2  # a point's delta stencil reaches this many cells; nearer a wall it misses nodes
+
+
 def auto_points(length: float, h: float) -> int:
     """Points for ``points: auto``: the fewest whose links are at most h / 2 (the usual IB rule,
     close enough that the fluid sees no gap between points, and no closer)."""
@@ -239,7 +242,7 @@ class Scene(_Section):
                 )
             elif self.boundary.y == "walls":
                 ys = [p[1] for p in pts]
-                margin = 2 * d.dy  # the delta kernel's reach
+                margin = KERNEL_REACH_CELLS * d.dy
                 if min(ys) < margin or max(ys) > d.ly - margin:
                     problems.append(
                         f"filaments.{i}: spans y in [{min(ys):.4g}, {max(ys):.4g}]; every point "

@@ -155,8 +155,6 @@ class ImplicitMidpoint:
             F.flat[col] = 0.0
         self._T_local = _rotate(self._frames_all(s, X), 0.5 * (T + T.T), inverse=True)
         self._since_measure = _Excess()
-        lay = s.layout
-        self._index = np.concatenate([np.arange(n) for n in lay.count])  # each point's index in its filament
 
     @staticmethod
     def _frames_all(s, X: np.ndarray) -> np.ndarray:
@@ -231,11 +229,10 @@ class ImplicitMidpoint:
                 x = x - ((dX + dF) @ gamma).reshape(x.shape)
         else:
             raise CouplingNotConverged(
-                f"ib.coupling implicit: no convergence in {self.max_iterations} "
-                f"iteration{'' if self.max_iterations == 1 else 's'} at step "
-                f"{s.step_count + 1}, t = {s.t:.6g} (residual {np.max(np.abs(res)) / scale:.2e} of dt max|u|, "
-                f"ib.tolerance {self.tolerance:g}); try a smaller time.dt or raise "
-                "ib.max_iterations")
+                f"diverged at step {s.step_count + 1}, t = {s.t:.6g}: ib.coupling implicit: no convergence in "
+                f"{self.max_iterations} iteration{'' if self.max_iterations == 1 else 's'} (residual "
+                f"{np.max(np.abs(res)) / scale:.2e} of dt max|u|, ib.tolerance {self.tolerance:g}); try a smaller "
+                "time.dt or raise ib.max_iterations")
         s.fluid.commit_trial()
         if self._F_mid is None:
             self._F_mid = np.empty_like(s._F)

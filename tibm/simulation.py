@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import Scene
+from .config import KERNEL_REACH_CELLS, Scene
 from .coupling import CouplingNotConverged
 from .io import RunWriter
 from .stability import choose_dt
@@ -44,7 +44,7 @@ class Diverged(RuntimeError):
 
 
 class WallContact(RuntimeError):
-    """A filament came within the delta kernel's reach (2 cells) of a wall."""
+    """A filament came within the delta kernel's reach (KERNEL_REACH_CELLS) of a wall."""
 
 
 @dataclass
@@ -115,7 +115,8 @@ class Simulation:
             wall = "y = 0" if y[k] < ly / 2 else f"y = {ly:g}"
             raise WallContact(
                 f"stopped at step {s.step_count}, t = {s.t:.6g}: filaments.{f} came {near[k]:.4g} "
-                f"({near[k] / self.scene.domain.dy:.3f} cells) from the wall {wall}; the delta kernel reaches 2 cells "
+                f"({near[k] / self.scene.domain.dy:.3f} cells) from the wall {wall}; the delta kernel reaches "
+                f"{KERNEL_REACH_CELLS} cells "
                 "and nearer it would miss the wall's nodes. Start the filament further from the wall or use a finer "
                 "grid; run.h5 holds every output up to there")
 
@@ -185,7 +186,8 @@ class Simulation:
         start = wallclock.perf_counter()
         status, message = "finished", ""
         # the kernel's reach, checked every step (config checks it at t = 0)
-        wall_margin = 2 * self.scene.domain.dy if s.has_filaments and self.scene.boundary.y == "walls" else 0.0
+        walls = s.has_filaments and self.scene.boundary.y == "walls"
+        wall_margin = KERNEL_REACH_CELLS * self.scene.domain.dy if walls else 0.0
         stop: list[int] = []  # signals received; the loop stops after the step in progress
         try:
             _catch_stop_signals(stop)
@@ -223,12 +225,10 @@ class Simulation:
         except KeyboardInterrupt:
             status = "interrupted"
             message = f"interrupted at step {s.step_count}, t = {s.t:.6g}; run.h5 holds every output up to there"
-        except Diverged as exc:
+        except (Diverged, CouplingNotConverged) as exc:  # a step that cannot be taken counts as diverged
             status, message = "diverged", str(exc)
         except WallContact as exc:
             status, message = "stopped", str(exc)
-        except CouplingNotConverged as exc:  # stopped as a divergence: the step cannot be taken
-            status, message = "diverged", f"stopped at step {s.step_count}, t = {s.t:.6g}: {exc}"
         finally:
             _release_stop_signals()
             with _interrupts_deferred():  # a second Ctrl-C must not cut the clean-up short
