@@ -2,6 +2,7 @@
 
     python -m tibm SCENE.yaml [--out DIR] [--set key.path=value ...] [--arch ...]   run a scene
     python -m tibm run SCENE.yaml ...                                               the same
+    python -m tibm continue RUN_DIR [--t-end T]                                    carry a run on
     python -m tibm render RUN_DIR [--field ...] [--zoom ...] [--formats ...]         frames, movie
     python -m tibm figures RUN_DIR --times 0.3,0.5                                 paper figures
     python -m tibm analyze RUN_DIR [RUN_DIR ...]                                    orbit class, tumbles
@@ -28,6 +29,7 @@ from pathlib import Path
 EXIT_OK, EXIT_SCENE, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
 DEFAULT_ROOT = Path("renders")
 SUBCOMMANDS = {  # name: (module, function taking the remaining arguments)
+    "continue": (".cli", "continue_main"),
     "render": (".render.cli", "render_main"),
     "figures": (".render.cli", "figures_main"),
     "analyze": (".analysis.cli", "analyze_main"),
@@ -39,6 +41,7 @@ SUBCOMMANDS = {  # name: (module, function taking the remaining arguments)
 }
 SUMMARIES = {  # one line each, for python -m tibm --help
     "run": "run a scene file (the default: python -m tibm SCENE.yaml)",
+    "continue": "carry an interrupted or finished run on from its checkpoint",
     "render": "frames and a movie of a finished run",
     "figures": "streamline close-ups and the shape strip of a run at chosen times",
     "analyze": "orbit class, tumbles, spectra of runs (analysis.json, figures)",
@@ -118,30 +121,55 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  {line}", file=sys.stderr)
         return EXIT_SCENE
 
+    return _execute(scene, args.out or DEFAULT_ROOT / scene.name, args.quiet)
+
+
+def _execute(scene, out: Path, quiet: bool, run_dir: Path | None = None) -> int:
+    """Run ``scene`` into ``out``; with ``run_dir``, continue that run from its checkpoint."""
     from . import backend
 
     try:
-        arch = backend.init(scene.backend.arch, scene.backend.precision, quiet=args.quiet)
+        arch = backend.init(scene.backend.arch, scene.backend.precision, quiet=quiet)
     except backend.BackendError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_SCENE
     from .simulation import Simulation
 
-    out = args.out or DEFAULT_ROOT / scene.name
     sim = Simulation(scene, arch=arch)
-    if not args.quiet:
+    frames = 0
+    if run_dir is not None:
+        from . import checkpoint
+
+        path = run_dir / checkpoint.CHECKPOINT_FILE
+        try:
+            meta, state = checkpoint.read(run_dir)
+            checkpoint.check_matches(meta, state, scene, sim.stepper.state(), path)
+            if not float(state["t"]) < scene.time.t_end - 0.5 * sim.dt:
+                raise checkpoint.CheckpointError(
+                    f"{run_dir}: the run is at t = {float(state['t']):.6g}, time.t_end is {scene.time.t_end:g}; "
+                    "pass --t-end with a later time")
+            sim.restore(meta, state)
+        except checkpoint.CheckpointError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_SCENE
+        frames = int(meta.get("frames", 0))
+    if not quiet:
+        what = f"from t = {sim.stepper.t:.6g} (step {sim.stepper.step_count}) " if run_dir is not None else ""
         print(f"[tibm] {scene.name}: {sim.stepper.grid.nx}x{sim.stepper.grid.ny}, {len(scene.filaments)} filament(s), "
-              f"{sim.n_steps} steps of dt = {sim.dt:g} on {arch}/{scene.backend.precision} -> {out}", file=sys.stderr)
+              f"{sim.n_steps - sim.stepper.step_count} steps of dt = {sim.dt:g} {what}on {arch}/"
+              f"{scene.backend.precision} -> {out}", file=sys.stderr)
     renderer = None
     if scene.render is not None:
         from .render.live import LiveRenderer
 
-        renderer = LiveRenderer(scene, out)
+        renderer = LiveRenderer(scene, out, keep=frames)
+        for line in renderer.writer.warnings:
+            print(f"[tibm] warning: {line}", file=sys.stderr)
     # Ctrl-C and SIGTERM stop the run after the step in progress (Simulation.run catches them)
-    result = sim.run(out, progress=not args.quiet, renderer=renderer)
+    result = sim.run(out, progress=not quiet, renderer=renderer)
     s = result.summary
     if result.status == "finished":
-        if args.quiet:
+        if quiet:
             return EXIT_OK
         lc = s["max_length_change"]
         lc_txt = f", max length change {max(lc) * 100:.3g} %" if lc else ""
@@ -150,3 +178,32 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_OK
     print(f"[tibm] {result.message}", file=sys.stderr)  # it names what happened, where and what is kept
     return EXIT_DIVERGED if result.status in ("diverged", "stopped") else EXIT_INTERRUPTED
+
+
+def continue_main(argv: list[str]) -> int:
+    """python -m tibm continue RUN_DIR [--t-end T]: carry a run on from its checkpoint."""
+    p = argparse.ArgumentParser(
+        prog="python -m tibm continue",
+        description="Carry an interrupted or finished run on from its checkpoint (RUN_DIR/checkpoint.npz), "
+                    "appending to its run.h5 and movie. The result equals the run made in one go.")
+    p.add_argument("run_dir", type=Path, help="a run folder written by python -m tibm")
+    p.add_argument("--t-end", type=float, help="the new final time (default: the scene's time.t_end)")
+    p.add_argument("--quiet", action="store_true", help="print warnings and errors only")
+    args = p.parse_args(argv)
+    if args.quiet:
+        os.environ["ENABLE_TAICHI_HEADER_PRINT"] = "0"
+    from .config import SceneError, load_scene
+    from .io import SCENE_FILE
+
+    scene_path = args.run_dir / SCENE_FILE
+    if not scene_path.exists():
+        print(f"error: {args.run_dir}: not a run folder (no {SCENE_FILE})", file=sys.stderr)
+        return EXIT_SCENE
+    try:
+        scene = load_scene(scene_path, [f"time.t_end={args.t_end!r}"] if args.t_end is not None else [])
+    except SceneError as exc:
+        print(f"error: {scene_path} is not valid:", file=sys.stderr)
+        for line in exc.problems:
+            print(f"  {line}", file=sys.stderr)
+        return EXIT_SCENE
+    return _execute(scene, args.run_dir, args.quiet, run_dir=args.run_dir)

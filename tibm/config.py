@@ -170,7 +170,7 @@ class IB(_Section):
 class Output(_Section):
     interval: float = Field(0.01, gt=0, description="sim time between filament/diagnostic outputs")
     field_interval: float = Field(0.1, ge=0, description="sim time between flow-field outputs; 0: none")
-    log_interval: float = Field(10.0, gt=0, description="wall seconds between progress reports: log lines off a terminal, summary.json rewrites")
+    log_interval: float = Field(10.0, gt=0, description="wall seconds between progress reports: log lines off a terminal, summary.json and checkpoint rewrites")
 
 
 class Render(_Section):

@@ -73,6 +73,13 @@ class Explicit:
         np.multiply(s._U, dt, out=s._dX)
         s.X += s._dX
 
+    def state(self) -> dict:
+        """What the next step depends on beyond the stepper's fields and points (a checkpoint)."""
+        return {}
+
+    def restore(self, s, state: dict) -> None:
+        pass
+
 
 class Damped:
     name = "damped"
@@ -92,6 +99,15 @@ class Damped:
         s.stage_two_explicit_forces(dt)
         self._update.displacement(s._X_half, s._U, dt, s._dX)
         s.X += s._dX
+
+    def state(self) -> dict:
+        """The measured mobility and its dt (measured at the first step's points, so kept, not remeasured)."""
+        return {} if self._update is None else {"dt": self._dt, "c": self._update.c}
+
+    def restore(self, s, state: dict) -> None:
+        if "c" in state:
+            self._dt = float(state["dt"])
+            self._update = implicit.ImplicitUpdate(s.layout, float(state["c"]))
 
 
 class ImplicitMidpoint:
@@ -119,6 +135,53 @@ class ImplicitMidpoint:
         self.factorisations = self.measurements = 0  # LU factorisations; measurements of T after the first
         self._refactor, self._remeasure = True, False
         self._since_factor, self._since_measure = _Excess(), _Excess()
+
+    # -- checkpoints ----------------------------------------------------------------------
+    def state(self) -> dict:
+        """Everything the next steps' iterates depend on: the last displacements, the midpoint
+        force, the secant pairs, the mobility T, the LU factors and the renewal counts. Restored,
+        a run continues exactly as it would have."""
+        if self._dt is None:
+            return {}
+        out = {"dt": self._dt, "T_local": self._T_local, "lu": self._lu[0], "piv": self._lu[1],
+               "factorisations": self.factorisations, "measurements": self.measurements,
+               "refactor": self._refactor, "remeasure": self._remeasure}
+        for name in ("last_dX", "prev_dX", "F_mid"):
+            value = getattr(self, f"_{name}")
+            if value is not None:
+                out[name] = value
+        for name in ("dx", "dres", "pdres"):
+            columns = getattr(self, f"_{name}")
+            out[name] = np.stack(columns) if columns else np.zeros((0, 0))
+        for name in ("since_factor", "since_measure"):
+            excess = getattr(self, f"_{name}")
+            out[f"{name}_first"] = np.array(excess.first, dtype=np.int64)
+            out[f"{name}_total"] = excess.total
+        return out
+
+    def restore(self, s, state: dict) -> None:
+        if not state:
+            return
+        g = s.grid
+        self._ru, self._rv = np.zeros(g.u_shape, s.dtype), np.zeros(g.v_shape, s.dtype)
+        self._u, self._v = np.zeros_like(self._ru), np.zeros_like(self._rv)
+        self._stiffness = implicit.ImplicitUpdate(s.layout, 1.0, full_geometric=True)
+        self._dt = float(state["dt"])
+        self._T_local = np.array(state["T_local"])
+        self._lu = (np.array(state["lu"]), np.array(state["piv"]))
+        self.factorisations, self.measurements = int(state["factorisations"]), int(state["measurements"])
+        self._refactor, self._remeasure = bool(state["refactor"]), bool(state["remeasure"])
+        for name in ("last_dX", "prev_dX", "F_mid"):
+            setattr(self, f"_{name}", np.array(state[name]) if name in state else None)
+        for name in ("dx", "dres", "pdres"):
+            deque = getattr(self, f"_{name}")
+            deque.clear()
+            deque.extend(np.array(column) for column in state[name])
+        for name in ("since_factor", "since_measure"):
+            excess = _Excess()
+            excess.first = [int(k) for k in state[f"{name}_first"]]
+            excess.total = float(state[f"{name}_total"])
+            setattr(self, f"_{name}", excess)
 
     # -- the preconditioner --------------------------------------------------------------
     def _response(self, s, dt: float, X: np.ndarray, F: np.ndarray, out: np.ndarray) -> None:

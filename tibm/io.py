@@ -84,6 +84,36 @@ class RunWriter:
         self.h5.swmr_mode = True
         self.h5.flush()
 
+    @classmethod
+    def continued(cls, out_dir: Path, scene: Scene, n_filaments: int, n_points: int, grid, step: int, t: float):
+        """A writer that goes on with the run folder's run.h5 from a checkpoint at ``step``, ``t``.
+
+        The outputs up to the checkpoint (step <= ``step``, field outputs at t <= ``t``) are kept,
+        later ones (written after the checkpoint by a run that was then killed) dropped. The file
+        is rewritten rather than reopened: a file a killed process had open for SWMR writing
+        cannot be opened for writing again. The old file is kept as run.h5.old until the copy is
+        complete, and a continuation that finds run.h5.old copies from it.
+        """
+        out_dir = Path(out_dir)
+        path, old = out_dir / RUN_FILE, out_dir / f"{RUN_FILE}.old"
+        if not old.exists():
+            os.replace(path, old)
+        kept: dict[str, np.ndarray] = {}
+        with h5py.File(old, "r", swmr=True) as h5:
+            rows = int(np.count_nonzero(h5["step"][...] <= step))
+            field_rows = int(np.count_nonzero(h5["fields/time"][...] <= t * (1 + 1e-12))) if "fields" in h5 else 0
+            h5.visititems(lambda name, obj: kept.__setitem__(name, obj[: field_rows if name.startswith("fields/") else rows])
+                          if isinstance(obj, h5py.Dataset) else None)
+        writer = cls(out_dir, scene, n_filaments, n_points, grid)
+        for name, values in kept.items():
+            if name in writer._series:
+                ds = writer._series[name]
+                ds.resize(len(values), axis=0)
+                ds[...] = values
+        writer.h5.flush()
+        old.unlink()
+        return writer
+
     def _make(self, name: str, shape: tuple, dtype=np.float64):
         chunk_rows = max(1, min(256, (1 << 20) // max(1, 8 * int(np.prod(shape, dtype=np.int64)))))
         self._series[name] = self.h5.create_dataset(
@@ -122,11 +152,11 @@ class RunWriter:
 
 def write_json_atomic(path: Path, data: dict) -> None:
     tmp = path.with_suffix(f"{path.suffix}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=_json_default) + "\n")
+    tmp.write_text(json.dumps(data, indent=2, default=json_default) + "\n")
     os.replace(tmp, path)
 
 
-def _json_default(obj):
+def json_default(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     if isinstance(obj, np.generic):

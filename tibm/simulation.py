@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import checkpoint
 from .config import KERNEL_REACH_CELLS, Scene
 from .coupling import CouplingNotConverged
 from .io import RunWriter
@@ -69,7 +70,27 @@ class Simulation:
         self.render_every = max(1, int(round(scene.render.interval / dt))) if scene.render else 0
         self._max_div = 0.0
         self._max_len = None
+        self._wall_before = 0.0  # wall seconds of the runs this one continues
+        self._continued = False
+        self._first_step = 0
+        self._mid_step = False  # a second Ctrl-C can land inside a step: no checkpoint of that state
         self._energy_bound = np.array([elastic_energy_bound(f.length, f.stretching, f.bending) for f in scene.filaments])
+
+    # -- checkpoints ----------------------------------------------------------------------
+    def restore(self, meta: dict, state: dict) -> None:
+        """Continue from a checkpoint (:mod:`tibm.checkpoint`) of a run of this scene; the run
+        then goes on from its step to this scene's t_end."""
+        self.stepper.restore(state)
+        self._max_div = float(meta["max_divergence"])
+        self._max_len = None if meta["max_length_change"] is None else np.array(meta["max_length_change"])
+        self._wall_before = float(meta["wall_time_s"])
+        self._continued = True
+
+    def _checkpoint(self, out_dir: Path, wall: float, renderer) -> None:
+        checkpoint.write(out_dir, self.scene, self.stepper.state(), frames=getattr(renderer, "frames", 0),
+                         max_divergence=self._max_div,
+                         max_length_change=None if self._max_len is None else self._max_len.tolist(),
+                         wall_time_s=self._wall_before + wall)
 
     # -- outputs ------------------------------------------------------------------------
     def record(self, writer: RunWriter | None):
@@ -155,8 +176,8 @@ class Simulation:
             "t_end": self.scene.time.t_end,
             "dt": self.dt,
             "dt_from": self.dt_reason,
-            "wall_time_s": wall,
-            "steps_per_second": s.step_count / wall if wall > 0 else None,
+            "wall_time_s": self._wall_before + wall,
+            "steps_per_second": (s.step_count - self._first_step) / wall if wall > 0 else None,
             "max_divergence": self._max_div,
             "max_length_change": None if self._max_len is None else self._max_len.tolist(),
             "grid": [self.stepper.grid.nx, self.stepper.grid.ny],
@@ -175,13 +196,22 @@ class Simulation:
         renderer: optional callable(stepper) with a close() method, called at the first step,
         every ``render.interval`` and at the last step, and closed however the run ends (the
         CLI passes :class:`tibm.render.live.LiveRenderer`; the core does not import rendering).
+
+        With ``out_dir`` the run also keeps a checkpoint there (:mod:`tibm.checkpoint`), at an
+        output once ``output.log_interval`` wall seconds have passed and when it finishes or is
+        interrupted. After :meth:`restore` the run goes on in ``out_dir``: run.h5 keeps the
+        outputs up to the checkpoint and the new ones follow.
         """
         s = self.stepper
+        self._first_step = s.step_count
         writer = None
         if out_dir is not None:
             n_pts = int(s.layout.count.max()) if s.has_filaments else 0
             n_fil = s.layout.n_filaments if s.has_filaments else 0
-            writer = RunWriter(Path(out_dir), self.scene, n_fil, n_pts, s.grid)
+            if self._continued:
+                writer = RunWriter.continued(Path(out_dir), self.scene, n_fil, n_pts, s.grid, s.step_count, s.t)
+            else:
+                writer = RunWriter(Path(out_dir), self.scene, n_fil, n_pts, s.grid)
         reporter = _Progress(self, progress)
         start = wallclock.perf_counter()
         status, message = "finished", ""
@@ -191,10 +221,11 @@ class Simulation:
         stop: list[int] = []  # signals received; the loop stops after the step in progress
         try:
             _catch_stop_signals(stop)
-            self.record(writer)
-            self._fields(writer)
-            if renderer is not None:
-                renderer(s)
+            if not self._continued:  # a continued run has these outputs from before
+                self.record(writer)
+                self._fields(writer)
+                if renderer is not None:
+                    renderer(s)
             if writer:
                 writer.write_summary(self.summary("running", 0.0))
             # summary.json is rewritten at an output once output.log_interval wall seconds have
@@ -204,7 +235,9 @@ class Simulation:
             summary_every = self.scene.output.log_interval
             last_summary = wallclock.perf_counter()
             while s.step_count < self.n_steps:
+                self._mid_step = True
                 s.step(self.dt)
+                self._mid_step = False
                 if wall_margin:
                     self._check_walls(wall_margin)
                 n = s.step_count
@@ -214,6 +247,7 @@ class Simulation:
                     now = wallclock.perf_counter()
                     if writer and now - last_summary >= summary_every:
                         writer.write_summary(self.summary("running", now - start))
+                        self._checkpoint(writer.dir, now - start, renderer)
                         last_summary = now
                 if self.field_every and (n % self.field_every == 0 or last):
                     self._fields(writer)
@@ -241,6 +275,8 @@ class Simulation:
                 wall = wallclock.perf_counter() - start
                 summary = self.summary(status, wall, message)
                 if writer:
+                    if status in ("finished", "interrupted") and not self._mid_step:  # never a diverged state
+                        self._checkpoint(writer.dir, wall, renderer)
                     writer.write_summary(summary)
                     writer.close()
         return RunResult(status, summary, message)

@@ -271,6 +271,36 @@ class TwoStageIB:
         self.t += dt
         self.step_count += 1
 
+    # -- checkpoints --------------------------------------------------------------------
+    def state(self) -> dict:
+        """The whole state the next steps depend on, as NumPy arrays and numbers (keys are
+        flat; the coupling's are prefixed ``coupling/``): u^n, v^n, the pressure as the fluid
+        solver holds it (in Fourier space for the fused stage), X^n, t, the step count and the
+        coupling scheme's own memory. :meth:`restore` puts it back bit for bit."""
+        out = {"t": self.t, "step_count": self.step_count, "u": self.u, "v": self.v}
+        if isinstance(self.fluid, SplitFluid):
+            out["p"] = self.fluid.p
+        else:
+            out["fourier_state"] = self.fluid.state
+        if self.has_filaments:
+            out["X"] = self.X
+            out.update({f"coupling/{k}": v for k, v in self.coupling.state().items()})
+        return out
+
+    def restore(self, state: dict) -> None:
+        """Back to a :meth:`state` of a stepper built from the same scene."""
+        self.t, self.step_count = float(state["t"]), int(state["step_count"])
+        self.u[...] = state["u"]
+        self.v[...] = state["v"]
+        if isinstance(self.fluid, SplitFluid):
+            self.fluid.p[...] = state["p"]
+        else:
+            self.fluid.state[...] = state["fourier_state"]
+        if self.has_filaments:
+            self.X[...] = state["X"]
+            prefix = "coupling/"
+            self.coupling.restore(self, {k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)})
+
     # -- diagnostics --------------------------------------------------------------------
     def max_divergence(self) -> float:
         self.ops.divergence(self.u, self.v, self._div)

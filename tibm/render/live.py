@@ -28,10 +28,16 @@ def drawer_for(scene) -> FrameDrawer:
 class LiveRenderer:
     """Called by the simulation every ``render.interval``: draws and appends a frame."""
 
-    def __init__(self, scene, out_dir: Path):
+    def __init__(self, scene, out_dir: Path, keep: int = 0):
+        """keep: frames of the folder's movie to go on from (a continued run)."""
         self.scene = scene
         self.drawer = drawer_for(scene)
-        self.writer = MovieWriter(out_dir, scene.render.formats, scene.render.fps)
+        self.writer = MovieWriter(out_dir, scene.render.formats, scene.render.fps, keep=keep)
+
+    @property
+    def frames(self) -> int:
+        """Frames drawn so far, those kept from before a continuation included."""
+        return self.writer.count
 
     def __call__(self, stepper) -> None:
         fields = {"u": stepper.u, "v": stepper.v, "p": stepper.p, "vorticity": stepper.vorticity()}

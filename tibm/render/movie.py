@@ -24,15 +24,61 @@ def pad_even(frame: np.ndarray) -> np.ndarray:
 class MovieWriter:
     """Appends frames to the requested formats under ``out_dir`` (movie.mp4, movie.gif, frames/)."""
 
-    def __init__(self, out_dir: Path, formats, fps: int, stem: str = "movie"):
+    def __init__(self, out_dir: Path, formats, fps: int, stem: str = "movie", keep: int = 0):
+        """keep: go on with the folder's movie after its first ``keep`` frames (a continued run;
+        frames past them, drawn after its checkpoint, are dropped)."""
         self.dir = Path(out_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
         self.formats, self.fps, self.stem = set(formats), int(fps), stem
         self.count = 0
         self._mp4 = None
         self._gif: list[np.ndarray] = []
+        self.warnings: list[str] = []
         if "png" in self.formats:
             (self.dir / "frames").mkdir(exist_ok=True)
+        if keep:
+            self._keep(keep)
+
+    def _keep(self, n: int) -> None:
+        """Start from the first n frames of the movie already in the folder (mp4 and gif are
+        re-encoded with them; PNG frames past n are deleted)."""
+        import imageio.v3 as iio
+
+        paths = self.paths
+        if "png" in self.formats:
+            for extra in sorted(paths["png"].glob("frame_*.png"))[n:]:
+                extra.unlink()
+        if "gif" in self.formats and paths["gif"].exists():
+            try:
+                self._gif = list(iio.imread(paths["gif"], index=None)[:n, ..., :3])
+            except Exception as exc:  # noqa: BLE001 (any decoder error: the gif starts afresh)
+                self.warnings.append(f"{paths['gif'].name} unreadable ({exc}); it holds only the continued frames")
+        old = paths["mp4"].with_name(f"{self.stem}.old.mp4")
+        if "mp4" in self.formats and (paths["mp4"].exists() or old.exists()):
+            if not old.exists():
+                paths["mp4"].replace(old)
+            try:
+                frames = []
+                for frame in iio.imiter(old, plugin="pyav"):
+                    if len(frames) == n:
+                        break
+                    frames.append(frame)
+            except Exception as exc:  # noqa: BLE001 (a killed run leaves its mp4 unfinished)
+                frames = []
+                self.warnings.append(f"{paths['mp4'].name} unreadable (a killed run does not finish its movie: "
+                                     f"{type(exc).__name__}); it holds only the continued frames")
+            for frame in frames:
+                self._write_mp4(frame)
+            old.unlink()
+        self.count = n
+
+    def _write_mp4(self, frame: np.ndarray) -> None:
+        import imageio.v3 as iio
+
+        if self._mp4 is None:
+            self._mp4 = iio.imopen(self.paths["mp4"], "w", plugin="pyav")
+            self._mp4.init_video_stream("libx264", fps=self.fps)
+        self._mp4.write_frame(pad_even(frame))
 
     @property
     def paths(self) -> dict[str, Path]:
@@ -44,10 +90,7 @@ class MovieWriter:
         if "png" in self.formats:
             iio.imwrite(self.dir / "frames" / f"frame_{self.count:05d}.png", frame)
         if "mp4" in self.formats:
-            if self._mp4 is None:
-                self._mp4 = iio.imopen(self.paths["mp4"], "w", plugin="pyav")
-                self._mp4.init_video_stream("libx264", fps=self.fps)
-            self._mp4.write_frame(pad_even(frame))
+            self._write_mp4(frame)
         if "gif" in self.formats:
             self._gif.append(frame)
         self.count += 1
