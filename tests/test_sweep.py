@@ -103,11 +103,16 @@ def test_interrupted_sweep_resumes_without_running_a_case_twice(tmp_path):
     first = markers(out)
     assert 2 <= len(first) < 4
     logs = {cid: (out / "cases" / cid / "log.txt").stat().st_mtime_ns for cid in first}
+    # the case that was running kept a checkpoint, and goes on from it
+    stopped = [p.parent.name for p in (out / "cases").glob("*/checkpoint.npz") if p.parent.name not in first]
+    assert len(stopped) == 1
     assert subprocess.run(cmd, cwd=ROOT, capture_output=True).returncode == 0
     second = markers(out)
     assert len(second) == 4
     for cid, text in first.items():  # finished cases were not run again
         assert second[cid] == text and (out / "cases" / cid / "log.txt").stat().st_mtime_ns == logs[cid]
+    assert "steps of dt = 0.001 from t = " in (out / "cases" / stopped[0] / "log.txt").read_text()
+    assert not list((out / "cases").glob("*/checkpoint.npz"))  # finished cases keep none
     assert [r["status"] for r in read_dataset(out)] == ["finished"] * 8
 
 

@@ -22,7 +22,9 @@ the sweep's process, so a crash or divergence stays in that case), ``log.txt``, 
 (analysis.json, ``python -m tibm analyze --no-figures``) and last the completion marker ``done.json`` (status
 finished or failed, exit status, wall time, message). Every file the sweep writes is written to a
 temporary name and renamed. A case with a marker is skipped on rerun; an interrupted case has none
-and runs again (from the start) next time.
+and goes on from its checkpoint next time (``python -m tibm continue``; from the start if it has
+none, or one of another scene). A finished case's checkpoint is deleted: its dataset rows and
+series are the record.
 
 After the cases, ``OUT/dataset.csv`` has one row per case and filament (DATASET_COLUMNS),
 ``OUT/series.h5`` the finished cases' series and analyses (:mod:`tibm.analysis.archive`: what the
@@ -58,7 +60,8 @@ from typing import Any
 
 import yaml
 
-from .config import SceneError, Scene, _set_path, parse_yaml, scene_to_yaml, validate_scene
+from .config import SceneError, Scene, _set_path, load_scene, parse_yaml, scene_to_yaml, validate_scene
+from .checkpoint import CHECKPOINT_FILE
 from .io import write_json_atomic
 
 SWEEP_KEYS = ("name", "base", "grid", "tiers", "tier")
@@ -259,7 +262,10 @@ def run_case(case_dir: str, arch: str | None = None, persistent: bool = False) -
         return {**done, "skipped": True}
     start = time.perf_counter()
     # not --quiet: the case's log keeps the run's start, progress and end lines
-    run_args = ["run", str(case_dir / CASE_FILE), "--out", str(case_dir)] + (["--arch", arch] if arch else [])
+    if _can_continue(case_dir):
+        run_args = ["continue", str(case_dir)]
+    else:
+        run_args = ["run", str(case_dir / CASE_FILE), "--out", str(case_dir)] + (["--arch", arch] if arch else [])
     analyze_args = ["analyze", str(case_dir), "--no-figures"]  # figures later on request: they cost ~10 %
     if persistent:
         code, acode = CaseWorker.of_this_thread().run(case_dir / LOG_FILE, run_args, analyze_args)
@@ -288,7 +294,23 @@ def run_case(case_dir: str, arch: str | None = None, persistent: bool = False) -
         message = summary.get("message") or f"python -m tibm run exited with status {code} (see {LOG_FILE})"
     marker = {"status": status, "exit_code": code, "wall_s": time.perf_counter() - start, "message": message}
     write_json_atomic(case_dir / MARKER_FILE, marker)
+    if status == "finished":
+        (case_dir / CHECKPOINT_FILE).unlink(missing_ok=True)
     return {**marker, "skipped": False}
+
+
+def _can_continue(case_dir: Path) -> bool:
+    """An interrupted case whose checkpoint is readable and of its own scene, short of t_end."""
+    from .checkpoint import CheckpointError, read, scene_identity
+
+    if not (case_dir / CHECKPOINT_FILE).exists() or not (case_dir / "run.h5").exists():
+        return False
+    try:
+        meta, state = read(case_dir)
+        scene = load_scene(case_dir / CASE_FILE)  # as python -m tibm run read it
+    except (CheckpointError, SceneError, OSError):
+        return False
+    return meta.get("scene") == scene_identity(scene) and float(state["t"]) < scene.time.t_end
 
 
 class CaseWorker:
