@@ -55,7 +55,7 @@ def test_metrics_match_a_hand_computation():
         return np.mean([(p > q) + 0.5 * (p == q) for p in pos for q in neg])
 
     assert m["roc_area"] == pytest.approx((3 * auc(0) + 2 * auc(1) + 1 * auc(2)) / 6)
-    low, high = wilson_interval(121, 144)  # ml-protocol.md: [0.77, 0.89]
+    low, high = wilson_interval(121, 144)  # the 95 % Wilson interval of 121 / 144: [0.77, 0.89]
     assert (round(low, 2), round(high, 2)) == (0.77, 0.89)
 
 

@@ -1,4 +1,5 @@
-"""The README's scene reference lists every scene key, with the default the code uses."""
+"""The README and docs/: every scene key documented with the default the code uses, every command
+in the README, every link inside the repository."""
 
 import re
 from pathlib import Path
@@ -7,7 +8,10 @@ from pydantic_core import PydanticUndefined
 
 from tibm.config import Filament, Scene
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+SCENES_DOC = (ROOT / "docs" / "scenes.md").read_text()
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 
 def scene_keys():
@@ -29,9 +33,9 @@ def scene_keys():
 
 
 def test_scene_reference_lists_every_key_with_its_default():
-    rows = dict(re.findall(r"^\| `([a-zN_.]+)` \| ([^|]+) \|", README, flags=re.M))
+    rows = dict(re.findall(r"^\| `([a-zN_.]+)` \| ([^|]+) \|", SCENES_DOC, flags=re.M))
     for key, default in scene_keys():
-        assert key in rows, f"README scene reference lacks {key}"
+        assert key in rows, f"docs/scenes.md's scene reference lacks {key}"
         cell = rows[key].strip()
         if default is PydanticUndefined:
             assert cell == "*required*", key
@@ -45,3 +49,35 @@ def test_readme_starts_with_the_two_commands():
     assert blocks[1] == 'python -m pip install -e ".[test]" && python -m pytest'
     ci = (Path(__file__).resolve().parents[1] / ".ci/run").read_text()
     assert blocks[1] in ci
+
+
+def test_readme_shows_every_command_and_stays_short():
+    from tibm.cli import SUMMARIES
+
+    for name in SUMMARIES:
+        assert re.search(rf"^python -m tibm {name} ", README, flags=re.M), f"the README's tour lacks {name}"
+    assert len(README.splitlines()) <= 250
+
+
+def test_every_link_stays_inside_the_repository():
+    for page in PAGES:
+        text = page.read_text()
+        assert "../shared" not in text and "numerics.md" not in text, page.name
+        for target in re.findall(r"\]\(([^)]+)\)", text):
+            assert not re.match(r"[a-z]+://", target), f"{page.name} links outside the repository: {target}"
+            path = (page.parent / target.split("#")[0]).resolve()
+            assert path.exists() and ROOT in path.parents, f"{page.name}: {target} does not exist in the repository"
+            anchor = target.partition("#")[2]
+            if anchor and path.suffix == ".md":
+                headings = re.findall(r"^#+ (.+)$", path.read_text(), flags=re.M)
+                slugs = {re.sub(r"[^a-z0-9 -]", "", h.lower()).replace(" ", "-") for h in headings}
+                assert anchor in slugs, f"{page.name}: {target}: no such heading"
+
+
+def test_code_and_tests_cite_only_what_ships():
+    for path in [*ROOT.glob("tibm/**/*.py"), *ROOT.glob("tests/*.py")]:
+        if path.name == "test_readme.py":
+            continue
+        text = path.read_text()
+        for outside in ("../shared", "numerics.md", "ml-protocol.md", "architecture.md"):
+            assert outside not in text, f"{path.relative_to(ROOT)} cites {outside}"

@@ -799,14 +799,35 @@ def _case_argument(parser, value: str):
     return f"{path.name} tier {tier} case {index}", cases[index]
 
 
+BENCH_SECTIONS = {  # name: one line for --help (the module docstring has the details)
+    "step": "time per step and its breakdown at each of --grids",
+    "case": "one sweep case run whole, as the CLI runs it (--case)",
+    "pressure": "the pressure solvers on one random field",
+    "couette": "work-precision of start-up Couette flow",
+    "rigid": "work-precision of a near-rigid filament's turning",
+    "cshape": "work-precision of the paper's C-shape case",
+    "coupling": "work-precision of the coupling schemes and kernels (not in the default set)",
+    "render": "live rendering's share of the wall time",
+    "agreement": "each sweep tier's classes and tumbles against dt / 4 and the other tier (not in the default set)",
+    "hard": "every scene of --hard-dir to its t_end",
+    "stability": "the largest stable dt of each sweep case (--stability-cases)",
+}
+
+
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m tibm bench", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(
+        prog="python -m tibm bench", formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="sections:\n" + "".join(f"  {name:<10}  {line}\n" for name, line in BENCH_SECTIONS.items()),
+        description="Benchmarks: the step's cost and its breakdown, the pressure solvers, speed against error,\n"
+                    "stability, the hard cases. Writes OUT/bench.md and bench.json (re-running a section keeps\n"
+                    "the others), and PNGs for the couette, rigid, cshape, coupling and stability sections.")
     p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
     p.add_argument("--precision", default="f64", choices=("f64", "f32"))
     p.add_argument("--steps", type=int, default=100, help="timed steps per grid")
     p.add_argument("--grids", default="256x64,512x128,1024x256", help="comma-separated NXxNY")
     p.add_argument("--only", default="step,case,pressure,couette,rigid,cshape,render,stability,hard",
-                   help="sections to run")
+                   help="comma-separated sections, of: " + ", ".join(BENCH_SECTIONS)
+                        + " (default: all but coupling and agreement)")
     p.add_argument("--case", default="scenes/paper_sweep.yaml:full:116",
                    help="the case section's SWEEP:TIER:INDEX (default: L = 0.3, G = 16, Kb = 2.5e-3 at 512x128, dt = 1e-4)")
     p.add_argument("--case-repeats", type=int, default=1)
@@ -818,6 +839,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--hard-dir", type=Path, default=Path("scenes/hard"), help="scenes for the hard section")
     p.add_argument("--out", type=Path, default=Path("renders/bench"))
     args = p.parse_args(argv)
+    unknown = sorted(set(args.only.split(",")) - set(BENCH_SECTIONS))
+    if unknown:
+        p.error(f"--only: got {', '.join(unknown)}; sections are {', '.join(BENCH_SECTIONS)}")
     case_arg = _case_argument(p, args.case) if "case" in args.only.split(",") else None
     if args.case_repeats < 1:
         p.error(f"--case-repeats: got {args.case_repeats}; at least 1 run is needed")

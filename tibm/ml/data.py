@@ -4,7 +4,7 @@ Rows are (case, filament) pairs; the columns needed are ``filament, L, Kb, G, or
 (``mu`` defaults to 10 where absent, ``status`` other than ``finished`` drops the row). Classes
 are coded as integers in the physical order of :data:`tibm.analysis.orbits.CLASSES` (rigid <
 springy < c-shape < s-shape < complex): scikit-learn breaks a tied KNN vote toward the smallest
-code, so the order is part of the protocol (ml-protocol.md).
+code, so the order is part of the protocol (docs/ml.md).
 
 Feature sets (every pipeline scales its inputs to [0, 1] inside itself, as the paper does):
 

@@ -1,6 +1,6 @@
 """Cross-validated metrics, as the paper's Table 2 computes them and as they should be.
 
-Paper protocol (Weka's, ml-protocol.md): 10-fold stratified CV shuffled with seed 1; the
+Paper protocol (Weka's, docs/ml.md): 10-fold stratified CV shuffled with seed 1; the
 predictions of all folds are pooled into one evaluation:
 
 * accuracy = correct / n;

@@ -1,7 +1,7 @@
 """The classifiers as scikit-learn Pipelines: the paper's five with Weka's defaults, their
 hyper-parameter grids for nested cross-validation, and gradient boosting beyond the paper.
 
-Weka -> scikit-learn (ml-protocol.md): NaiveBayes = GaussianNB; SMO = linear SVC, C = 1;
+Weka -> scikit-learn (docs/ml.md): NaiveBayes = GaussianNB; SMO = linear SVC, C = 1;
 IBk = KNeighborsClassifier(k); J48 = entropy tree, >= 2 samples a leaf; MultilayerPerceptron =
 one logistic hidden layer of (inputs + classes) / 2 units, SGD with learning rate 0.3 and
 momentum 0.2, 500 epochs (mini-batches of 32 rather than Weka's single samples, for time), inputs

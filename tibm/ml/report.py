@@ -37,7 +37,7 @@ from .evaluate import evaluate_paper, evaluate_selected, nested_runs, summarise_
 from .models import HONEST_MODELS, PAPER_MODELS, honest_search, paper_pipeline  # noqa: E402
 
 METRICS = ("accuracy", "precision", "recall", "f1", "roc_area")
-# Table 2 of the paper (ml-protocol.md): model -> filament -> metric
+# Table 2 of the paper (docs/ml.md): model -> filament -> metric
 PAPER_TABLE2 = {
     "NB": {"F1": (0.583, 0.640, 0.583, 0.545, 0.844), "F2": (0.479, 0.511, 0.479, 0.433, 0.763)},
     "SVM": {"F1": (0.465, 0.560, 0.465, 0.475, 0.619), "F2": (0.431, 0.398, 0.431, 0.354, 0.567)},
