@@ -48,7 +48,7 @@ def test_run_folder_layout_and_load_run(tmp_path, scenes_dir):
                  "--set", "time.t_end=0.004", "--set", "time.dt=5e-5", "--set", "output.interval=0.001",
                  "--set", "output.field_interval=0.002"])
     assert code == 0
-    assert {p.name for p in tmp_path.iterdir()} == {"scene.yaml", "run.h5", "summary.json", "movie.mp4"}
+    assert {p.name for p in tmp_path.iterdir()} == {"scene.yaml", "run.h5", "summary.json", "movie.mp4", "checkpoint.npz"}
     run = tibm.load_run(tmp_path)
     scene = run.scene
     T = len(run.time)
@@ -65,7 +65,7 @@ def test_run_folder_layout_and_load_run(tmp_path, scenes_dir):
     assert np.allclose(run.points[0, 0, 0], scene.filaments[0].initial_points()[0])
     s = run.summary
     assert s["steps"] == 80 and s["final_time"] == pytest.approx(0.004) and s["steps_per_second"] > 0
-    assert len(s["max_length_change"]) == 2
+    assert len(s["max_length_change"]) == 2 and s["filaments"] == ["filaments.0", "filaments.1"]
     # the resolved scene has every default filled in
     text = (tmp_path / "scene.yaml").read_text()
     for key in ("rho:", "pressure:", "delta:", "precision:", "field_interval:"):

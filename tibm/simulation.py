@@ -179,6 +179,7 @@ class Simulation:
             "wall_time_s": self._wall_before + wall,
             "steps_per_second": (s.step_count - self._first_step) / wall if wall > 0 else None,
             "max_divergence": self._max_div,
+            "filaments": [f"filaments.{i}" for i in range(len(self.scene.filaments))],  # the order of the lists
             "max_length_change": None if self._max_len is None else self._max_len.tolist(),
             "grid": [self.stepper.grid.nx, self.stepper.grid.ny],
             "pressure_solver": self.scene.solver.pressure,

@@ -12,6 +12,7 @@ spectra_F*.png (one column per run).
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -33,17 +34,30 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def _mark_tumbles(ax, times, colour):
+def _mark_tumbles(ax, times, colour, row: int = 0):
+    """A dotted line at each tumble, numbered inside the top of the axes (row: a line of
+    numbers per curve, so that the numbers of several curves do not overlap)."""
     for k, tt in enumerate(times, start=1):
         ax.axvline(tt, color=colour, linewidth=0.6, linestyle=":")
-        ax.annotate(str(k), (tt, 0), xycoords=("data", "axes fraction"), xytext=(0, -14),
-                    textcoords="offset points", ha="center", fontsize=7, color=colour)
+        ax.annotate(str(k), (tt, 1), xycoords=("data", "axes fraction"), xytext=(2, -9 - 9 * row),
+                    textcoords="offset points", ha="left", fontsize=7, color=colour)
+
+
+def _width(k: int) -> float:
+    """Line width of the k-th filament's curve: each drawn thinner than the one below it, so
+    that identical curves (the symmetric pair) stay visible one on the other."""
+    return max(0.8, 2.4 - 0.8 * k)
+
+
+def label(f: dict) -> str:
+    """A filament's name with its scene key: 'F1 (filaments.0)'."""
+    return f"{f['name']} ({f['key']})" if "key" in f else f["name"]
 
 
 def _title(f: dict) -> str:
     phi = f.get("phi")
     ptxt = f", phi = {phi:.3g}" if phi is not None else ""
-    return f"{f['name']}: {f['orbit_class']}, {_tumbles(f['tumbles']['count'])}{ptxt}"
+    return f"{label(f)}: {f['orbit_class']}, {_tumbles(f['tumbles']['count'])}{ptxt}"
 
 
 def _tumbles(n: int) -> str:
@@ -68,7 +82,7 @@ def run_figures(t, series: list[dict], analysis: dict, out: Path) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(5, 3.2))
     for f, c in zip(fils, FILAMENT_COLOURS):
-        _time_at_angle_bars(ax, f["time_at_angle"], c, f["name"], len(fils), fils.index(f))
+        _time_at_angle_bars(ax, f["time_at_angle"], c, label(f), len(fils), fils.index(f))
     ax.set_xlabel("alpha (deg from the vertical)")
     ax.set_ylabel("share of time")
     ax.legend(fontsize=8)
@@ -80,18 +94,20 @@ def run_figures(t, series: list[dict], analysis: dict, out: Path) -> list[Path]:
         axes[0, j].set_title(_title(f), fontsize=8)
     written.append(_save(fig, out / "spectra.png"))
 
-    fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
-    for s, f, c in zip(series, fils, FILAMENT_COLOURS):
-        axes[0].plot(t, s["total_turning_deg"], color=c, label=f"{f['name']} total |b|")
-        axes[0].plot(t, np.abs(s["net_turning_deg"]), color=c, linestyle="--", label=f"{f['name']} |net|")
-        axes[1].plot(t, s["end_to_end"], color=c, label=f["name"])
-        axes[2].step(t, s["lobes"], color=c, where="mid", label=f["name"])
+    fig, axes = plt.subplots(3, 1, figsize=(7, 6.4), sharex=True)
+    for k, (s, f, c) in enumerate(zip(series, fils, FILAMENT_COLOURS)):
+        lw = _width(k)
+        axes[0].plot(t, s["total_turning_deg"], color=c, linewidth=lw, label=f"{f['name']} total |b|")
+        axes[0].plot(t, np.abs(s["net_turning_deg"]), color=c, linewidth=lw, linestyle="--", label=f"{f['name']} |net|")
+        axes[1].plot(t, s["end_to_end"], color=c, linewidth=lw, label=f["name"])
+        axes[2].step(t, s["lobes"], color=c, linewidth=lw, where="mid", label=f["name"])
     axes[0].set_ylabel("turning (deg)")
     axes[0].legend(fontsize=7, ncol=2)
     axes[1].set_ylabel("R / L")
     axes[2].set_ylabel("lobes")
     axes[2].set_xlabel("t")
-    axes[0].set_title("; ".join(f"{f['name']} {f['orbit_class']}: {f['orbit']['reason']}" for f in fils), fontsize=7)
+    reasons = [textwrap.fill(f"{label(f)}, {f['orbit_class']}: {f['orbit']['reason']}", 110) for f in fils]
+    fig.suptitle("\n".join(reasons), fontsize=7, x=0.01, ha="left")
     written.append(_save(fig, out / "shape.png"))
     return written
 
@@ -110,10 +126,14 @@ def _spectrum_panels(ax_fft, ax_spec, t, s, f, colour):
     ax_fft.set_xlabel("frequency")
     ax_fft.set_ylabel("|FFT| of 1 - R/L")
     fr, tc, S = deformation_spectrogram(t, d)
-    ax_spec.pcolormesh(tc, fr, 10 * np.log10(S + 1e-16), shading="auto", cmap="magma")
+    mesh = ax_spec.pcolormesh(tc, fr, 10 * np.log10(S + 1e-16), shading="auto", cmap="magma")
+    ax_spec.figure.colorbar(mesh, ax=ax_spec, label="power (dB)", fraction=0.08, pad=0.02)
     for tt in f["spectrum"]["bands"]["times"]:
         ax_spec.axvline(tt, color="cyan", linewidth=0.6, linestyle=":")
-    ax_spec.set_xlabel(f"t ({f['spectrum']['bands']['count']} energy bands)")
+    n = f["spectrum"]["bands"]["count"]
+    ax_spec.text(0.02, 0.96, f"{n} energy band" + ("" if n == 1 else "s"), transform=ax_spec.transAxes,
+                 va="top", fontsize=7, color="white")
+    ax_spec.set_xlabel("t")
     ax_spec.set_ylabel("frequency")
 
 
@@ -141,7 +161,7 @@ def combined_figures(runs: list[tuple[np.ndarray, list[dict], dict]], out: Path)
             f = a["filaments"][j]
             ax.plot(t, series[j]["alpha_deg"], color=colours[i % 10],
                     label=f"{labels[i]} ({f['orbit_class']}, {_tumbles(f['tumbles']['count'])})")
-            _mark_tumbles(ax, f["tumbles"]["times"], colours[i % 10])
+            _mark_tumbles(ax, f["tumbles"]["times"], colours[i % 10], row=i)
         ax.set_ylim(0, 90)
         ax.set_ylabel(f"alpha of {name} (deg)")
         ax.set_xlabel("t")

@@ -90,7 +90,7 @@ def analyze_run(run, series: list[dict] | None = None) -> dict:
     for i, fil in enumerate(scene.filaments):
         a = analyze_filament(run.time, filament_points(run, i), shear_rate=G, mu=mu, length=fil.length,
                              bending=fil.bending, series=series[i])
-        filaments.append({"name": f"F{i + 1}", **a})
+        filaments.append({"name": f"F{i + 1}", "key": f"filaments.{i}", **a})
     return {
         "run": str(run.path),
         "scene": scene.name,

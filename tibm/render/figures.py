@@ -14,6 +14,9 @@ import numpy as np  # noqa: E402
 from .frames import FILAMENT_COLOURS  # noqa: E402
 
 
+CLOSEUP_MARGIN = 0.2
+
+
 def _nearest(times: np.ndarray, t: float) -> int:
     return int(np.argmin(np.abs(np.asarray(times) - t)))
 
@@ -41,7 +44,7 @@ def shape_strip(run, times, path: Path) -> Path:
             if f == 0:
                 ax.set_title(f"t = {run.time[k]:.2f}", fontsize=8)
             if c == 0:
-                ax.set_ylabel(f"F{f + 1}")
+                ax.set_ylabel(f"F{f + 1}\n(filaments.{f})", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -59,7 +62,9 @@ def streamline_closeups(run, times, path: Path, size=(640, 320)) -> Path:
     scene = run.scene
     render = (scene.render or type(scene).model_fields["render"].default).model_copy(
         update={"zoom": "auto", "size": list(size)})
-    drawer = drawer_for(scene.model_copy(update={"render": render}))
+    # close-ups: the filaments' box grown by a fifth of its length (the movie's auto zoom
+    # keeps more of the channel in view)
+    drawer = drawer_for(scene.model_copy(update={"render": render}), zoom_margin=CLOSEUP_MARGIN)
     images = []
     try:
         for t in times:

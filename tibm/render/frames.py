@@ -24,6 +24,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib import patheffects  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 
 from ..grid import Grid  # noqa: E402  (geometry only: no Taichi)
@@ -31,7 +32,12 @@ from ..grid import Grid  # noqa: E402  (geometry only: no Taichi)
 FIELDS = ("vorticity", "speed", "pressure")
 FILAMENT_COLOURS = ("black", "tab:green", "tab:orange", "tab:purple")
 STREAMLINES = 28  # contour levels of psi per frame
-ZOOM_MARGIN = 0.6  # auto zoom: filament bounding box grown by this fraction of the longest filament
+OUTLINE = [patheffects.withStroke(linewidth=3.6, foreground="white")]  # filaments readable on any colour
+ZOOM_MARGIN = 0.6  # auto zoom: filament bounding box grown by this fraction of its longest side
+# frame layout in pixels (so that labels fit at every size): room for the y tick labels and
+# label, the x ones, the title, and the colour bar with its labels
+MARGIN_LEFT, MARGIN_BOTTOM, MARGIN_TOP, MARGIN_RIGHT = 58, 40, 24, 84
+COLOURBAR_GAP, COLOURBAR_WIDTH = 8, 12
 
 
 def stream_function(u: np.ndarray, dy: float) -> np.ndarray:
@@ -69,16 +75,28 @@ def wrap_filaments(points: np.ndarray, lx: float) -> np.ndarray:
     return out
 
 
-def auto_zoom(points: np.ndarray, geom: Grid) -> tuple[float, float, float, float]:
-    """A box around all (wrapped) filaments (points (F, N, 2), NaN-padded), inside the channel."""
+def auto_zoom(points: np.ndarray, geom: Grid, aspect: float | None = None,
+              margin: float = ZOOM_MARGIN) -> tuple[float, float, float, float]:
+    """A box around all (wrapped) filaments (points (F, N, 2), NaN-padded), inside the channel.
+
+    The filaments' bounding box grows by ``margin`` times its longest side on every side; with
+    ``aspect`` (the axes' width / height) its shorter direction then grows to that aspect, so
+    that the picture fills the axes (as far as the channel allows)."""
     P = points.reshape(-1, 2)
     P = P[np.all(np.isfinite(P), axis=1)]
     lo, hi = P.min(axis=0), P.max(axis=0)
     span = max(hi - lo) if len(P) else geom.ly
-    m = ZOOM_MARGIN * span
-    x0, x1 = max(0.0, lo[0] - m), min(geom.lx, hi[0] + m)
-    y0, y1 = max(0.0, lo[1] - m), min(geom.ly, hi[1] + m)
-    return x0, x1, y0, y1
+    m = margin * span
+    lo, hi = lo - m, hi + m
+    if aspect:
+        w, h = hi - lo
+        grow = np.array([max(0.0, aspect * h - w), max(0.0, w / aspect - h)])
+        lo, hi = lo - 0.5 * grow, hi + 0.5 * grow
+    extent = np.array([geom.lx, geom.ly])
+    for d in range(2):  # slide the box back into the channel before clipping it
+        shift = max(0.0, -lo[d]) - max(0.0, hi[d] - extent[d])
+        lo[d], hi[d] = lo[d] + shift, hi[d] + shift
+    return max(0.0, lo[0]), min(geom.lx, hi[0]), max(0.0, lo[1]), min(geom.ly, hi[1])
 
 
 def streamline_levels(psi: np.ndarray, ys: np.ndarray, y0: float, y1: float) -> np.ndarray:
@@ -120,16 +138,21 @@ class FrameDrawer:
     """
 
     def __init__(self, geom: Grid, size=(960, 320), field="vorticity", zoom=None, points=False,
-                 clim: tuple[float, float] = (-1.0, 1.0)):
+                 clim: tuple[float, float] = (-1.0, 1.0), zoom_margin: float = ZOOM_MARGIN):
         if field not in FIELDS:
             raise ValueError(f"render.field: got {field!r}; allowed: {', '.join(FIELDS)}")
         self.geom, self.field, self.zoom, self.show_points, self.clim = geom, field, zoom, points, clim
+        self.zoom_margin = zoom_margin
         self.width, self.height = int(size[0]), int(size[1])
         dpi = 100
         self.fig = plt.Figure(figsize=(self.width / dpi, self.height / dpi), dpi=dpi)
         self.canvas = FigureCanvasAgg(self.fig)
-        self.ax = self.fig.add_axes((0.07, 0.14, 0.80, 0.74))
-        self.cax = self.fig.add_axes((0.89, 0.14, 0.02, 0.74))
+        W, H = self.width, self.height
+        ax_w, ax_h = W - MARGIN_LEFT - MARGIN_RIGHT, H - MARGIN_BOTTOM - MARGIN_TOP
+        self.aspect = ax_w / ax_h  # of the axes, for the auto zoom box
+        self.ax = self.fig.add_axes((MARGIN_LEFT / W, MARGIN_BOTTOM / H, ax_w / W, ax_h / H))
+        self.cax = self.fig.add_axes(((W - MARGIN_RIGHT + COLOURBAR_GAP) / W, MARGIN_BOTTOM / H,
+                                      COLOURBAR_WIDTH / W, ax_h / H))
         self._image = None
         self._title = None
         self._background = None
@@ -152,11 +175,21 @@ class FrameDrawer:
         g = self.geom
         box = self.zoom
         if box == "auto":
-            box = auto_zoom(points, g) if points is not None else None
+            box = auto_zoom(points, g, self.aspect, self.zoom_margin) if points is not None else None
         return tuple(box) if box is not None else (0.0, g.lx, 0.0, g.ly)
 
+    def _place_colourbar(self) -> None:
+        """The colour bar beside the axes as drawn (equal aspect can leave them narrower than
+        their slot), the same gap away at any zoom."""
+        self.ax.apply_aspect()
+        pos = self.ax.get_position()
+        W = self.width
+        self.cax.set_position((pos.x1 + COLOURBAR_GAP / W, pos.y0, COLOURBAR_WIDTH / W, pos.height))
+
     def _setup(self, data, extent):
-        cmap = "viridis" if self.field == "speed" else "RdBu_r"
+        # speed: a map light at rest, so that the filaments (which move with the slow fluid
+        # near the centre line) stand out against it
+        cmap = "YlGnBu" if self.field == "speed" else "RdBu_r"
         self._image = self.ax.imshow(data.T, origin="lower", extent=extent, cmap=cmap, aspect="equal",
                                      interpolation="bilinear", vmin=self.clim[0], vmax=self.clim[1])
         self.fig.colorbar(self._image, cax=self.cax, label=self.field, extend="both")
@@ -180,6 +213,7 @@ class FrameDrawer:
         if moving or self._background is None:
             ax.set_xlim(box[0], box[1])
             ax.set_ylim(box[2], box[3])
+            self._place_colourbar()
             self.canvas.draw()  # the static parts (animated artists are skipped)
             self._background = self.canvas.copy_from_bbox(self.fig.bbox)
         else:
@@ -200,7 +234,8 @@ class FrameDrawer:
         if points is not None:
             for f, P in enumerate(points):
                 P = P[np.all(np.isfinite(P), axis=1)]
-                style = dict(color=FILAMENT_COLOURS[f % len(FILAMENT_COLOURS)], linewidth=2.0)
+                style = dict(color=FILAMENT_COLOURS[f % len(FILAMENT_COLOURS)], linewidth=2.0,
+                             path_effects=OUTLINE)
                 if self.show_points:
                     style.update(marker="o", markersize=2.5)
                 for shift in (-g.lx, 0.0, g.lx):  # the periodic images that can be in view

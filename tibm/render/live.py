@@ -17,12 +17,13 @@ from .frames import FrameDrawer, colour_range, title_for
 from .movie import MovieWriter
 
 
-def drawer_for(scene) -> FrameDrawer:
+def drawer_for(scene, **options) -> FrameDrawer:
+    """The scene's frame drawer (its render section); ``options`` go to :class:`FrameDrawer`."""
     d, r = scene.domain, scene.render
     geom = Grid.from_scene(scene)
     shear = scene.flow.shear_rate if scene.boundary.y == "walls" else 0.0
     clim = colour_range(r.field, shear, d.ly, scene.fluid.mu)
-    return FrameDrawer(geom, size=r.size, field=r.field, zoom=r.zoom, points=r.points, clim=clim)
+    return FrameDrawer(geom, size=r.size, field=r.field, zoom=r.zoom, points=r.points, clim=clim, **options)
 
 
 class LiveRenderer:

@@ -21,6 +21,17 @@ def pad_even(frame: np.ndarray) -> np.ndarray:
     return np.pad(frame, ((0, h % 2), (0, w % 2), (0, 0)), constant_values=255)
 
 
+def write_gif(path: Path, frames: list[np.ndarray], fps: int) -> None:
+    """An animated GIF, each frame reduced to its own 256 colours with Floyd-Steinberg
+    dithering (a plain palette conversion bands the smooth colour maps)."""
+    from PIL import Image
+
+    images = [Image.fromarray(np.ascontiguousarray(f[..., :3])).quantize(
+        colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.FLOYDSTEINBERG) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0,
+                   optimize=False, disposal=1)
+
+
 class MovieWriter:
     """Appends frames to the requested formats under ``out_dir`` (movie.mp4, movie.gif, frames/)."""
 
@@ -102,5 +113,5 @@ class MovieWriter:
             self._mp4.close()
             self._mp4 = None
         if self._gif:
-            iio.imwrite(self.paths["gif"], np.stack(self._gif), duration=1000.0 / self.fps, loop=0)
+            write_gif(self.paths["gif"], self._gif, self.fps)
             self._gif = []
