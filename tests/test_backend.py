@@ -93,3 +93,19 @@ def test_without_the_internals_prepared_falls_back_to_taichis_launch_with_one_wa
         X_slow, u_slow = run()
     assert sum(issubclass(w.category, RuntimeWarning) and "own launch" in str(w.message) for w in caught) == 1
     assert np.array_equal(X_fast, X_slow) and np.array_equal(u_fast, u_slow)
+
+
+def test_arch_auto_prints_no_driver_warning(tmp_path):
+    # --arch auto on a machine without CUDA falls back to the CPU without Taichi's
+    # "libcuda.so lib not found" warning (with CUDA there is none to print either)
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    proc = subprocess.run([sys.executable, "-m", "tibm", "scenes/demo.yaml", "--arch", "auto", "--quiet",
+                           "--out", str(tmp_path), "--set", "render=off", "--set", "time.t_end=2e-4",
+                           "--set", "domain.nx=64", "--set", "domain.ny=16"],
+                          cwd=root, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "libcuda" not in proc.stderr and proc.stdout == "" and proc.stderr == ""

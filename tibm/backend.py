@@ -223,6 +223,19 @@ def _keep_freed_memory() -> None:
 
 
 def _has_cuda() -> bool:
+    """Whether a CUDA driver and a CUDA-enabled Taichi are present. The driver library is
+    looked for first, so that on a machine without one Taichi is not asked (it would print
+    its own "libcuda.so lib not found" warning)."""
+    import ctypes
+
+    for name in ("libcuda.so.1", "libcuda.so", "nvcuda.dll"):
+        try:
+            ctypes.CDLL(name)
+            break
+        except OSError:
+            continue
+    else:
+        return False
     try:
         from taichi._lib import core as _ti_core
 
