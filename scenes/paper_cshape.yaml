@@ -1,6 +1,6 @@
 # The paper's Fig. 2 case "cshape": L = 0.3, G = 16, Kb = 0.01 (phi = mu G L^3 / Kb), two filaments
 # side by side on the centre line, midpoints D = 0.3 apart, both inclined 5 degrees against the shear
-# (angle -5: into the compressional quadrant, see the README on the initial angle); 512x128, t = 3.
+# (angle -5: into the compressional quadrant, see docs/scenes.md, "The initial angle"); 512x128, t = 3.
 domain: {lx: 2.0, ly: 0.5, nx: 512, ny: 128}
 boundary: {y: walls}
 fluid: {rho: 1.0, mu: 10.0, model: navier-stokes}
@@ -11,6 +11,6 @@ filaments:
 time: {t_end: 3.0, dt: 1.0e-4}
 solver: {pressure: fft}
 # Peskin's 4-point kernel, not the paper's cosine kernel (ib.delta: cosine4): with the cosine
-# kernel a converged near-rigid filament turns the wrong way (README, "The delta kernel").
+# kernel a converged near-rigid filament turns the wrong way (docs/method.md, "Why the default kernel is not the paper's").
 ib: {delta: peskin4}
 output: {interval: 0.005, field_interval: 0.05}

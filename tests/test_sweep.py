@@ -97,6 +97,10 @@ def test_interrupted_sweep_resumes_without_running_a_case_twice(tmp_path):
     deadline = time.time() + 240
     while len(markers(out) if (out / "cases").exists() else {}) < 2 and time.time() < deadline:
         time.sleep(0.05)
+    # then until the third case is stepping (its summary.json is written once its loop starts)
+    while time.time() < deadline and not any((d / "summary.json").exists() and d.name not in markers(out)
+                                             for d in (out / "cases").iterdir()):
+        time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
@@ -106,12 +110,15 @@ def test_interrupted_sweep_resumes_without_running_a_case_twice(tmp_path):
     # the case that was running kept a checkpoint, and goes on from it
     stopped = [p.parent.name for p in (out / "cases").glob("*/checkpoint.npz") if p.parent.name not in first]
     assert len(stopped) == 1
+    from tibm.checkpoint import read as read_checkpoint
+
+    mid_run = float(read_checkpoint(out / "cases" / stopped[0])[1]["t"]) < 1.5  # not stopped in its analysis
     assert subprocess.run(cmd, cwd=ROOT, capture_output=True).returncode == 0
     second = markers(out)
     assert len(second) == 4
     for cid, text in first.items():  # finished cases were not run again
         assert second[cid] == text and (out / "cases" / cid / "log.txt").stat().st_mtime_ns == logs[cid]
-    assert "steps of dt = 0.001 from t = " in (out / "cases" / stopped[0] / "log.txt").read_text()
+    assert ("steps of dt = 0.001 from t = " in (out / "cases" / stopped[0] / "log.txt").read_text()) == mid_run
     assert not list((out / "cases").glob("*/checkpoint.npz"))  # finished cases keep none
     assert [r["status"] for r in read_dataset(out)] == ["finished"] * 8
 

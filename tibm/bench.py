@@ -64,7 +64,7 @@ def paper_pair(nx: int, ny: int, length=0.3, shear=16.0, kb=0.01, dt=1e-4, coupl
     """The paper's two-filament scene on an nx x ny grid of the 2 x 0.5 channel.
 
     The filaments start at -5 deg, in the compressional quadrant, like the shipped scenes
-    (README, "The initial angle")."""
+    (docs/scenes.md, "The initial angle")."""
     from .config import validate_scene
 
     fil = dict(length=length, angle=-5.0, points=100, bending=kb, stretching="auto")  # as paper_cshape.yaml
@@ -474,7 +474,7 @@ def bench_agreement(pairs=AGREEMENT) -> list[dict]:
     rows = []
     for label, fast_path, ref_paths in pairs:
         fast, ref = _finished_rows([fast_path]), _finished_rows(ref_paths)
-        keys = sorted(k for k in ref if k in fast and k[3] == "F1")  # F2 = F1 (README)
+        keys = sorted(k for k in ref if k in fast and k[3] == "F1")  # F2 = F1 (symmetry, docs/scenes.md)
         if not keys:
             print(f"    {label}: no cases in both (run the sweeps first)", flush=True)
             continue

@@ -77,7 +77,7 @@ def _parser() -> argparse.ArgumentParser:
         description="Run a tibm scene: immersed-boundary filaments in shear flow (python -m tibm SCENE.yaml "
                     "is the same).",
     )
-    p.add_argument("scene", help="scene YAML file (see scenes/ and the README's scene reference)")
+    p.add_argument("scene", help="scene YAML file (see scenes/ and docs/scenes.md)")
     p.add_argument("--out", type=Path, help="run folder (default: renders/<scene name>/)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE",
                    help="override a scene key, e.g. --set flow.shear_rate=32 --set filaments.0.bending=0.01")

@@ -1,7 +1,7 @@
 """Scene files: YAML -> frozen, typed configuration, with short error messages.
 
 A scene is one YAML mapping with the sections below (every key but ``domain`` has a
-default; the README's scene reference lists them all). Validation is strict: unknown keys
+default; docs/scenes.md lists them all). Validation is strict: unknown keys
 are rejected, strings are not coerced to numbers, integers are accepted where a float is
 expected. PyYAML follows YAML 1.1 and reads ``1e-3`` as a string; our loader also resolves
 the YAML 1.2 float spellings (``1e-3``, ``5E4``, ``.5``), so write numbers as usual.
@@ -150,7 +150,7 @@ class Solver(_Section):
 class IB(_Section):
     delta: Literal["cosine4", "peskin4"] = Field(
         "peskin4", description="peskin4 (Peskin's 4-point) or cosine4 (the paper's; a near-rigid filament "
-                               "turns the wrong way with it, see the README)"
+                               "turns the wrong way with it, see docs/method.md)"
     )
     coupling: Literal["implicit", "damped", "explicit"] = Field(
         "implicit",

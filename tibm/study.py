@@ -287,7 +287,7 @@ PAPER_SPAN = 2.0
 # the paper's Fig. 2 cases: (L, G, Kb) -> its class
 PAPER_FIG2 = {(0.3, 8, 0.5): "rigid", (0.3, 16, 0.5): "springy", (0.3, 16, 0.01): "c-shape / s-shape / complex"}
 # linear stability of a straight inextensible line held at -45 deg in unbounded 2-D Stokes shear:
-# the first (C) mode is unstable above phi = 10.6, the second (S) above 46.8 (README, "Orbit class")
+# the first (C) mode is unstable above phi = 10.6, the second (S) above 46.8 (docs/analysis.md, "Buckling onset, the linear estimate")
 LINEAR_PHI_C, LINEAR_PHI_S = 10.6, 46.8
 BUCKLED = ("c-shape", "s-shape", "complex")
 

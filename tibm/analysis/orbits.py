@@ -25,7 +25,7 @@ turning, lobes, self-approach).
    rigid < springy < c-shape < s-shape < complex.
 
 The evidence (peak bending, recovery, lobes, self-approach, the episodes) goes with the label.
-Calibration (the runs, their peak bending and the classes they got): the README's Analysis section.
+Calibration (the runs, their peak bending and the classes they got): docs/analysis.md.
 """
 
 from __future__ import annotations

@@ -148,11 +148,13 @@ class FrameDrawer:
         self.fig = plt.Figure(figsize=(self.width / dpi, self.height / dpi), dpi=dpi)
         self.canvas = FigureCanvasAgg(self.fig)
         W, H = self.width, self.height
-        ax_w, ax_h = W - MARGIN_LEFT - MARGIN_RIGHT, H - MARGIN_BOTTOM - MARGIN_TOP
+        # the margins in pixels, but at most these fractions of a small frame
+        left, right = min(MARGIN_LEFT, 0.15 * W), min(MARGIN_RIGHT, 0.2 * W)
+        bottom, top = min(MARGIN_BOTTOM, 0.2 * H), min(MARGIN_TOP, 0.12 * H)
+        ax_w, ax_h = W - left - right, H - bottom - top
         self.aspect = ax_w / ax_h  # of the axes, for the auto zoom box
-        self.ax = self.fig.add_axes((MARGIN_LEFT / W, MARGIN_BOTTOM / H, ax_w / W, ax_h / H))
-        self.cax = self.fig.add_axes(((W - MARGIN_RIGHT + COLOURBAR_GAP) / W, MARGIN_BOTTOM / H,
-                                      COLOURBAR_WIDTH / W, ax_h / H))
+        self.ax = self.fig.add_axes((left / W, bottom / H, ax_w / W, ax_h / H))
+        self.cax = self.fig.add_axes(((W - right + COLOURBAR_GAP) / W, bottom / H, COLOURBAR_WIDTH / W, ax_h / H))
         self._image = None
         self._title = None
         self._background = None
