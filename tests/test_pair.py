@@ -22,16 +22,16 @@ def final_points(scenes_dir, *overrides) -> tuple[np.ndarray, object]:
 def test_min_gap_and_mismatch_on_known_shapes():
     s = np.linspace(-0.1, 0.1, 11)
     F1 = np.stack([0.5 + s, 0.25 + 0 * s], axis=1)
-    F2 = np.stack([1.9 + s, 0.25 + 0 * s], axis=1)  # across the period (lx = 2): 2 - 1.8 + 0.4 ... = 0.4 apart
+    F2 = np.stack([1.9 + s, 0.25 + 0 * s], axis=1)  # [1.8, 2.0]: 0.4 from F1's [0.4, 0.6] across the period
     pts = np.stack([F1, F2])[None]
-    assert min_gap(pts, lx=2.0)[0] == pytest.approx(2.0 - (1.8 - 0.6), abs=1e-12)
+    assert min_gap(pts, lx=2.0)[0] == pytest.approx(0.4, abs=1e-12)
     assert min_gap(pts)[0] == pytest.approx(1.2, abs=1e-12)
     centre = np.array([1.0, 0.3])
     image = 2 * centre - F1[::-1]
     assert half_turn_mismatch(np.stack([F1, image])[None], centre)[0] < 1e-15
     assert half_turn_mismatch(np.stack([F1, image + [0, 0.01]])[None], centre)[0] == pytest.approx(0.01)
     summary = pair_summary(np.array([0.0]), pts, lx=2.0, h=0.01, lengths=[0.2, 0.2])
-    assert summary["min_gap_cells"] == pytest.approx(80.0) and not summary["near_contact"]
+    assert summary["min_gap_cells"] == pytest.approx(40.0) and not summary["near_contact"]
 
 
 def test_the_paper_pair_stays_a_half_turn_of_itself_and_an_offset_of_one_filament_breaks_it(scenes_dir):

@@ -67,7 +67,9 @@ from .io import write_json_atomic
 SWEEP_KEYS = ("name", "base", "grid", "tiers", "tier")
 CASE_FILE, MARKER_FILE, LOG_FILE = "case.yaml", "done.json", "log.txt"
 DATASET_COLUMNS = ("case_id", "status", "filament", "L", "Kb", "G", "mu", "phi", "Ks", "orbit_class", "tumbles",
-                   "peak_turning_deg", "link_spread")
+                   "peak_turning_deg", "link_spread",
+                   # the arrangement (two-filament cases; empty otherwise) and the least gap over the run
+                   "D", "offset", "angle", "L_other", "Kb_other", "angle_other", "min_gap")
 EXIT_INTERRUPTED = (130, -signal.SIGINT, -signal.SIGTERM, 143)
 
 
@@ -515,6 +517,7 @@ def dataset_rows(case: Case, case_dir: Path, marker: dict | None) -> list[dict]:
     from .analysis.run import offset_ratio
 
     rows = []
+    gap = (analysis or {}).get("pair", {}).get("min_gap", "")
     for i, fil in enumerate(case.scene.filaments):
         G, mu = case.scene.flow.shear_rate, case.scene.fluid.mu
         a = analysis["filaments"][i] if analysis else {}
@@ -522,8 +525,21 @@ def dataset_rows(case: Case, case_dir: Path, marker: dict | None) -> list[dict]:
                      "Kb": fil.bending, "G": G, "mu": mu, "phi": offset_ratio(mu, G, fil.length, fil.bending), "Ks": fil.stretching,
                      "orbit_class": a.get("orbit_class", ""), "tumbles": a.get("tumbles", {}).get("count", ""),
                      "peak_turning_deg": a.get("orbit", {}).get("evidence", {}).get("peak_turning_deg", ""),
-                     "link_spread": a.get("point_noise", {}).get("link_spread", "")})
+                     "link_spread": a.get("point_noise", {}).get("link_spread", ""),
+                     **arrangement(case.scene, i), "min_gap": gap if status == "finished" else ""})
     return rows
+
+
+def arrangement(scene: Scene, i: int) -> dict:
+    """Filament i's place in a two-filament scene, from the scene: D and offset (the other
+    midpoint less this one's, along and across the flow, at t = 0), its own initial angle, and
+    the other filament's L, Kb and angle. Empty for one filament or more than two."""
+    fils = scene.filaments
+    if len(fils) != 2:
+        return {k: "" for k in ("D", "offset", "angle", "L_other", "Kb_other", "angle_other")}
+    me, other = fils[i], fils[1 - i]
+    return {"D": other.center[0] - me.center[0], "offset": other.center[1] - me.center[1], "angle": me.angle,
+            "L_other": other.length, "Kb_other": other.bending, "angle_other": other.angle}
 
 
 def kept_rows(out: Path) -> dict[str, list[dict]]:
@@ -552,9 +568,10 @@ def write_outputs(sweep: Sweep, out: Path, dirs: list[Path]) -> dict:
     for case, d in zip(sweep.cases, dirs):
         marker = read_marker(d)
         if marker is None and case.id in kept:
-            # rows kept from before the Ks column: the case's scene holds the value
-            rows.extend({**r, "Ks": r.get("Ks") or fil.stretching}
-                        for r, fil in zip(kept[case.id], case.scene.filaments))
+            # rows kept from before the Ks and arrangement columns: the case's scene holds them
+            rows.extend({**r, "Ks": r.get("Ks") or fil.stretching,
+                         **{k: v for k, v in arrangement(case.scene, i).items() if not r.get(k)}}
+                        for i, (r, fil) in enumerate(zip(kept[case.id], case.scene.filaments)))
             cases.append({"index": case.index, "id": case.id, "params": case.params, "status": "finished",
                           "wall_s": None, "message": "kept from dataset.csv (no marker in the case folder)"})
             continue

@@ -1,4 +1,5 @@
-"""analysis.json for a saved run: per filament phi, orbit class, tumbles, Jeffery fit, spectra.
+"""analysis.json for a saved run: per filament phi, orbit class, tumbles, Jeffery fit, spectra;
+with two or more filaments the least gap between them (:mod:`tibm.analysis.pair`).
 
 ``analyze_run(run)`` takes a :class:`tibm.io.Run` (``tibm.load_run(DIR)``) and returns the
 analysis.json content; ``analyze_filament`` does the same for bare arrays (t, X) and the
@@ -13,6 +14,7 @@ import math
 import numpy as np
 
 from .orbits import classify
+from .pair import pair_summary
 from .shape import shape_series
 from .spectra import spectral_summary
 from .tumbling import count_tumbles, inclination_deg, jeffery_fit, time_at_angle
@@ -91,7 +93,7 @@ def analyze_run(run, series: list[dict] | None = None) -> dict:
         a = analyze_filament(run.time, filament_points(run, i), shear_rate=G, mu=mu, length=fil.length,
                              bending=fil.bending, series=series[i])
         filaments.append({"name": f"F{i + 1}", "key": f"filaments.{i}", **a})
-    return {
+    out = {
         "run": str(run.path),
         "scene": scene.name,
         "status": run.summary.get("status"),
@@ -99,3 +101,9 @@ def analyze_run(run, series: list[dict] | None = None) -> dict:
         "outputs": int(run.time.size),
         "filaments": filaments,
     }
+    if len(scene.filaments) >= 2:  # the gap between the filaments over the run
+        d = scene.domain
+        h = min(d.lx / d.nx, d.ly / d.ny)
+        lx = d.lx  # x is always periodic
+        out["pair"] = pair_summary(run.time, run.points, lx, h, [f.length for f in scene.filaments])
+    return out

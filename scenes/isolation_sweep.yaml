@@ -1,0 +1,17 @@
+# The isolation baseline: the paper's 144 (L, G, Kb) cases (paper_sweep.yaml) with one filament
+# alone in the same channel, on the same tiers. Against the paper sweep it measures what the
+# neighbour changes (python -m tibm study SWEEP_DIR --alone ISOLATION_DIR).
+#   python -m tibm sweep scenes/isolation_sweep.yaml --tier quick --workers 2
+name: isolation
+base: paper_single.yaml
+grid:
+  filaments.*.length: [0.1, 0.2, 0.3]
+  flow.shear_rate: [8, 16, 32]
+  filaments.*.bending: [1.0e-4, 2.5e-4, 5.0e-4, 1.0e-3, 2.5e-3, 5.0e-3, 7.5e-3, 0.01, 0.025, 0.05,
+                        0.075, 0.1, 0.25, 0.5, 0.75, 1.0]
+tiers:
+  quick: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+          output.field_interval: 0, render: off}
+  full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
+         output.field_interval: 0, render: off}
+tier: quick

@@ -1,0 +1,12 @@
+# One filament alone in the paper's channel: paper_cshape.yaml's F1 without its neighbour, for
+# the isolation baseline (isolation_sweep.yaml) against which the pair's interaction is measured.
+domain: {lx: 2.0, ly: 0.5, nx: 512, ny: 128}
+boundary: {y: walls}
+fluid: {rho: 1.0, mu: 10.0, model: navier-stokes}
+flow: {shear_rate: 16, initial: shear}
+filaments:
+  - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.01, stretching: auto}
+time: {t_end: 3.0, dt: 1.0e-4}
+solver: {pressure: fft}
+ib: {delta: peskin4}
+output: {interval: 0.005, field_interval: 0.05}
