@@ -97,3 +97,37 @@ def test_study_of_a_folder_without_a_dataset_exits_2(tmp_path, capsys):
     assert main(["study", str(tmp_path / "nothing")]) == 2
     err = capsys.readouterr().err
     assert "no dataset.csv" in err and "Traceback" not in err
+
+
+def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
+    from tibm.study import _read_rows, neighbour_pairs, neighbour_section
+    from tibm.analysis.archive import read_archive
+
+    pair, alone = tmp_path / "pair", tmp_path / "alone"
+    pair.mkdir()
+    alone.mkdir()
+    symmetric_sweep(pair)
+    symmetric_sweep(alone)
+    # the isolation sweep: F1 only, and two cases changed: (0.2, 32, 0.05) to complex with 3
+    # tumbles, (0.1, 8, 0.1) to 5 tumbles
+    rows = [r for r in csv.DictReader(open(alone / "dataset.csv")) if r["filament"] == "F1"]
+    for r in rows:
+        if (r["L"], r["G"], r["Kb"]) == ("0.2", "32", "0.05"):
+            r["orbit_class"], r["tumbles"] = "complex", "3"
+        if (r["L"], r["G"], r["Kb"]) == ("0.1", "8", "0.1"):
+            r["tumbles"] = "5"
+    with open(alone / "dataset.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    finished = [r for r in _read_rows(pair) if r["status"] == "finished"]
+    alone_rows = _read_rows(alone)
+    pairs = neighbour_pairs(finished, read_archive(pair / "series.h5"), alone_rows, read_archive(alone / "series.h5"))
+    assert len(pairs) == 14
+    # the same rod in both: every time shift is zero where the event exists
+    assert all(p["first_tumble_pair"] == p["first_tumble_alone"] for p in pairs if np.isfinite(p["first_tumble_pair"]))
+    text = neighbour_section(pairs, tmp_path, "F1 = F2", alone)
+    assert "changes the orbit class in 1 of 14 cases (7 %" in text and "and the tumble count in 2." in text
+    assert "L = 0.2, G = 32, Kb = 0.05: rigid / complex" in text or "L = 0.2, G = 32, Kb = 0.05: c-shape / complex" in text
+    assert "changes the class in 1 of 1 case of that block and in 0 of 13 elsewhere (100 % against 0 %)" in text
+    assert (tmp_path / "neighbour_map.png").stat().st_size > 5000

@@ -157,7 +157,9 @@ def identical_filaments(finished: list[dict]) -> bool:
     return bool(by_case) and all(len(v) > 1 and all(agree(v[0], r) for r in v[1:]) for v in by_case.values())
 
 
-def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
+def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | None = None) -> Path:
+    """report.md (and its figures) in ``out`` from the sweep folder; with ``alone``, an isolation
+    sweep's folder, also the neighbour's effect."""
     sweep_dir, out = Path(sweep_dir), Path(out)
     rows = _read_rows(sweep_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -246,6 +248,11 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2) -> Path:
 
     _progress("against the paper")
     md.append(paper_comparison(finished, archive, shown, name))
+    if alone is not None:
+        _progress(f"the neighbour's effect, against {alone}")
+        alone_rows = [r for r in _read_rows(Path(alone)) if r["status"] == "finished"]
+        pairs = neighbour_pairs(finished, archive, alone_rows, _archive(Path(alone), alone_rows), shown[0])
+        md.append(neighbour_section(pairs, out, name[shown[0]], Path(alone)))
 
     md.append("\n## Predicting the orbit class (Table 2, Figs. 19-21)\n\n")
     from .ml.data import DatasetError, load_dataset
@@ -297,6 +304,137 @@ def jeffery_aspect_ratio(shear_rate: float, half_turns: float, span: float) -> f
     (half period pi (r + 1/r) / G); nan where no Jeffery orbit is that fast (r + 1/r < 2)."""
     q = abs(shear_rate) * span / (np.pi * half_turns)  # r + 1/r
     return float((q + np.sqrt(q * q - 4.0)) / 2.0) if q >= 2.0 else float("nan")
+
+
+def buckling_time(t: np.ndarray, total_turning_deg: np.ndarray) -> float:
+    """The first output at which the filament is bent past the springy limit (total turning
+    above SPRINGY_MAX_TURNING_DEG: a C, S or complex shape has begun); nan if it never is."""
+    from .analysis.orbits import SPRINGY_MAX_TURNING_DEG
+
+    k = np.flatnonzero(np.asarray(total_turning_deg) > SPRINGY_MAX_TURNING_DEG)
+    return float(t[k[0]]) if k.size else float("nan")
+
+
+def neighbour_pairs(finished: list[dict], archive: dict, alone: list[dict], alone_archive: dict,
+                    filament: str = "F1") -> list[dict]:
+    """Per (L, G, Kb) in both sweeps: ``filament`` beside its neighbour against the same filament
+    alone (the isolation sweep's F1): classes, tumbles, first tumble time, peak turning, buckling time."""
+    alone_by = {(r["L"], r["G"], r["Kb"]): r for r in alone if r["filament"] == "F1" and r["status"] == "finished"}
+    out = []
+    for r in finished:
+        if r["filament"] != filament:
+            continue
+        key = next((k for k in alone_by if np.allclose(k, (r["L"], r["G"], r["Kb"]))), None)
+        if key is None:
+            continue
+        a = alone_by[key]
+        item = {"L": r["L"], "G": r["G"], "Kb": r["Kb"], "phi": r["phi"],
+                "class_pair": r["orbit_class"], "class_alone": a["orbit_class"],
+                "tumbles_pair": str(r["tumbles"]), "tumbles_alone": str(a["tumbles"]),
+                "peak_pair": _number(r.get("peak_turning_deg")), "peak_alone": _number(a.get("peak_turning_deg"))}
+        for side, entry, name in (("pair", archive.get(r["case_id"]), filament),
+                                  ("alone", alone_archive.get(a["case_id"]), "F1")):
+            first = buckle = float("nan")
+            if entry is not None:
+                t, series, analysis = entry
+                j = next((i for i, f in enumerate(analysis["filaments"]) if f["name"] == name), 0)
+                times = analysis["filaments"][j]["tumbles"]["times"]
+                first = float(times[0]) if times else float("nan")
+                buckle = buckling_time(t, series[j]["total_turning_deg"])
+            item[f"first_tumble_{side}"], item[f"buckling_{side}"] = first, buckle
+        out.append(item)
+    return out
+
+
+def _number(text) -> float:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+NEIGHBOUR_COLOURS = ("#d9d9d9", "#f2b447", "#c44e52")  # same orbit, tumbles changed, class changed
+
+
+def neighbour_map(pairs: list[dict], path: Path, name: str) -> Path:
+    """Where the neighbour changes the orbit: per (G, L) row and Kb column, the same orbit, a
+    changed tumble count, or a changed class."""
+    Ls, Gs, Kbs = (sorted({p[k] for p in pairs}) for k in ("L", "G", "Kb"))
+    grid = np.full((len(Gs) * len(Ls), len(Kbs)), np.nan)
+    for p in pairs:
+        i = Gs.index(p["G"]) * len(Ls) + Ls.index(p["L"])
+        grid[i, Kbs.index(p["Kb"])] = (2 if p["class_pair"] != p["class_alone"]
+                                       else 1 if p["tumbles_pair"] != p["tumbles_alone"] else 0)
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    ax.imshow(grid, origin="lower", cmap=ListedColormap(NEIGHBOUR_COLOURS), vmin=-0.5, vmax=2.5, aspect="auto")
+    ax.set_xticks(range(len(Kbs)))
+    ax.set_xticklabels([f"{k:g}" for k in Kbs], rotation=60, fontsize=7)
+    ax.set_yticks(range(len(Gs) * len(Ls)))
+    ax.set_yticklabels([f"G={g:g}, L={L:g}" for g in Gs for L in Ls], fontsize=7)
+    for j in range(1, len(Gs)):
+        ax.axhline(j * len(Ls) - 0.5, color="white", linewidth=2)
+    ax.set_xlabel("Kb")
+    labels = ("same class and tumbles", "tumble count changed", "class changed")
+    ax.legend([plt.Rectangle((0, 0), 1, 1, color=c) for c in NEIGHBOUR_COLOURS], labels, fontsize=7,
+              loc="upper left", bbox_to_anchor=(1.01, 1))
+    ax.set_title(f"{name} beside its neighbour, against alone", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _median_shift(values) -> str:
+    v = [x for x in values if np.isfinite(x)]
+    return f"{np.median(v):+.3g} ({len(v)})" if v else "-"
+
+
+def neighbour_section(pairs: list[dict], out: Path, name: str, alone_dir: Path) -> str:
+    """The report's section on what the neighbour changes, every number computed from ``pairs``."""
+    from .ml.evaluate import wilson_interval
+
+    md = [f"\n## The neighbour's effect ({name} against the same filament alone)\n\n",
+          f"The isolation baseline `{Path(alone_dir).as_posix()}` runs each (L, G, Kb) case with one filament alone "
+          f"in the same channel, at {name}'s place, on the same grid and time step. Matched cases: {len(pairs)}.\n\n"]
+    if not pairs:
+        return "".join(md) + "No case of this sweep is in the isolation sweep.\n"
+    md.append(_md_image(neighbour_map(pairs, out / "neighbour_map.png", name), out, "neighbour map"))
+    n = len(pairs)
+    changed = [p for p in pairs if p["class_pair"] != p["class_alone"]]
+    tumbles = [p for p in pairs if p["tumbles_pair"] != p["tumbles_alone"]]
+    lo, hi = wilson_interval(len(changed), n)
+    md.append(f"\nThe neighbour changes the orbit class in {len(changed)} of {_plural(n, 'case')} "
+              f"({100 * len(changed) / n:.0f} %, 95 % Wilson interval [{100 * lo:.0f}, {100 * hi:.0f}] %) and the "
+              f"tumble count in {len(tumbles)}.\n\n")
+    md.append("| G | L | cases | class changed | tumbles changed | median shift of the first tumble | "
+              "median shift of the buckling time | median change of the peak turning (deg) |\n"
+              "|---|---|---|---|---|---|---|---|\n")
+    blocks = {}
+    for G in sorted({p["G"] for p in pairs}):
+        for L in sorted({p["L"] for p in pairs}):
+            sub = [p for p in pairs if p["G"] == G and p["L"] == L]
+            if not sub:
+                continue
+            k = sum(p["class_pair"] != p["class_alone"] for p in sub)
+            blocks[(G, L)] = (k, len(sub))
+            md.append(f"| {G:g} | {L:g} | {len(sub)} | {k} | {sum(p['tumbles_pair'] != p['tumbles_alone'] for p in sub)} | "
+                      f"{_median_shift(p['first_tumble_pair'] - p['first_tumble_alone'] for p in sub)} | "
+                      f"{_median_shift(p['buckling_pair'] - p['buckling_alone'] for p in sub)} | "
+                      f"{_median_shift(p['peak_pair'] - p['peak_alone'] for p in sub)} |\n")
+    md.append("\nShifts are paired less alone (time in the flow's units), with the number of cases in which both "
+              "runs have the event in brackets; a negative shift: the neighbour brings it earlier.\n")
+    if changed:
+        md.append("\nCases whose class the neighbour changes (paired / alone): "
+                  + "; ".join(f"L = {p['L']:g}, G = {p['G']:g}, Kb = {p['Kb']:g}: {p['class_pair']} / {p['class_alone']}"
+                              for p in changed) + ".\n")
+    claim = next((v for k, v in blocks.items() if np.allclose(k, (32, 0.2))), None)
+    if claim:
+        k, m = claim
+        rest_k, rest_m = len(changed) - k, n - m
+        md.append(f"\nThe paper concludes that F1 \"significantly impacts\" F2 at L ~ 0.2, G ~ 32. Here the neighbour "
+                  f"changes the class in {k} of {_plural(m, 'case')} of that block and in {rest_k} of {rest_m} elsewhere"
+                  + (f" ({100 * k / m:.0f} % against {100 * rest_k / rest_m:.0f} %)" if rest_m else "") + ".\n")
+    return "".join(md)
 
 
 def _fmt_r(r: float) -> str:
@@ -393,9 +531,11 @@ def main(argv: list[str]) -> int:
     p.add_argument("sweep_dir", type=Path)
     p.add_argument("--out", type=Path, help="report folder (default: SWEEP_DIR/report)")
     p.add_argument("--repeats", type=int, default=2, help="repeats of the nested CV (default 2)")
+    p.add_argument("--alone", type=Path, metavar="ISOLATION_DIR",
+                   help="an isolation sweep's folder (scenes/isolation_sweep.yaml): adds the neighbour's effect")
     args = p.parse_args(argv)
     try:
-        report = build_report(args.sweep_dir, args.out or args.sweep_dir / "report", args.repeats)
+        report = build_report(args.sweep_dir, args.out or args.sweep_dir / "report", args.repeats, args.alone)
     except ValueError as exc:
         print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT
