@@ -131,3 +131,32 @@ def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
     assert "L = 0.2, G = 32, Kb = 0.05: rigid / complex" in text or "L = 0.2, G = 32, Kb = 0.05: c-shape / complex" in text
     assert "changes the class in 1 of 1 case of that block and in 0 of 13 elsewhere (100 % against 0 %)" in text
     assert (tmp_path / "neighbour_map.png").stat().st_size > 5000
+
+
+def test_interaction_report_of_an_arrangement_sweep(tmp_path):
+    from tibm.study import build_interaction_report
+
+    sweep = tmp_path / "arr"
+    sweep.mkdir()
+    entries = symmetric_sweep(sweep)  # 14 cases; now give them arrangements, F2 differing where offset > 0
+    rows = list(csv.DictReader(open(sweep / "dataset.csv")))
+    for i, r in enumerate(rows):
+        case = int(r["case_id"][4:])
+        off = 0.05 if case % 2 else 0.0
+        sign = 1 if r["filament"] == "F1" else -1
+        r.update(D=0.3 * sign, offset=off * sign, angle=-5.0, L_other=r["L"], Kb_other=r["Kb"], angle_other=-5.0)
+        if off and r["filament"] == "F2":
+            r["tumbles"] = str(int(r["tumbles"]) + 1)
+    with open(sweep / "dataset.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    for cid, (t, series, analysis) in entries.items():
+        analysis["pair"] = {"min_gap_cells": 3.0 if int(cid[4:]) == 1 else 10.0, "near_contact": int(cid[4:]) == 1}
+    write_archive(sweep / "series.h5", entries)
+    report = build_interaction_report(sweep, sweep / "report", repeats=1, models=("DT",)).read_text()
+    table = report.split("## F1 against F2, by arrangement")[1]
+    assert "| 0.3 | 0 | 7 | 0 | 0 | 0 | 10 |" in table
+    assert "| 0.3 | 0.05 | 7 | 0 | 7 | 1 | 10 |" in table
+    assert "| 0.05 | 7 | 7 | 100 % [" in table and "| 0 | 7 | 0 | 0 % [" in table
+    assert "## Does knowing the arrangement help predict the class?" in report and "| F1 | 14 | offset |" in report

@@ -230,3 +230,22 @@ def test_sweep_runs_from_a_folder_that_holds_a_folder_named_tibm(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     assert "Traceback" not in done.stderr
     assert [r["status"] for r in read_dataset(tmp_path / "out")] == ["finished", "finished"]
+
+
+def test_grid_keys_naming_a_filament_by_index_and_the_arrangement_columns(tmp_path):
+    from tibm.sweep import dataset_rows
+
+    grid = {"filaments.1.center": [[0.65, 0.25], [0.75, 0.28]], "filaments.0.angle": [-5.0, -10.0],
+            "filaments.1.bending": [0.1, 0.5]}
+    sweep = load_sweep(sweep_file(tmp_path, grid=grid))
+    assert len(sweep.cases) == 8
+    case = next(c for c in sweep.cases if c.params == {"filaments.1.center": [0.75, 0.28], "filaments.0.angle": -10.0,
+                                                       "filaments.1.bending": 0.5})
+    f1, f2 = case.scene.filaments
+    assert f2.center == [0.75, 0.28] and f1.center == [0.35, 0.25] and f1.angle == -10.0 and f2.angle == -5.0
+    assert f1.bending == 0.1 and f2.bending == 0.5
+    r1, r2 = dataset_rows(case, tmp_path / "none", None)
+    assert r1["D"] == pytest.approx(0.4) and r1["offset"] == pytest.approx(0.03) and r1["angle"] == -10.0
+    assert r1["L_other"] == 0.3 and r1["Kb_other"] == 0.5 and r1["angle_other"] == -5.0
+    assert r2["D"] == pytest.approx(-0.4) and r2["offset"] == pytest.approx(-0.03) and r2["Kb_other"] == 0.1
+    assert r1["min_gap"] == "" and r1["status"] == "not run"

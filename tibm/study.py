@@ -16,7 +16,12 @@ committed for the shipped sweeps, so no case folder is needed) and writes ``SWEE
 
 Cases the paper's figures name but the sweep lacks are skipped with a note in the report. Where
 every case's filaments have identical results (a symmetric set-up) the report shows one filament
-and says so.
+and says so. With ``--alone ISOLATION_DIR`` (``scenes/isolation_sweep.yaml``'s folder) it adds the
+neighbour's effect: each case's filament against the same filament alone.
+
+A sweep whose arrangement columns vary (``scenes/arrangement_sweep.yaml``) gets the interaction
+report instead: F1 against F2 by arrangement (D, offset), with the least gap between them, and
+the honest protocol with and without the arrangement inputs (:mod:`tibm.ml.interaction`).
 """
 
 from __future__ import annotations
@@ -437,6 +442,84 @@ def neighbour_section(pairs: list[dict], out: Path, name: str, alone_dir: Path) 
     return "".join(md)
 
 
+def _key(value) -> float:
+    return round(float(value), 9)
+
+
+def arrangement_section(finished: list[dict], archive: dict) -> str:
+    """F1 against F2 in each arrangement (D, offset): the cases where their classes or tumble
+    counts differ, and the least gap between them (near contacts flagged)."""
+    from .ml.evaluate import wilson_interval
+
+    by_case: dict[str, dict] = {}
+    for r in finished:
+        by_case.setdefault(r["case_id"], {})[r["filament"]] = r
+    cases = [v for v in by_case.values() if "F1" in v and "F2" in v and v["F1"].get("D") not in (None, "")]
+    md = ["\n## F1 against F2, by arrangement\n\n",
+          "D and offset: F2's midpoint less F1's at t = 0, along and across the flow. A class or tumble count "
+          "differs where F1's and F2's do; the least gap is over the run, in grid cells (a near contact: under "
+          "2 cells, where the two filaments' delta stencils overlap).\n\n",
+          "| D | offset | cases | class differs | tumbles differ | near contacts | median least gap (cells) |\n"
+          "|---|---|---|---|---|---|---|\n"]
+    groups: dict[tuple, list] = {}
+    for v in cases:
+        groups.setdefault((_key(v["F1"]["D"]), _key(v["F1"]["offset"])), []).append(v)
+    for (D, off), sub in sorted(groups.items()):
+        pairs = [archive.get(v["F1"]["case_id"], (None, None, {}))[2].get("pair") for v in sub]
+        gaps = [p["min_gap_cells"] for p in pairs if p]
+        near = sum(1 for p in pairs if p and p["near_contact"])
+        md.append(f"| {D:g} | {off:g} | {len(sub)} | {sum(v['F1']['orbit_class'] != v['F2']['orbit_class'] for v in sub)} | "
+                  f"{sum(str(v['F1']['tumbles']) != str(v['F2']['tumbles']) for v in sub)} | "
+                  + (f"{near} | {np.median(gaps):.3g} |\n" if gaps else "- | - |\n"))
+    md.append("\nBy offset, over every D (the share of cases whose F1 and F2 differ in class or tumble count, with "
+              "its 95 % Wilson interval):\n\n| offset | cases | differ | share |\n|---|---|---|---|\n")
+    for off in sorted({k[1] for k in groups}):
+        sub = [v for k, g in groups.items() if k[1] == off for v in g]
+        k = sum(v["F1"]["orbit_class"] != v["F2"]["orbit_class"] or str(v["F1"]["tumbles"]) != str(v["F2"]["tumbles"])
+                for v in sub)
+        lo, hi = wilson_interval(k, len(sub))
+        md.append(f"| {off:g} | {len(sub)} | {k} | {100 * k / len(sub):.0f} % [{100 * lo:.0f}, {100 * hi:.0f}] |\n")
+    differ = [v for v in cases if v["F1"]["orbit_class"] != v["F2"]["orbit_class"]
+              or str(v["F1"]["tumbles"]) != str(v["F2"]["tumbles"])]
+    if differ:
+        md.append("\nCases where F1 and F2 differ (class and tumbles, F1 / F2): "
+                  + "; ".join(f"L = {v['F1']['L']:g}, G = {v['F1']['G']:g}, Kb = {v['F1']['Kb']:g}, D = {_key(v['F1']['D']):g}, "
+                              f"offset = {_key(v['F1']['offset']):g}: {v['F1']['orbit_class']} {v['F1']['tumbles']} / "
+                              f"{v['F2']['orbit_class']} {v['F2']['tumbles']}" for v in differ) + ".\n")
+    return "".join(md)
+
+
+def build_interaction_report(sweep_dir: Path, out: Path, repeats: int = 2, models=None) -> Path:
+    """report.md for a sweep over arrangements of the pair: F1 against F2 by arrangement, and
+    whether knowing the arrangement improves the honest prediction of each filament's class."""
+    from .ml.interaction import compare_inputs, comparison_markdown
+
+    sweep_dir, out = Path(sweep_dir), Path(out)
+    rows = _read_rows(sweep_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    finished = [r for r in rows if r["status"] == "finished"]
+    _progress(f"{sweep_dir}: reading dataset.csv and series.h5")
+    archive = _archive(sweep_dir, finished)
+    n_cases, n_done = len({r["case_id"] for r in rows}), len({r["case_id"] for r in finished})
+    md = [f"# F1 and F2 over the arrangements of `{sweep_dir.as_posix()}`\n\n",
+          "Made by `python -m tibm study` from the sweep folder's dataset.csv and series.h5 alone; every number "
+          "below is computed from those two files.\n",
+          f"\nCases: {n_cases}, finished {n_done}, failed or not run {n_cases - n_done}.\n"]
+    _progress("F1 against F2 by arrangement")
+    md.append(arrangement_section(finished, archive))
+    _progress(f"ML: the honest protocol with and without the arrangement ({_plural(repeats, 'repeat')})")
+    md.append("\n## Does knowing the arrangement help predict the class?\n\n"
+              "The honest protocol (model and hyper-parameters chosen inside each outer training fold) on (L, Kb, G) "
+              "and on (L, Kb, G) with the arrangement inputs that vary here, on the same folds; 95 % Wilson "
+              "intervals; McNemar's exact test on the first repeat.\n\n")
+    kw = {"models": models} if models else {}
+    md.append(comparison_markdown(compare_inputs(sweep_dir / "dataset.csv", repeats=repeats, **kw)))
+    report = out / "report.md"
+    report.write_text("".join(md))
+    _progress(f"wrote {report}")
+    return report
+
+
 def _fmt_r(r: float) -> str:
     return "none (faster than any Jeffery orbit)" if np.isnan(r) else f"{r:.2f}"
 
@@ -534,8 +617,14 @@ def main(argv: list[str]) -> int:
     p.add_argument("--alone", type=Path, metavar="ISOLATION_DIR",
                    help="an isolation sweep's folder (scenes/isolation_sweep.yaml): adds the neighbour's effect")
     args = p.parse_args(argv)
+    from .ml.interaction import arrangement_inputs
+
     try:
-        report = build_report(args.sweep_dir, args.out or args.sweep_dir / "report", args.repeats, args.alone)
+        out = args.out or args.sweep_dir / "report"
+        if (args.sweep_dir / "dataset.csv").exists() and arrangement_inputs(args.sweep_dir / "dataset.csv"):
+            report = build_interaction_report(args.sweep_dir, out, args.repeats)  # a sweep over arrangements
+        else:
+            report = build_report(args.sweep_dir, out, args.repeats, args.alone)
     except ValueError as exc:
         print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT

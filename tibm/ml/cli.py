@@ -8,6 +8,7 @@ not positive numbers.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -46,6 +47,18 @@ def ml_main(argv: list[str]) -> int:
               f"{m['model']} on {m['features']}, accuracy {m['cv_accuracy']:.3f}", file=sys.stderr)
     print(f"[tibm ml] {results['wall_s']:.1f} s -> {args.out}/table2.md, honest.md, accuracy.png, model.joblib",
           file=sys.stderr)
+    from .interaction import arrangement_inputs, compare_inputs, comparison_markdown
+
+    if arrangement_inputs(args.dataset):  # an arrangement sweep: does knowing the arrangement help?
+        print("[tibm ml] the arrangement varies in this dataset: the honest protocol with and without it",
+              file=sys.stderr)
+        comparison = compare_inputs(args.dataset, repeats=args.repeats)
+        (args.out / "arrangement.md").write_text(comparison_markdown(comparison))
+        (args.out / "arrangement.json").write_text(json.dumps(comparison, indent=2) + "\n")
+        for f, r in comparison.items():
+            print(f"[tibm ml] {f}: honest accuracy {r['base']['accuracy']:.3f} on (L, Kb, G), {r['with']['accuracy']:.3f} "
+                  f"with {', '.join(r['inputs'])} (McNemar p = {r['mcnemar']['p']:.3g}) -> {args.out}/arrangement.md",
+                  file=sys.stderr)
     return 0
 
 
