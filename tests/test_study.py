@@ -156,7 +156,7 @@ def test_interaction_report_of_an_arrangement_sweep(tmp_path):
     write_archive(sweep / "series.h5", entries)
     report = build_interaction_report(sweep, sweep / "report", repeats=1, models=("DT",)).read_text()
     table = report.split("## F1 against F2, by arrangement")[1]
-    assert "| 0.3 | 0 | 7 | 0 | 0 | 0 | 10 |" in table
-    assert "| 0.3 | 0.05 | 7 | 0 | 7 | 1 | 10 |" in table
-    assert "| 0.05 | 7 | 7 | 100 % [" in table and "| 0 | 7 | 0 | 0 % [" in table
+    assert "| offset | cases | class differs |" in table and "| 0 | 7 | 0 | 0 | 0 | 10 |" in table
+    assert "| 0.05 | 7 | 0 | 7 | 1 | 10 |" in table
+    assert "By offset alone" in table and "| 0.05 | 7 | 7 | 100 % [" in table and "| 0 | 7 | 0 | 0 % [" in table
     assert "## Does knowing the arrangement help predict the class?" in report and "| F1 | 14 | offset |" in report

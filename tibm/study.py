@@ -446,46 +446,62 @@ def _key(value) -> float:
     return round(float(value), 9)
 
 
+def _differs(v: dict) -> bool:
+    return v["F1"]["orbit_class"] != v["F2"]["orbit_class"] or str(v["F1"]["tumbles"]) != str(v["F2"]["tumbles"])
+
+
 def arrangement_section(finished: list[dict], archive: dict) -> str:
-    """F1 against F2 in each arrangement (D, offset): the cases where their classes or tumble
-    counts differ, and the least gap between them (near contacts flagged)."""
+    """F1 against F2 in each arrangement (the values of the arrangement columns that vary in the
+    sweep, as F1's rows give them): the cases where their classes or tumble counts differ, and
+    the least gap between them (near contacts flagged)."""
     from .ml.evaluate import wilson_interval
+    from .ml.interaction import ARRANGEMENT_COLUMNS
 
     by_case: dict[str, dict] = {}
     for r in finished:
         by_case.setdefault(r["case_id"], {})[r["filament"]] = r
     cases = [v for v in by_case.values() if "F1" in v and "F2" in v and v["F1"].get("D") not in (None, "")]
+    if not cases:
+        return "\n## F1 against F2, by arrangement\n\nNo finished two-filament case.\n"
+    def same_as_own(c):  # L_other equal to L in every case (equal filaments) says nothing
+        own = {"L_other": "L", "Kb_other": "Kb"}.get(c)
+        return own is not None and all(np.isclose(float(v["F1"][c]), float(v["F1"][own])) for v in cases)
+
+    cols = [c for c in ARRANGEMENT_COLUMNS if len({_key(v["F1"][c]) for v in cases}) > 1 and not same_as_own(c)]
+    cols = cols or ["D"]
     md = ["\n## F1 against F2, by arrangement\n\n",
-          "D and offset: F2's midpoint less F1's at t = 0, along and across the flow. A class or tumble count "
-          "differs where F1's and F2's do; the least gap is over the run, in grid cells (a near contact: under "
-          "2 cells, where the two filaments' delta stencils overlap).\n\n",
-          "| D | offset | cases | class differs | tumbles differ | near contacts | median least gap (cells) |\n"
-          "|---|---|---|---|---|---|---|\n"]
+          "Arrangement columns as F1's rows give them (D and offset: F2's midpoint less F1's at t = 0, along and "
+          "across the flow; `_other`: F2's value). F1 and F2 differ where their classes or tumble counts do; the "
+          "least gap is over the run, in grid cells (a near contact: under 2 cells, where the two filaments' "
+          "delta stencils overlap).\n\n",
+          "| " + " | ".join(cols) + " | cases | class differs | tumbles differ | near contacts | median least gap (cells) |\n"
+          "|" + "---|" * (len(cols) + 5) + "\n"]
     groups: dict[tuple, list] = {}
     for v in cases:
-        groups.setdefault((_key(v["F1"]["D"]), _key(v["F1"]["offset"])), []).append(v)
-    for (D, off), sub in sorted(groups.items()):
+        groups.setdefault(tuple(_key(v["F1"][c]) for c in cols), []).append(v)
+    for key, sub in sorted(groups.items()):
         pairs = [archive.get(v["F1"]["case_id"], (None, None, {}))[2].get("pair") for v in sub]
         gaps = [p["min_gap_cells"] for p in pairs if p]
         near = sum(1 for p in pairs if p and p["near_contact"])
-        md.append(f"| {D:g} | {off:g} | {len(sub)} | {sum(v['F1']['orbit_class'] != v['F2']['orbit_class'] for v in sub)} | "
+        md.append("| " + " | ".join(f"{k:g}" for k in key) + f" | {len(sub)} | "
+                  f"{sum(v['F1']['orbit_class'] != v['F2']['orbit_class'] for v in sub)} | "
                   f"{sum(str(v['F1']['tumbles']) != str(v['F2']['tumbles']) for v in sub)} | "
                   + (f"{near} | {np.median(gaps):.3g} |\n" if gaps else "- | - |\n"))
-    md.append("\nBy offset, over every D (the share of cases whose F1 and F2 differ in class or tumble count, with "
-              "its 95 % Wilson interval):\n\n| offset | cases | differ | share |\n|---|---|---|---|\n")
-    for off in sorted({k[1] for k in groups}):
-        sub = [v for k, g in groups.items() if k[1] == off for v in g]
-        k = sum(v["F1"]["orbit_class"] != v["F2"]["orbit_class"] or str(v["F1"]["tumbles"]) != str(v["F2"]["tumbles"])
-                for v in sub)
-        lo, hi = wilson_interval(k, len(sub))
-        md.append(f"| {off:g} | {len(sub)} | {k} | {100 * k / len(sub):.0f} % [{100 * lo:.0f}, {100 * hi:.0f}] |\n")
-    differ = [v for v in cases if v["F1"]["orbit_class"] != v["F2"]["orbit_class"]
-              or str(v["F1"]["tumbles"]) != str(v["F2"]["tumbles"])]
+    for j, c in enumerate(cols):
+        md.append(f"\nBy {c} alone (the share of cases whose F1 and F2 differ in class or tumble count, with its 95 % "
+                  f"Wilson interval):\n\n| {c} | cases | differ | share |\n|---|---|---|---|\n")
+        for value in sorted({k[j] for k in groups}):
+            sub = [v for k, g in groups.items() if k[j] == value for v in g]
+            k = sum(_differs(v) for v in sub)
+            lo, hi = wilson_interval(k, len(sub))
+            md.append(f"| {value:g} | {len(sub)} | {k} | {100 * k / len(sub):.0f} % [{100 * lo:.0f}, {100 * hi:.0f}] |\n")
+    differ = [v for v in cases if _differs(v)]
     if differ:
         md.append("\nCases where F1 and F2 differ (class and tumbles, F1 / F2): "
-                  + "; ".join(f"L = {v['F1']['L']:g}, G = {v['F1']['G']:g}, Kb = {v['F1']['Kb']:g}, D = {_key(v['F1']['D']):g}, "
-                              f"offset = {_key(v['F1']['offset']):g}: {v['F1']['orbit_class']} {v['F1']['tumbles']} / "
-                              f"{v['F2']['orbit_class']} {v['F2']['tumbles']}" for v in differ) + ".\n")
+                  + "; ".join(f"L = {v['F1']['L']:g}, G = {v['F1']['G']:g}, Kb = {v['F1']['Kb']:g}, "
+                              + ", ".join(f"{c} = {_key(v['F1'][c]):g}" for c in cols)
+                              + f": {v['F1']['orbit_class']} {v['F1']['tumbles']} / {v['F2']['orbit_class']} "
+                              f"{v['F2']['tumbles']}" for v in differ) + ".\n")
     return "".join(md)
 
 
