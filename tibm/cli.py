@@ -48,7 +48,7 @@ SUMMARIES = {  # one line each, for python -m tibm --help
     "sweep": "a parametric sweep of scenes, resumable, local pool or dask",
     "ml": "the classifiers on a sweep's dataset.csv (Table 2, honest CV, a saved model)",
     "predict": "the orbit class a saved model predicts for L, Kb, G",
-    "study": "the paper's report from a sweep folder",
+    "study": "the paper's report (or the interaction report) from a sweep folder",
     "bench": "benchmarks: step cost, work-precision, stability, hard cases",
 }
 
