@@ -1,15 +1,24 @@
-# Arrangements of the pair: the second filament's midpoint moved along the flow (D, the
-# separation of the midpoints: 0.3 as in the paper, 0.4, 0.6) and across it (offset 0, 0.02,
-# 0.05 above the centre line; F1 stays on it), over the paper's 3 L x 3 G at Kb = 0.01.
-# An offset shared symmetrically about the centre line would keep the half-turn symmetry that
-# makes F1 and F2 identical (docs/scenes.md); moving F2 alone breaks it, through the walls.
+# Arrangements of the pair: the midpoints D = 0.3 (the paper's), 0.4 and 0.6 apart along the
+# flow, placed symmetrically about x = 1 (a grid line on every tier, so that the grid keeps the
+# set-up's half-turn symmetry: F1 and F2 at different places against the grid would differ by
+# their discretisation errors alone, docs/sweeps.md), and F2 moved across the flow by offset
+# 0, 0.02, 0.05 (F1 stays on the centre line); over the paper's 3 L x 3 G at Kb = 0.01.
+# An offset shared symmetrically about the centre line would keep the symmetry; moving F2 alone
+# breaks it, through the walls.
 #   python -m tibm sweep scenes/arrangement_sweep.yaml --tier quick --workers 2
 name: arrangement
 base: paper_cshape.yaml
 grid:
-  filaments.1.center: [[1.15, 0.25], [1.15, 0.27], [1.15, 0.30],
-                       [1.25, 0.25], [1.25, 0.27], [1.25, 0.30],
-                       [1.45, 0.25], [1.45, 0.27], [1.45, 0.30]]
+  filaments.0.center, filaments.1.center:
+    - [[0.85, 0.25], [1.15, 0.25]]
+    - [[0.85, 0.25], [1.15, 0.27]]
+    - [[0.85, 0.25], [1.15, 0.30]]
+    - [[0.80, 0.25], [1.20, 0.25]]
+    - [[0.80, 0.25], [1.20, 0.27]]
+    - [[0.80, 0.25], [1.20, 0.30]]
+    - [[0.70, 0.25], [1.30, 0.25]]
+    - [[0.70, 0.25], [1.30, 0.27]]
+    - [[0.70, 0.25], [1.30, 0.30]]
   filaments.*.length: [0.1, 0.2, 0.3]
   flow.shear_rate: [8, 16, 32]
   filaments.*.bending: [0.01]

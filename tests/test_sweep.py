@@ -249,3 +249,16 @@ def test_grid_keys_naming_a_filament_by_index_and_the_arrangement_columns(tmp_pa
     assert r1["L_other"] == 0.3 and r1["Kb_other"] == 0.5 and r1["angle_other"] == -5.0
     assert r2["D"] == pytest.approx(-0.4) and r2["offset"] == pytest.approx(-0.03) and r2["Kb_other"] == 0.1
     assert r1["min_gap"] == "" and r1["status"] == "not run"
+
+
+def test_a_joint_grid_key_sets_several_keys_together(tmp_path, capsys):
+    grid = {"filaments.0.center, filaments.1.center": [[[0.3, 0.25], [0.7, 0.25]], [[0.2, 0.25], [0.8, 0.27]]],
+            "flow.shear_rate": [8, 16]}
+    sweep = load_sweep(sweep_file(tmp_path, grid=grid))
+    assert len(sweep.cases) == 4
+    centres = {(tuple(c.scene.filaments[0].center), tuple(c.scene.filaments[1].center)) for c in sweep.cases}
+    assert centres == {((0.3, 0.25), (0.7, 0.25)), ((0.2, 0.25), (0.8, 0.27))}
+    bad = {"filaments.0.center, filaments.1.center": [[[0.3, 0.25]]]}
+    with pytest.raises(SweepError) as err:
+        load_sweep(sweep_file(tmp_path, grid=bad))
+    assert "each value must be a list of 2 values, one per key" in str(err.value)

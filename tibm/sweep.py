@@ -13,7 +13,9 @@ A sweep file (YAML)::
       full: {}
     tier: quick                      # the default tier
 
-Each case is the base scene with the tier's and the grid's keys set, validated as a scene. Its
+Each case is the base scene with the tier's and the grid's keys set, validated as a scene. A grid
+key may join several scene keys with commas (``filaments.0.center, filaments.1.center``); each of
+its values is then a list of one value per key, set together (a zipped axis of the product). Its
 folder ``OUT/cases/<id>/`` is named by ``id`` = the first 12 hex digits of the SHA-256 of the
 resolved scene (every default filled in, the name left out), so the same physics always lands in
 the same folder whatever the sweep file's order. In it: ``case.yaml`` (the scene to run), the run
@@ -124,6 +126,11 @@ def _set(data: dict, key: str, value: Any, where: str) -> None:
         raise SweepError([f"{where}: {line.removeprefix('--set ')}" for line in exc.problems]) from None
 
 
+def _joint_keys(key: str) -> list[str]:
+    """'filaments.0.center, filaments.1.center' -> the keys a joint grid entry sets together."""
+    return [k.strip() for k in key.split(",")]
+
+
 def case_id(scene: Scene) -> str:
     """SHA-256 (12 hex digits) of the resolved scene without its name: same physics, same id."""
     data = scene.model_dump(mode="json")
@@ -164,6 +171,11 @@ def load_sweep(path, tier: str | None = None) -> Sweep:
     for key, values in grid.items():
         if not isinstance(values, list) or not values:
             problems.append(f"grid.{key}: got {values!r}; a non-empty list of values is required")
+        elif "," in key:  # keys that vary together: each value gives one value per key
+            n = len(_joint_keys(key))
+            bad = [v for v in values if not isinstance(v, list) or len(v) != n]
+            if bad:
+                problems.append(f"grid.{key}: got {bad[0]!r}; each value must be a list of {n} values, one per key")
     tiers = raw.get("tiers") or {}
     if not isinstance(tiers, dict) or not all(isinstance(v, dict) or v is None for v in tiers.values()):
         problems.append(f"tiers: got {tiers!r}; a mapping of tier names to mappings of scene keys is required")
@@ -183,7 +195,8 @@ def load_sweep(path, tier: str | None = None) -> Sweep:
             _set(data, k, v, f"tiers.{tier}.{k}")
         params = dict(zip(keys, values))
         for k, v in params.items():
-            _set(data, k, v, f"grid.{k}")
+            for kk, vv in zip(_joint_keys(k), v) if "," in k else ((k, v),):
+                _set(data, kk, vv, f"grid.{k}")
         try:
             scene = validate_scene(data, name=name)
         except SceneError as exc:
