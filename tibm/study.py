@@ -400,7 +400,7 @@ def neighbour_section(pairs: list[dict], out: Path, name: str, alone_dir: Path) 
 
     md = [f"\n## The neighbour's effect ({name} against the same filament alone)\n\n",
           f"The isolation baseline `{Path(alone_dir).as_posix()}` runs each (L, G, Kb) case with one filament alone "
-          f"in the same channel, at {name}'s place, on the same grid and time step. Matched cases: {len(pairs)}.\n\n"]
+          f"in the same channel, at F1's place, on the same grid and time step. Matched cases: {len(pairs)}.\n\n"]
     if not pairs:
         return "".join(md) + "No case of this sweep is in the isolation sweep.\n"
     md.append(_md_image(neighbour_map(pairs, out / "neighbour_map.png", name), out, "neighbour map"))
