@@ -127,19 +127,24 @@ def evaluate_selected(configs: dict[str, list[dict]], y) -> dict:
     predictions on that fold's test rows count. ``configs``: name -> :func:`nested_runs` output,
     all with the same repeats (hence the same folds). Returns the metrics and, per repeat, the
     configuration chosen in each fold."""
-    names = sorted(configs)
-    repeats = len(configs[names[0]])
     runs, chosen = [], []
-    for r in range(repeats):
-        folds = outer_folds(y, configs[names[0]][r]["seed"])
-        y_pred = np.empty_like(y)
-        proba = np.zeros_like(configs[names[0]][r]["proba"])
-        picks = []
-        for i, (_, test) in enumerate(folds):
-            best = max(names, key=lambda n: (configs[n][r]["inner"][i], n))  # ties: a fixed order
-            y_pred[test] = configs[best][r]["y_pred"][test]
-            proba[test] = configs[best][r]["proba"][test]
-            picks.append(best)
+    for r in range(len(next(iter(configs.values())))):
+        y_pred, proba, picks = selected_predictions(configs, y, r)
         runs.append({"y_pred": y_pred, "proba": proba})
         chosen.append(picks)
     return {**summarise_runs(runs, y), "chosen": chosen}
+
+
+def selected_predictions(configs: dict[str, list[dict]], y, r: int) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Repeat r of :func:`evaluate_selected`: the pooled test-fold predictions and class scores
+    of the configuration chosen in each outer training fold, and the choices."""
+    names = sorted(configs)
+    y_pred = np.empty_like(y)
+    proba = np.zeros_like(configs[names[0]][r]["proba"])
+    picks = []
+    for i, (_, test) in enumerate(outer_folds(y, configs[names[0]][r]["seed"])):
+        best = max(names, key=lambda n: (configs[n][r]["inner"][i], n))  # ties: a fixed order
+        y_pred[test] = configs[best][r]["y_pred"][test]
+        proba[test] = configs[best][r]["proba"][test]
+        picks.append(best)
+    return y_pred, proba, picks

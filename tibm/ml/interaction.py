@@ -24,7 +24,7 @@ import numpy as np
 from scipy.stats import binomtest
 
 from ..analysis.orbits import CLASSES
-from .evaluate import evaluate_selected, nested_runs
+from .evaluate import evaluate_selected, nested_runs, selected_predictions
 from .models import HONEST_MODELS, honest_search
 
 ARRANGEMENT_COLUMNS = ("D", "offset", "angle", "L_other", "Kb_other", "angle_other")
@@ -79,8 +79,8 @@ def compare_inputs(path: Path, repeats: int = 2, models=HONEST_MODELS) -> dict[s
                 continue
             base, base_runs = _selected(d["base"], y, repeats, models)
             withs, with_runs = _selected(d["with"], y, repeats, models)
-            pred_base = _first_repeat_predictions(base_runs, base, y)
-            pred_with = _first_repeat_predictions(with_runs, withs, y)
+            pred_base = selected_predictions(base_runs, y, 0)[0]  # the first repeat, as evaluate_selected pooled it
+            pred_with = selected_predictions(with_runs, y, 0)[0]
             b = int(np.sum((pred_base == y) & (pred_with != y)))
             c = int(np.sum((pred_base != y) & (pred_with == y)))
             p = float(binomtest(min(b, c), b + c, 0.5).pvalue) if b + c else 1.0
@@ -89,17 +89,6 @@ def compare_inputs(path: Path, repeats: int = 2, models=HONEST_MODELS) -> dict[s
                             "with": {k: withs[k] for k in ("accuracy", "accuracy_low", "accuracy_high", "macro_f1")},
                             "mcnemar": {"only_base_right": b, "only_with_right": c, "p": p}}
     return results
-
-
-def _first_repeat_predictions(configs: dict, sel: dict, y) -> np.ndarray:
-    """The selected configuration's test-fold predictions of the first repeat (as evaluate_selected pooled them)."""
-    from .evaluate import outer_folds
-
-    first = configs[next(iter(configs))][0]
-    pred = np.empty_like(y)
-    for (_, test), name in zip(outer_folds(y, first["seed"]), sel["chosen"][0]):
-        pred[test] = configs[name][0]["y_pred"][test]
-    return pred
 
 
 def comparison_markdown(results: dict[str, dict]) -> str:
