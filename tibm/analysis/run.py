@@ -104,6 +104,5 @@ def analyze_run(run, series: list[dict] | None = None) -> dict:
     if len(scene.filaments) >= 2:  # the gap between the filaments over the run
         d = scene.domain
         h = min(d.lx / d.nx, d.ly / d.ny)
-        lx = d.lx  # x is always periodic
-        out["pair"] = pair_summary(run.time, run.points, lx, h, [f.length for f in scene.filaments])
+        out["pair"] = pair_summary(run.time, run.points, d.lx, h, [f.length for f in scene.filaments])  # x periodic
     return out
