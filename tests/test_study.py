@@ -97,6 +97,14 @@ def test_study_of_a_folder_without_a_dataset_exits_2(tmp_path, capsys):
     assert main(["study", str(tmp_path / "nothing")]) == 2
     err = capsys.readouterr().err
     assert "no dataset.csv" in err and "Traceback" not in err
+    # a wrong isolation folder is said before anything is drawn
+    sweep = tmp_path / "sweep"
+    sweep.mkdir()
+    symmetric_sweep(sweep)
+    assert main(["study", str(sweep), "--alone", str(tmp_path / "nothing")]) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path / 'nothing'}: no dataset.csv" in err and "Traceback" not in err
+    assert not (sweep / "report").exists()
 
 
 def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):

@@ -173,6 +173,8 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
     sweep's folder, also the neighbour's effect."""
     sweep_dir, out = Path(sweep_dir), Path(out)
     rows = _read_rows(sweep_dir)
+    # the isolation sweep read first: a wrong folder is said before anything is drawn
+    alone_rows = [r for r in _read_rows(Path(alone)) if r["status"] == "finished"] if alone is not None else []
     out.mkdir(parents=True, exist_ok=True)
     finished = [r for r in rows if r["status"] == "finished"]
     _progress(f"{sweep_dir}: reading dataset.csv and series.h5")
@@ -261,7 +263,6 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
     md.append(paper_comparison(finished, archive, shown, name))
     if alone is not None:
         _progress(f"the neighbour's effect, against {alone}")
-        alone_rows = [r for r in _read_rows(Path(alone)) if r["status"] == "finished"]
         pairs = neighbour_pairs(finished, archive, alone_rows, _archive(Path(alone), alone_rows), shown[0])
         md.append(neighbour_section(pairs, out, name[shown[0]], Path(alone)))
 
