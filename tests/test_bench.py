@@ -46,7 +46,7 @@ def test_agreement_and_change_tables_from_datasets(tmp_path):
 
     before = dataset("before", [(0.1, "rigid", 1), (0.2, "springy", 1), (0.3, "complex", 2)])
     after = dataset("after", [(0.1, "rigid", 1), (0.2, "c-shape", 1), (0.3, "complex", 1)])
-    agree = bench_agreement((("after against before", after, (before,)),))[0]
+    agree = bench_agreement((("after against before", (after,), (before,)),))[0]
     assert (agree["cases"], agree["class_agree"], agree["tumbles_agree"]) == (3, 2, 2)
     change = bench_changes((("tier", before, after),))[0]
     assert (change["class_changed"], change["tumbles_changed"]) == (1, 1)

@@ -33,11 +33,18 @@ def test_the_arrangement_helps_when_the_class_depends_on_it(tmp_path):
     inputs = arrangement_inputs(path)
     # D is constant per filament and L_other, Kb_other, angle equal to inputs or constant: only the offset varies
     assert inputs["F1"]["inputs"] == ["offset"] and inputs["F1"]["with"].shape == (54, 4)
+    # what the other columns were held to, for predict to check an arrangement against
+    assert inputs["F1"]["fixed"] == {"D": {"value": 0.3}, "angle": {"value": -5.0}, "L_other": {"equals": "L"},
+                                     "Kb_other": {"equals": "Kb"}, "angle_other": {"value": -5.0}}
+    assert inputs["F2"]["ranges"]["offset"] == [-0.05, 0.0]
     res = compare_inputs(path, repeats=1, models=FAST)
     f1 = res["F1"]
     assert f1["with"]["accuracy"] == 1.0 and f1["base"]["accuracy"] < 0.7
     assert f1["mcnemar"]["only_with_right"] > 15 and f1["mcnemar"]["p"] < 1e-4
     assert "F1: knowing the arrangement improves the prediction" in comparison_markdown(res)
+    saved = f1["saved"]  # refitted on all rows: it separates the offsets
+    assert saved["inputs"] == ["L", "Kb", "G", "offset"] and saved["cv_accuracy"] == 1.0
+    assert list(saved["estimator"].predict([[0.2, 0.01, 16, 0.05], [0.2, 0.01, 16, 0.0]])) == [4, 0]
 
 
 def test_the_arrangement_adds_nothing_when_the_class_ignores_it(tmp_path):

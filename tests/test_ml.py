@@ -103,6 +103,11 @@ def test_ml_and_predict_commands(tmp_path, capsys):
     assert "phi = 128" in printed
     # phi = 128: c-shape for both filaments by the thresholds the data were made with
     assert "F1: c-shape" in printed and "F2: c-shape" in printed
+    # a model on (L, Kb, G) knows only the paper's arrangement: another one is refused
+    assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16", "--separation", "0.5",
+                 "--model", str(out / "model.joblib")]) == 2
+    err = capsys.readouterr().err
+    assert "D = 0.5 (set by --separation)" in err and "the paper's arrangement" in err and "Traceback" not in err
 
 
 @pytest.mark.parametrize("edit, expected", [

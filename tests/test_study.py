@@ -141,7 +141,7 @@ def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
     assert (tmp_path / "neighbour_map.png").stat().st_size > 5000
 
 
-def test_interaction_report_of_an_arrangement_sweep(tmp_path):
+def test_interaction_report_of_an_arrangement_sweep(tmp_path, capsys):
     from tibm.study import build_interaction_report
 
     sweep = tmp_path / "arr"
@@ -168,3 +168,22 @@ def test_interaction_report_of_an_arrangement_sweep(tmp_path):
     assert "| 0.05 | 7 | 0 | 7 | 1 | 10 |" in table
     assert "By offset alone" in table and "| 0.05 | 7 | 7 | 100 % [" in table and "| 0 | 7 | 0 | 0 % [" in table
     assert "## Does knowing the arrangement help predict the class?" in report and "| F1 | 14 | offset |" in report
+    # the model on the arrangement inputs is saved beside the report and predict asks it
+    assert "`arrangement_model.joblib` beside this report: F1 DT on (L, Kb, G, offset)" in report
+    model = str(sweep / "report/arrangement_model.joblib")
+    capsys.readouterr()
+    assert main(["predict", "--length", "0.2", "--bending", "0.001", "--shear-rate", "8", "--offset", "0.05",
+                 "--model", model]) == 0
+    printed = capsys.readouterr()
+    assert "F1: " in printed.out and "; DT on L, Kb, G, offset)" in printed.out and printed.err == ""
+    # an arrangement the sweep did not vary is refused, naming the option; one outside the range is noted
+    assert main(["predict", "--length", "0.2", "--bending", "0.001", "--shear-rate", "8", "--f2-bending", "0.01",
+                 "--model", model]) == 2
+    err = capsys.readouterr().err
+    assert "F1: Kb_other = 0.01 (set by --f2-bending), but the model" in err and "Kb_other = Kb in every row" in err
+    assert main(["predict", "--length", "0.2", "--bending", "0.001", "--shear-rate", "8", "--offset", "0.2",
+                 "--model", model]) == 0
+    assert "outside the training range: offset = 0.2 (trained on 0 to 0.05)" in capsys.readouterr().err
+    # the neighbour's effect belongs to a sweep of the paper's arrangement: --alone here is refused
+    assert main(["study", str(sweep), "--alone", str(sweep)]) == 2
+    assert "is a sweep over arrangements" in capsys.readouterr().err

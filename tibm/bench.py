@@ -434,14 +434,18 @@ def bench_render(arch, out: Path) -> list[dict]:
 
 # ------------------------------------------------------------------------ agreement
 
-# (label, the fast settings' dataset, the datasets of the finer settings), from the sweeps in
-# scenes/paper_sweep.yaml and scenes/check_sweep.yaml (same case folders for the same case)
+# (label, the fast settings' datasets, the datasets of the finer settings), from the sweeps in
+# scenes/paper_sweep.yaml and scenes/check_sweep.yaml; cases are matched by (L, G, Kb), so a check
+# case the paper sweep has run at the same tier is read from there (check_sweep.yaml's cases
+# are the paper sweep's, on the same tiers)
 AGREEMENT = (
-    ("quick tier: dt = 4e-4 against dt / 4 (256x64)", "renders/sweep/check-quick/dataset.csv",
+    ("quick tier: dt = 4e-4 against dt / 4 (256x64)",
+     ("renders/sweep/check-quick/dataset.csv", "renders/sweep/paper-quick/dataset.csv"),
      ("renders/sweep/check-quick_ref/dataset.csv",)),
-    ("full tier: dt = 1e-4 against dt / 4 (512x128)", "renders/sweep/check-full/dataset.csv",
+    ("full tier: dt = 1e-4 against dt / 4 (512x128)",
+     ("renders/sweep/check-full/dataset.csv", "renders/sweep/paper-full/dataset.csv"),
      ("renders/sweep/check-full_ref/dataset.csv",)),
-    ("quick tier against full tier", "renders/sweep/paper-quick/dataset.csv",
+    ("quick tier against full tier", ("renders/sweep/paper-quick/dataset.csv",),
      ("renders/sweep/paper-full/dataset.csv",)),
 )
 # (label, the dataset before, the dataset after): what the converged step and the peskin4 kernel
@@ -472,8 +476,8 @@ def _finished_rows(paths) -> dict:
 def bench_agreement(pairs=AGREEMENT) -> list[dict]:
     """Orbit class and tumble count of the fast settings against finer ones, case by case (F1)."""
     rows = []
-    for label, fast_path, ref_paths in pairs:
-        fast, ref = _finished_rows([fast_path]), _finished_rows(ref_paths)
+    for label, fast_paths, ref_paths in pairs:
+        fast, ref = _finished_rows(fast_paths), _finished_rows(ref_paths)
         keys = sorted(k for k in ref if k in fast and k[3] == "F1")  # F2 = F1 (symmetry, docs/scenes.md)
         if not keys:
             print(f"    {label}: no cases in both (run the sweeps first)", flush=True)

@@ -58,15 +58,16 @@ def write(run_dir: Path, scene: Scene, state: dict, **meta) -> None:
     os.replace(tmp, path)
 
 
-def read(run_dir: Path) -> tuple[dict, dict]:
-    """(meta, state) of the run folder's checkpoint; CheckpointError if missing or unreadable."""
+def read(run_dir: Path, keys: tuple[str, ...] | None = None) -> tuple[dict, dict]:
+    """(meta, state) of the run folder's checkpoint; CheckpointError if missing or unreadable.
+    ``keys``: read only these arrays of the state (an .npz member is read only when asked for)."""
     path = Path(run_dir) / CHECKPOINT_FILE
     if not path.exists():
         raise CheckpointError(f"{path}: no checkpoint (a run writes one every output.log_interval wall seconds "
                               "and when it ends; a run made before checkpoints existed cannot be continued)")
     try:
         with np.load(path, allow_pickle=False) as archive:
-            data = {k: archive[k] for k in archive.files}
+            data = {k: archive[k] for k in archive.files if keys is None or k in keys or k == "meta"}
         meta = json.loads(str(data.pop("meta")))
     except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
         raise CheckpointError(f"{path}: unreadable, not a checkpoint or damaged ({type(exc).__name__}: {exc})") from None

@@ -496,7 +496,7 @@ def arrangement_section(finished: list[dict], archive: dict) -> str:
 def build_interaction_report(sweep_dir: Path, out: Path, repeats: int = 2, models=None) -> Path:
     """report.md for a sweep over arrangements of the pair: F1 against F2 by arrangement, and
     whether knowing the arrangement improves the honest prediction of each filament's class."""
-    from .ml.interaction import compare_inputs, comparison_markdown
+    from .ml.interaction import MODEL_FILE, compare_inputs, comparison_markdown, save_models
 
     sweep_dir, out = Path(sweep_dir), Path(out)
     rows = _read_rows(sweep_dir)
@@ -517,7 +517,16 @@ def build_interaction_report(sweep_dir: Path, out: Path, repeats: int = 2, model
               "and on (L, Kb, G) with the arrangement inputs that vary here, on the same folds; 95 % Wilson "
               "intervals; McNemar's exact test on the first repeat.\n\n")
     kw = {"models": models} if models else {}
-    md.append(comparison_markdown(compare_inputs(sweep_dir / "dataset.csv", repeats=repeats, **kw)))
+    comparison = compare_inputs(sweep_dir / "dataset.csv", repeats=repeats, **kw)
+    md.append(comparison_markdown(comparison))
+    if comparison:
+        model = save_models(comparison, out / MODEL_FILE)
+        md.append(f"\nThe best model on the arrangement inputs, refitted on all rows, is `{model.name}` beside this "
+                  "report: " + "; ".join(f"{f} {r['saved']['model']} on ({', '.join(r['saved']['inputs'])}), mean "
+                                         f"accuracy {r['saved']['cv_accuracy']:.3f}" for f, r in comparison.items())
+                  + f". `python -m tibm predict --model {model.as_posix()} --length L --bending KB --shear-rate G` "
+                  "with the arrangement options (`--separation`, `--offset`, `--f2-bending`, `--f2-angle`, ...) "
+                  "asks it.\n")
     report = out / "report.md"
     report.write_text("".join(md))
     _progress(f"wrote {report}")
@@ -626,6 +635,9 @@ def main(argv: list[str]) -> int:
     try:
         out = args.out or args.sweep_dir / "report"
         if (args.sweep_dir / "dataset.csv").exists() and arrangement_inputs(args.sweep_dir / "dataset.csv"):
+            if args.alone is not None:  # the isolation baseline is per (L, G, Kb) of the paper's arrangement
+                raise ValueError(f"--alone {args.alone}: {args.sweep_dir} is a sweep over arrangements; the neighbour's "
+                                 "effect is measured on a sweep of the paper's arrangement (scenes/paper_sweep.yaml)")
             report = build_interaction_report(args.sweep_dir, out, args.repeats)  # a sweep over arrangements
         else:
             report = build_report(args.sweep_dir, out, args.repeats, args.alone)

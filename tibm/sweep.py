@@ -321,7 +321,7 @@ def _can_continue(case_dir: Path) -> bool:
     if not (case_dir / CHECKPOINT_FILE).exists() or not (case_dir / "run.h5").exists():
         return False
     try:
-        meta, state = read(case_dir)
+        meta, state = read(case_dir, keys=("t",))  # not the fields: 6 MB at 512x128
         scene = load_scene(case_dir / CASE_FILE)  # as python -m tibm run read it
     except (CheckpointError, SceneError, OSError):
         return False

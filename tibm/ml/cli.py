@@ -8,7 +8,7 @@ not positive numbers.
 from __future__ import annotations
 
 import argparse
-import json
+import math
 import sys
 from pathlib import Path
 
@@ -47,40 +47,102 @@ def ml_main(argv: list[str]) -> int:
               f"{m['model']} on {m['features']}, accuracy {m['cv_accuracy']:.3f}", file=sys.stderr)
     print(f"[tibm ml] {results['wall_s']:.1f} s -> {args.out}/table2.md, honest.md, accuracy.png, model.joblib",
           file=sys.stderr)
-    from .interaction import arrangement_inputs, compare_inputs, comparison_markdown
+    from .interaction import MODEL_FILE, arrangement_inputs, compare_inputs, comparison_json, comparison_markdown, save_models
 
     if arrangement_inputs(args.dataset):  # an arrangement sweep: does knowing the arrangement help?
         print("[tibm ml] the arrangement varies in this dataset: the honest protocol with and without it",
               file=sys.stderr)
         comparison = compare_inputs(args.dataset, repeats=args.repeats)
         (args.out / "arrangement.md").write_text(comparison_markdown(comparison))
-        (args.out / "arrangement.json").write_text(json.dumps(comparison, indent=2) + "\n")
+        (args.out / "arrangement.json").write_text(comparison_json(comparison))
+        save_models(comparison, args.out / MODEL_FILE)
         for f, r in comparison.items():
             print(f"[tibm ml] {f}: honest accuracy {r['base']['accuracy']:.3f} on (L, Kb, G), {r['with']['accuracy']:.3f} "
                   f"with {', '.join(r['inputs'])} (McNemar p = {r['mcnemar']['p']:.3g}) -> {args.out}/arrangement.md",
                   file=sys.stderr)
+        print(f"[tibm ml] models on the arrangement inputs -> {args.out}/{MODEL_FILE} (predict --model)", file=sys.stderr)
     return 0
 
 
-def _positive(name):
+def _number(name, positive: bool):
     def parse(text):
         try:
             value = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"got {text!r}; a positive number is required") from None
-        if not value > 0 or value == float("inf"):
-            raise argparse.ArgumentTypeError(f"got {text!r}; a positive number is required")
+            value = math.nan
+        if not math.isfinite(value) or (positive and not value > 0):
+            raise argparse.ArgumentTypeError(f"got {text!r}; a {'positive' if positive else 'finite'} number is required")
         return value
     parse.__name__ = name
     return parse
 
 
+# the paper's arrangement, which a model trained on (L, Kb, G) alone assumes
+PAPER_ARRANGEMENT = {"separation": 0.3, "offset": 0.0, "angle": -5.0}
+# the option that sets each dataset column of a filament's row (F2 sees the pair from its side)
+OPTION_OF = {"F1": {"L": "--length", "Kb": "--bending", "angle": "--angle", "L_other": "--f2-length",
+                    "Kb_other": "--f2-bending", "angle_other": "--f2-angle"},
+             "F2": {"L": "--f2-length", "Kb": "--f2-bending", "angle": "--f2-angle", "L_other": "--length",
+                    "Kb_other": "--bending", "angle_other": "--angle"}}
+for _options in OPTION_OF.values():
+    _options.update(D="--separation", offset="--offset")
+
+
+def pair_inputs(args) -> dict[str, dict[str, float]]:
+    """Each filament's row as dataset.csv would hold it (tibm.sweep.arrangement): its own L, Kb and
+    angle, G, and the other midpoint less its own (D, offset) with the other's L, Kb and angle."""
+    one = {"L": args.length, "Kb": args.bending, "angle": args.angle}
+    two = {"L": args.f2_length or args.length, "Kb": args.f2_bending or args.bending,
+           "angle": args.angle if args.f2_angle is None else args.f2_angle}
+    rows = {}
+    for name, me, other, sign in (("F1", one, two, 1.0), ("F2", two, one, -1.0)):
+        rows[name] = {**me, "G": args.shear_rate, "D": sign * args.separation, "offset": sign * args.offset,
+                      "L_other": other["L"], "Kb_other": other["Kb"], "angle_other": other["angle"]}
+    return rows
+
+
+def _arrangement_problem(model: dict, filament: str, row: dict, paper_row: dict, path: Path) -> str | None:
+    """Why the model cannot be asked about this row's arrangement, or None. A model on
+    (L, Kb, G) alone was trained on the paper's arrangement (``paper_row``: equal filaments)."""
+    if "inputs" in model:
+        fixed, trained = model["fixed"], None
+    else:
+        fixed = {c: {"value": paper_row[c]} for c in ("D", "offset", "angle", "angle_other")}
+        fixed.update(L_other={"equals": "L"}, Kb_other={"equals": "Kb"})
+        trained = "the paper's arrangement (separation 0.3, no offset, equal filaments at -5 deg)"
+    for col, rule in fixed.items():
+        want = row[rule["equals"]] if "equals" in rule else rule["value"]
+        if math.isclose(row[col], want, rel_tol=1e-9, abs_tol=1e-12):
+            continue
+        option = OPTION_OF.get(filament, OPTION_OF["F1"])[col]
+        if trained is None:
+            return (f"{col} = {row[col]:g} (set by {option}), but the model {path} was trained with "
+                    f"{col} = {rule.get('equals') or format(rule['value'], 'g')} in every row; it cannot tell "
+                    f"arrangements apart in {col}")
+        return (f"{col} = {row[col]:g} (set by {option}), but the model {path} was trained on {trained}; a model "
+                "that knows the arrangement comes from an arrangement sweep: python -m tibm ml SWEEP/dataset.csv "
+                "--out DIR, then --model DIR/arrangement_model.joblib")
+    return None
+
+
 def predict_main(argv: list[str]) -> int:
-    p = argparse.ArgumentParser(prog="python -m tibm predict", description="Predict the orbit class of F1 and F2.")
-    p.add_argument("--length", type=_positive("length"), required=True, help="L")
-    p.add_argument("--bending", type=_positive("bending"), required=True, help="Kb")
-    p.add_argument("--shear-rate", type=_positive("shear rate"), required=True, help="G")
-    p.add_argument("--mu", type=_positive("mu"), default=10.0, help="viscosity (default 10)")
+    p = argparse.ArgumentParser(
+        prog="python -m tibm predict", description="Predict the orbit class of F1 and F2.",
+        epilog="The arrangement options apply to a model trained on an arrangement sweep (arrangement_model.joblib, "
+               "written by python -m tibm ml or study on such a sweep); a model on (L, Kb, G) predicts the paper's "
+               "arrangement only.")
+    p.add_argument("--length", type=_number("length", True), required=True, help="L (of both filaments, or F1's)")
+    p.add_argument("--bending", type=_number("bending", True), required=True, help="Kb (of both filaments, or F1's)")
+    p.add_argument("--shear-rate", type=_number("shear rate", True), required=True, help="G")
+    p.add_argument("--mu", type=_number("mu", True), default=10.0, help="viscosity (default 10)")
+    p.add_argument("--separation", type=_number("separation", False), default=PAPER_ARRANGEMENT["separation"],
+                   help="F2's midpoint less F1's along the flow, at t = 0 (default 0.3)")
+    p.add_argument("--offset", type=_number("offset", False), default=0.0,
+                   help="F2's midpoint less F1's across the flow, at t = 0 (default 0)")
+    p.add_argument("--angle", type=_number("angle", False), default=-5.0, help="initial angle in degrees (default -5)")
+    p.add_argument("--f2-length", type=_number("F2 length", True), help="F2's L (default: --length)")
+    p.add_argument("--f2-bending", type=_number("F2 bending", True), help="F2's Kb (default: --bending)")
+    p.add_argument("--f2-angle", type=_number("F2 angle", False), help="F2's initial angle (default: --angle)")
     p.add_argument("--model", type=Path,
                    help=f"saved model (default {DEFAULT_OUT}/model.joblib, written by python -m tibm ml, "
                         f"else the committed study's {STUDY_MODEL})")
@@ -103,13 +165,31 @@ def predict_main(argv: list[str]) -> int:
         return EXIT_BAD_INPUT
     from .data import make_features
 
+    rows = pair_inputs(args)
+    paper = pair_inputs(argparse.Namespace(**{**vars(args), **PAPER_ARRANGEMENT, "f2_length": None,
+                                              "f2_bending": None, "f2_angle": None}))
+    for f, m in models.items():
+        problem = _arrangement_problem(m, f, rows.get(f, rows["F1"]), paper.get(f, paper["F1"]), args.model)
+        if problem:
+            print(f"error: {f}: {problem}", file=sys.stderr)
+            return EXIT_BAD_INPUT
     phi = args.mu * args.shear_rate * args.length**3 / args.bending
     print(f"L = {args.length:g}, Kb = {args.bending:g}, G = {args.shear_rate:g}, mu = {args.mu:g}: phi = {phi:.4g}")
     stands_for = saved.get("stands_for", {})  # one model for filaments with identical results
     for f, m in models.items():
-        X = make_features(m["features"], args.length, args.bending, args.shear_rate, args.mu)
+        row = rows.get(f, rows["F1"])
+        if "inputs" in m:
+            X = [[row[k] for k in m["inputs"]]]
+            outside = [f"{k} = {row[k]:g} (trained on {lo:g} to {hi:g})" for k, (lo, hi) in m["ranges"].items()
+                       if not lo - 1e-12 <= row[k] <= hi + 1e-12]
+            if outside:
+                print(f"note: {f}: outside the training range: {'; '.join(outside)}", file=sys.stderr)
+            on = ", ".join(m["inputs"])
+        else:
+            X = make_features(m["features"], row["L"], row["Kb"], row["G"], args.mu)
+            on = m["features"]
         proba = m["estimator"].predict_proba(X)[0]
         order = sorted(zip(m["classes"], proba), key=lambda cp: -cp[1])
         print(f"{' = '.join(stands_for.get(f, [f]))}: {order[0][0]}  (" + ", ".join(f"{c} {p:.2f}" for c, p in order if p > 0.005)
-              + f"; {m['model']} on {m['features']})")
+              + f"; {m['model']} on {on})")
     return 0

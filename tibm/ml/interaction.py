@@ -11,29 +11,40 @@ nothing and is left out). The two pooled predictions of the first repeat are com
 exact McNemar test: b rows right only without the arrangement, c rows right only with it,
 p = the two-sided binomial probability of so uneven a split of b + c.
 
+Per filament the configuration with the best mean accuracy on the arrangement inputs is then
+refitted on all rows and saved (``arrangement_model.joblib``, :func:`save_models`) with what it
+was trained on: its inputs and their ranges, and for each arrangement column that is not an
+input, the value it had in every row or the input it equalled (``python -m tibm predict``
+refuses an arrangement outside those).
+
 scikit-learn only (no Taichi).
 """
 
 from __future__ import annotations
 
 import csv
+import json
 import warnings
 from pathlib import Path
 
 import numpy as np
+import joblib
 from scipy.stats import binomtest
 
 from ..analysis.orbits import CLASSES
-from .evaluate import evaluate_selected, nested_runs, selected_predictions
+from .evaluate import evaluate_selected, nested_runs, selected_predictions, summarise_runs
 from .models import HONEST_MODELS, honest_search
 
 ARRANGEMENT_COLUMNS = ("D", "offset", "angle", "L_other", "Kb_other", "angle_other")
 BASE_INPUTS = ("L", "Kb", "G")
+MODEL_FILE = "arrangement_model.joblib"
 
 
 def arrangement_inputs(path: Path) -> dict[str, dict]:
     """Per filament of dataset.csv's finished rows: the base inputs, the varying arrangement
-    inputs, the labels (codes into CLASSES). Empty if no arrangement column varies."""
+    inputs, the labels (codes into CLASSES) and what the other arrangement columns were fixed
+    to (``fixed``: column -> ``{"value": v}`` or ``{"equals": input}``). Empty if no
+    arrangement column varies."""
     with open(path, newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if r.get("status", "finished") == "finished"]
     if not rows or any(k not in rows[0] for k in ("filament", "orbit_class", *BASE_INPUTS)):
@@ -44,17 +55,24 @@ def arrangement_inputs(path: Path) -> dict[str, dict]:
         if not sub:
             continue
         base = np.array([[float(r[k]) for k in BASE_INPUTS] for r in sub])
-        extra, names = [], []
+        extra, names, fixed = [], [], {}
         for col in ARRANGEMENT_COLUMNS:
             if not all(r.get(col) not in (None, "") for r in sub):
                 continue
             v = np.array([float(r[col]) for r in sub])
-            duplicate = any(np.allclose(v, base[:, j]) for j in range(base.shape[1]))
-            if np.ptp(v) > 0 and not duplicate:
+            same = [BASE_INPUTS[j] for j in range(base.shape[1]) if np.allclose(v, base[:, j])]
+            if same:
+                fixed[col] = {"equals": same[0]}
+            elif np.ptp(v) == 0:
+                fixed[col] = {"value": float(v[0])}
+            else:
                 extra.append(v)
                 names.append(col)
         if names:
-            out[fil] = {"base": base, "with": np.column_stack([base, *extra]), "inputs": names,
+            X = np.column_stack([base, *extra])
+            out[fil] = {"base": base, "with": X, "inputs": names, "fixed": fixed,
+                        "ranges": {k: [float(X[:, j].min()), float(X[:, j].max())]
+                                   for j, k in enumerate((*BASE_INPUTS, *names))},
                         "y": np.array([CLASSES.index(r["orbit_class"]) for r in sub])}
     return out
 
@@ -66,10 +84,24 @@ def _selected(X, y, repeats: int, models) -> tuple[dict, dict]:
     return sel, configs
 
 
+def _fit_best(d: dict, configs: dict[str, list[dict]]) -> dict:
+    """The configuration with the best mean accuracy (then macro F1) on the arrangement inputs,
+    refitted on all of the filament's rows, with what predict must know of its training data."""
+    X, y = d["with"], d["y"]
+    scores = {name: summarise_runs(runs, y) for name, runs in configs.items()}
+    best = max(sorted(scores), key=lambda n: (round(scores[n]["accuracy"], 6), scores[n]["macro_f1"]))
+    search = honest_search(best, X.shape[1], np.unique(y).size).fit(X, y)
+    fitted = getattr(search, "best_estimator_", search)
+    return {"estimator": fitted, "model": best, "inputs": [*BASE_INPUTS, *d["inputs"]], "fixed": d["fixed"],
+            "ranges": d["ranges"], "cv_accuracy": scores[best]["accuracy"],
+            "classes": [CLASSES[c] for c in fitted.classes_]}
+
+
 def compare_inputs(path: Path, repeats: int = 2, models=HONEST_MODELS) -> dict[str, dict]:
     """Per filament: the honest, model-selected accuracy on (L, Kb, G) and with the arrangement,
-    and the McNemar comparison of the two on the first repeat's folds (``models``: those chosen
-    among)."""
+    the McNemar comparison of the two on the first repeat's folds (``models``: those chosen
+    among), and under ``saved`` the best model on the arrangement inputs refitted on all rows
+    (:func:`save_models` writes it; :func:`comparison_json` leaves the estimator out)."""
     results = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -87,8 +119,21 @@ def compare_inputs(path: Path, repeats: int = 2, models=HONEST_MODELS) -> dict[s
             results[fil] = {"n": int(y.size), "inputs": d["inputs"],
                             "base": {k: base[k] for k in ("accuracy", "accuracy_low", "accuracy_high", "macro_f1")},
                             "with": {k: withs[k] for k in ("accuracy", "accuracy_low", "accuracy_high", "macro_f1")},
-                            "mcnemar": {"only_base_right": b, "only_with_right": c, "p": p}}
+                            "mcnemar": {"only_base_right": b, "only_with_right": c, "p": p},
+                            "saved": _fit_best(d, with_runs)}
     return results
+
+
+def comparison_json(results: dict[str, dict]) -> str:
+    """The comparison as JSON, the saved models described without their estimators."""
+    plain = {f: {**r, "saved": {k: v for k, v in r["saved"].items() if k != "estimator"}} for f, r in results.items()}
+    return json.dumps(plain, indent=2) + "\n"
+
+
+def save_models(results: dict[str, dict], path: Path) -> Path:
+    """The per-filament models on the arrangement inputs, as ``python -m tibm predict --model`` reads them."""
+    joblib.dump({"models": {f: r["saved"] for f, r in results.items()}, "classes": list(CLASSES)}, path)
+    return path
 
 
 def comparison_markdown(results: dict[str, dict]) -> str:
