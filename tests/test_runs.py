@@ -39,6 +39,15 @@ def test_every_shipped_scene_runs(path, tmp_path):
     assert summary["status"] == "finished" and summary["steps"] == steps
     if scene.filaments:
         assert max(summary["max_length_change"]) < 0.01
+        cost = summary["coupling"]
+        assert cost["scheme"] == scene.ib.coupling
+        if cost["scheme"] == "implicit":  # stage 1, the stage-2 iterations, 2 x points solves a measurement of T
+            points = sum(f.points for f in scene.filaments)
+            assert cost["steps"] == steps and 1 <= cost["stage_two_iterations_per_step"] <= cost["most_iterations"]
+            assert cost["fluid_solves_per_step"] == pytest.approx(
+                1 + cost["stage_two_iterations_per_step"] + cost["mobility_measurements"] * 2 * points / steps)
+        else:
+            assert cost["fluid_solves_per_step"] == 2.0
     u_max = max(abs(s) for s in scene.wall_speeds) or scene.flow.amplitude
     assert summary["max_divergence"] <= (1e-5 if f32 else 1e-10) * u_max / min(scene.domain.dx, scene.domain.dy)
 

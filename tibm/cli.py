@@ -173,8 +173,10 @@ def _execute(scene, out: Path, quiet: bool, run_dir: Path | None = None) -> int:
             return EXIT_OK
         lc = s["max_length_change"]
         lc_txt = f", max length change {max(lc) * 100:.3g} %" if lc else ""
+        cost = s.get("coupling") or {}
+        solves = f", {cost['fluid_solves_per_step']:.2f} fluid solves a step" if "fluid_solves_per_step" in cost else ""
         print(f"[tibm] finished: {s['steps']} steps in {s['wall_time_s']:.1f} s "
-              f"({s['steps_per_second']:.1f} steps/s), max div {s['max_divergence']:.2e}{lc_txt}", file=sys.stderr)
+              f"({s['steps_per_second']:.1f} steps/s{solves}), max div {s['max_divergence']:.2e}{lc_txt}", file=sys.stderr)
         return EXIT_OK
     print(f"[tibm] {result.message}", file=sys.stderr)  # it names what happened, where and what is kept
     return EXIT_DIVERGED if result.status in ("diverged", "stopped") else EXIT_INTERRUPTED

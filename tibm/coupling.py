@@ -77,6 +77,10 @@ class Explicit:
         """What the next step depends on beyond the stepper's fields and points (a checkpoint)."""
         return {}
 
+    def diagnostics(self) -> dict:
+        """What a step cost, for summary.json: two fluid stages, always."""
+        return {"scheme": self.name, "fluid_solves_per_step": 2.0}
+
     def restore(self, s, state: dict) -> None:
         pass
 
@@ -99,6 +103,8 @@ class Damped:
         s.stage_two_explicit_forces(dt)
         self._update.displacement(s._X_half, s._U, dt, s._dX)
         s.X += s._dX
+
+    diagnostics = Explicit.diagnostics
 
     def state(self) -> dict:
         """The measured mobility and its dt (measured at the first step's points, so kept, not remeasured)."""
@@ -131,8 +137,9 @@ class ImplicitMidpoint:
         # preconditioner misses
         self._dx, self._dres = collections.deque(maxlen=memory), collections.deque(maxlen=memory)
         self._pdres = collections.deque(maxlen=memory)  # P^-1 of each _dres column, for the current P
-        self.iterations: list[int] = []  # fluid solves per step (diagnostics, benchmark)
+        self.iterations: list[int] = []  # stage-2 fluid solves per step of this process (diagnostics, benchmark)
         self.factorisations = self.measurements = 0  # LU factorisations; measurements of T after the first
+        self._measuring_solves = 0  # fluid solves the measurements of T took in this process
         self._refactor, self._remeasure = True, False
         self._since_factor, self._since_measure = _Excess(), _Excess()
 
@@ -183,6 +190,20 @@ class ImplicitMidpoint:
             excess.total = float(state[f"{name}_total"])
             setattr(self, f"_{name}", excess)
 
+    def diagnostics(self) -> dict:
+        """What a step cost, for summary.json: over this process's steps (a continued run counts
+        from its continuation) the fluid solves a step (stage 1, the stage-2 iterations and the
+        measurements of T, 2 x points solves each) and the stage-2 iterations alone; over the
+        whole run the renewals of the preconditioner (measurements of T, LU factorisations)."""
+        steps = len(self.iterations)
+        if not steps:
+            return {"scheme": self.name}
+        return {"scheme": self.name, "steps": steps,
+                "fluid_solves_per_step": (steps + sum(self.iterations) + self._measuring_solves) / steps,
+                "stage_two_iterations_per_step": sum(self.iterations) / steps,
+                "most_iterations": max(self.iterations),
+                "mobility_measurements": self.measurements + 1, "factorisations": self.factorisations}
+
     # -- the preconditioner --------------------------------------------------------------
     def _response(self, s, dt: float, X: np.ndarray, F: np.ndarray, out: np.ndarray) -> None:
         """out <- (dt/2) J(X) A_dt S(X) (dt/rho) F: stage 2's displacement from rest for forces F."""
@@ -218,6 +239,7 @@ class ImplicitMidpoint:
             F.flat[col] = 0.0
         self._T_local = _rotate(self._frames_all(s, X), 0.5 * (T + T.T), inverse=True)
         self._since_measure = _Excess()
+        self._measuring_solves += X.size
 
     @staticmethod
     def _frames_all(s, X: np.ndarray) -> np.ndarray:

@@ -183,6 +183,7 @@ class Simulation:
             "max_length_change": None if self._max_len is None else self._max_len.tolist(),
             "grid": [self.stepper.grid.nx, self.stepper.grid.ny],
             "pressure_solver": self.scene.solver.pressure,
+            "coupling": s.coupling.diagnostics() if self.scene.filaments else None,
             "arch": self.arch,
             "precision": self.scene.backend.precision,
         }
