@@ -71,7 +71,7 @@ def test_study_report_from_committed_files_only(tmp_path, capsys):
     section = report.split("## Inclination against time, G = 32")[1].split("\n## ")[0]
     assert "![angle F1 = F2](fig09_10/angle_F1.png)" in section
     assert (sweep / "report/fig09_10/angle_F1.png").stat().st_size > 5000
-    assert "Not in this sweep (no finished case): L = 0.3, G = 32, Kb = 0.05." in section
+    assert "No finished case in this sweep for (L, G, Kb) = (0.3, 32, 0.05)." in section
     table = [line for line in section.splitlines() if line.startswith("| 0.")]
     assert [line.split(" | ")[0] for line in table] == ["| 0.1", "| 0.2"]  # the table lists only what exists
     # no section says a case is missing that its own table lists
@@ -82,7 +82,8 @@ def test_study_report_from_committed_files_only(tmp_path, capsys):
     # the paper comparison: Jeffery aspect ratios for its counts (4 half turns at G = 32 in t = 2: r_e = 4.89)
     against = report.split("## Against the paper")[1].split("\n## ")[0]
     assert "| 0.1 | 32 | 0.05 |" in against and "| 4 | 4.89 | 2.06 |" in against
-    assert "| 0.3 | 32 | 0.05 | not in this sweep |" in against
+    assert "| 0.3 | 32 | 0.05 | no finished case |" in against
+    assert "No finished c-shape or complex case at L = 0.3, G = 32 in this sweep." in report
     # plurals and the honest headline
     assert not re.search(r"\b1 (cases|tumbles|repeats)\b", report)
     assert "Model and feature set chosen inside each outer training fold" in report
@@ -187,3 +188,13 @@ def test_interaction_report_of_an_arrangement_sweep(tmp_path, capsys):
     # the neighbour's effect belongs to a sweep of the paper's arrangement: --alone here is refused
     assert main(["study", str(sweep), "--alone", str(sweep)]) == 2
     assert "is a sweep over arrangements" in capsys.readouterr().err
+
+
+def test_accuracy_against_the_paper_counts_the_interval():
+    from tibm.study import _against_paper_best
+
+    assert _against_paper_best(0.823, 0.75, 0.87).startswith("below the paper's best (0.889")
+    assert _against_paper_best(0.889, 0.72, 0.96).startswith("level with")
+    assert _against_paper_best(0.92, 0.85, 0.96).startswith("not clearly above")
+    assert _against_paper_best(0.86, 0.80, 0.90).startswith("not clearly below")
+    assert _against_paper_best(0.97, 0.93, 0.99).startswith("above")

@@ -229,10 +229,14 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
         ("Deformation spectra at L = 0.3, Kb = 0.01 over G (Figs. 13-14)", "fig13_14",
          [(0.3, g, 0.01) for g in (8, 16, 32)], ("spectra",)),
     ]
+    notes = {}
     for g, fig in ((8, "15"), (16, "16"), (32, "17")):
-        picks = [(0.3, g, kb) for kb in (_first_of_class(finished, 0.3, g, "c-shape"),
-                                         _first_of_class(finished, 0.3, g, "complex")) if kb is not None]
-        sections.append((f"C-shape beside complex at G = {g}, L = 0.3 (Fig. {fig})", f"fig{fig}", picks, ("spectra",)))
+        kbs = {c: _first_of_class(finished, 0.3, g, c) for c in ("c-shape", "complex")}
+        title = f"C-shape beside complex at G = {g}, L = 0.3 (Fig. {fig})"
+        sections.append((title, f"fig{fig}", [(0.3, g, kb) for kb in kbs.values() if kb is not None], ("spectra",)))
+        if None in kbs.values():
+            notes[title] = (f"\nNo finished {' or '.join(c for c, kb in kbs.items() if kb is None)} case at L = 0.3, "
+                            f"G = {g:g} in this sweep.\n")
     for title, folder, picks, kinds in sections:
         _progress(f"figures: {title.split(' (')[0]}")
         md.append(f"\n## {title}\n\n")
@@ -245,10 +249,11 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
         absent = [k for k in missing if _case(finished, *k) is None]
         unarchived = [k for k in missing if k not in absent]
         if absent:
-            md.append("\nNot in this sweep (no finished case): " + ", ".join(f"L = {a:g}, G = {b:g}, Kb = {c:g}" for a, b, c in absent) + ".\n")
+            md.append("\nNo finished case in this sweep for (L, G, Kb) = " + _cases(absent) + ".\n")
+        md.append(notes.get(title, ""))
         if unarchived:
-            md.append("\nFinished but without series in series.h5 (run the sweep again to archive them): "
-                      + ", ".join(f"L = {a:g}, G = {b:g}, Kb = {c:g}" for a, b, c in unarchived) + ".\n")
+            md.append("\nFinished but without series in series.h5 (run the sweep again to archive them): (L, G, Kb) = "
+                      + _cases(unarchived) + ".\n")
         tumbles = [(r["L"], r["G"], r["Kb"], name[r["filament"]], r["tumbles"], r["orbit_class"]) for r in finished
                    if r["filament"] in shown and any(np.isclose(r["L"], a) and np.isclose(r["G"], b) and np.isclose(r["Kb"], c)
                                                      for a, b, c in picks)]
@@ -282,6 +287,11 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
         md.append("Samples per class (classes with fewer than 2 samples would be left out): "
                   + "; ".join(f"{name[f]}: " + ", ".join(f"{c} {n}" for c, n in cc.items()) for f, cc in res["class_counts"].items())
                   + ".\n\n")
+        dropped = {f: [c for c in CLASSES if c not in res["class_counts"][f] and
+                       any(r["filament"] == f and r["orbit_class"] == c for r in finished)] for f in datasets}
+        if any(dropped.values()):
+            md.append("Left out for having one sample: " + "; ".join(f"{name[f]}: {', '.join(cs)}" for f, cs in dropped.items() if cs)
+                      + ".\n\n")
         md.append("Paper's protocol (pooled 10-fold stratified CV, seed 1, inputs L, Kb, G scaled to [0, 1]); "
                   "ours with the paper's value in brackets:\n\n")
         md.append((out / "ml/table2.md").read_text())
@@ -533,6 +543,18 @@ def build_interaction_report(sweep_dir: Path, out: Path, repeats: int = 2, model
     return report
 
 
+def _against_paper_best(accuracy: float, low: float, high: float, best: float = 0.889) -> str:
+    """Our accuracy with its interval against the paper's best KNN accuracy (on its own data)."""
+    where = ("above" if low > best else "below" if high < best else
+             "not clearly above" if accuracy > best else "not clearly below" if accuracy < best else "level with")
+    return f"{where} the paper's best ({best:.3f}, on the paper's data) once its interval is counted"
+
+
+def _cases(keys) -> str:
+    """(L, G, Kb) triples as "(0.1, 16, 1), (0.1, 32, 1)"."""
+    return ", ".join(f"({a:g}, {b:g}, {c:g})" for a, b, c in keys)
+
+
 def _fmt_r(r: float) -> str:
     return "none (faster than any Jeffery orbit)" if np.isnan(r) else f"{r:.2f}"
 
@@ -552,7 +574,7 @@ def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name
     for (L, G, Kb), n in PAPER_ROTATIONS.items():
         r = next((v for k, v in rows.items() if np.allclose(k, (L, G, Kb))), None)
         if r is None:
-            md.append(f"| {L:g} | {G:g} | {Kb:g} | not in this sweep | | | | {n} | "
+            md.append(f"| {L:g} | {G:g} | {Kb:g} | no finished case | | | | {n} | "
                       f"{_fmt_r(jeffery_aspect_ratio(G, n, PAPER_SPAN))} | {_fmt_r(jeffery_aspect_ratio(G, 2 * n, PAPER_SPAN))} |\n")
             continue
         entry = archive.get(r["case_id"])
@@ -606,8 +628,7 @@ def _discussion(res: dict, name: dict, finished: list[dict], shown: list[str]) -
             f"{raw_knn['accuracy']:.3f} [{raw_knn['accuracy_low']:.2f}, {raw_knn['accuracy_high']:.2f}]. Choosing the "
             f"model and inputs inside each training fold as well gives {sel['accuracy']:.3f} "
             f"[{sel['accuracy_low']:.2f}, {sel['accuracy_high']:.2f}] (most often chosen: {top_choice}), "
-            + ("above" if sel["accuracy_low"] > 0.889 else "not clearly above" if sel["accuracy"] > 0.889 else "below")
-            + " the paper's best (0.889, on the paper's data) once its interval is counted.\n")
+            + _against_paper_best(sel["accuracy"], sel["accuracy_low"], sel["accuracy_high"]) + ".\n")
         best = {kind: max((r["accuracy"] for r in honest if r["features"] == kind), default=float("nan"))
                 for kind in ("raw", "logphi", "raw+logphi")}
         lines.append(f"* {name[f]}, best single configuration by inputs (optimistic, picked on the same folds): "

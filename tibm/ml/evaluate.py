@@ -50,7 +50,9 @@ def outer_folds(y, seed: int, folds: int = FOLDS) -> list[tuple[np.ndarray, np.n
     """The stratified k-fold split of the rows (it depends on y and the seed only, so every model
     and feature set of one filament sees the same folds)."""
     folds = min(folds, int(np.bincount(y).max()))
-    return list(StratifiedKFold(folds, shuffle=True, random_state=seed).split(np.zeros(y.size), y))
+    with warnings.catch_warnings():  # a class with fewer rows than folds is simply absent from some test folds
+        warnings.simplefilter("ignore", UserWarning)
+        return list(StratifiedKFold(folds, shuffle=True, random_state=seed).split(np.zeros(y.size), y))
 
 
 def fold_predictions(estimator, X, y, seed: int = PAPER_SEED, folds: int = FOLDS):
