@@ -80,8 +80,9 @@ def test_knn_and_the_phi_model_learn_phi_thresholds():
 
 
 def test_ml_and_predict_commands(tmp_path, capsys):
-    data = write_dataset(tmp_path / "dataset.csv")
-    assert main(["ml", str(data), "--out", str(tmp_path / "ml"), "--repeats", "1"]) == 0
+    data = write_dataset(tmp_path / "dataset.csv", kb=KB[::2])  # half the Kb values: 72 cases, every class
+    # the honest protocol among four of its models (ANN and GB, the slow ones, run in test_study)
+    assert main(["ml", str(data), "--out", str(tmp_path / "ml"), "--repeats", "1", "--models", "NB,SVM,KNN,DT"]) == 0
     out = tmp_path / "ml"
     for name in ("table2.md", "table2.csv", "honest.md", "honest.csv", "accuracy.png", "confusion_F1.png",
                  "confusion_F2.png", "model.joblib", "results.json"):
@@ -94,6 +95,7 @@ def test_ml_and_predict_commands(tmp_path, capsys):
             assert r["recall"] == pytest.approx(r["accuracy"])
         best = res["saved_models"][f]
         assert best["cv_accuracy"] >= 0.9
+        assert {r["model"] for r in res["honest"] if r["filament"] == f} == {"NB", "SVM", "KNN", "DT"}
     table = (out / "table2.md").read_text()
     assert "0.889" in table and "0.929" in table  # the paper's KNN F2 beside ours
     capsys.readouterr()
@@ -125,6 +127,14 @@ def test_bad_datasets_exit_2_with_a_message(tmp_path, capsys, edit, expected):
     assert main(["ml", str(path), "--out", str(tmp_path / "ml")]) == 2
     err = capsys.readouterr().err
     assert expected in err and "Traceback" not in err
+
+
+def test_unknown_model_exits_2(tmp_path, capsys):
+    data = write_dataset(tmp_path / "dataset.csv")
+    assert main(["ml", str(data), "--out", str(tmp_path / "ml"), "--models", "KNN,XGB"]) == 2
+    err = capsys.readouterr().err
+    assert "--models: got 'KNN,XGB'; allowed: a comma-separated choice of NB, SVM, ANN, KNN, DT, GB" in err
+    assert not (tmp_path / "ml").exists()
 
 
 def test_drop_rare_and_predict_without_a_model(tmp_path, capsys):

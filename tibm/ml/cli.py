@@ -12,6 +12,8 @@ import math
 import sys
 from pathlib import Path
 
+from .models import HONEST_MODELS
+
 EXIT_BAD_INPUT = 2
 DEFAULT_OUT = Path("renders/ml")
 # the model of the committed study report: what predict uses until python -m tibm ml makes one
@@ -26,11 +28,20 @@ def ml_main(argv: list[str]) -> int:
     p.add_argument("--jobs", type=int, default=-1, help="processes for the nested CV (default: every core)")
     p.add_argument("--min-per-class", type=int, default=2, help="fewest samples a class may have (default 2)")
     p.add_argument("--drop-rare", action="store_true", help="drop classes under --min-per-class instead of failing")
+    p.add_argument("--models", default=",".join(HONEST_MODELS),
+                   help=f"the honest protocol's models, comma-separated (default {','.join(HONEST_MODELS)}; "
+                        "ANN and GB are the slow ones)")
     args = p.parse_args(argv)
     from .data import DatasetError, load_dataset
 
     if args.repeats < 1:
         print(f"error: --repeats: got {args.repeats}; at least 1 is needed", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    models = tuple(m.strip() for m in args.models.split(",") if m.strip())
+    unknown = [m for m in models if m not in HONEST_MODELS]
+    if unknown or not models:
+        print(f"error: --models: got {args.models!r}; allowed: a comma-separated choice of {', '.join(HONEST_MODELS)}",
+              file=sys.stderr)
         return EXIT_BAD_INPUT
     try:
         datasets = load_dataset(args.dataset, args.min_per_class, args.drop_rare)
@@ -39,7 +50,7 @@ def ml_main(argv: list[str]) -> int:
         return EXIT_BAD_INPUT
     from .report import run_ml
 
-    results = run_ml(datasets, args.out, repeats=args.repeats, jobs=args.jobs)
+    results = run_ml(datasets, args.out, repeats=args.repeats, jobs=args.jobs, models=models)
     for f, m in results["saved_models"].items():
         knn = results["paper_protocol"][f]["rows"]["KNN"]
         print(f"[tibm ml] {f}: {results['samples'][f]} samples; paper protocol KNN ({knn['chosen']}) accuracy "
@@ -52,7 +63,7 @@ def ml_main(argv: list[str]) -> int:
     if arrangement_inputs(args.dataset):  # an arrangement sweep: does knowing the arrangement help?
         print("[tibm ml] the arrangement varies in this dataset: the honest protocol with and without it",
               file=sys.stderr)
-        comparison = compare_inputs(args.dataset, repeats=args.repeats)
+        comparison = compare_inputs(args.dataset, repeats=args.repeats, models=models)
         (args.out / "arrangement.md").write_text(comparison_markdown(comparison))
         (args.out / "arrangement.json").write_text(comparison_json(comparison))
         save_models(comparison, args.out / MODEL_FILE)

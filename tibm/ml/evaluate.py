@@ -21,9 +21,11 @@ inner-CV score) and scores only the chosen one on the test rows: the estimate to
 
 from __future__ import annotations
 
+import functools
 import warnings
 
 import numpy as np
+import threadpoolctl
 from scipy.stats import binomtest
 from sklearn.base import clone
 from sklearn.metrics import (balanced_accuracy_score, confusion_matrix, f1_score, precision_recall_fscore_support,
@@ -32,6 +34,17 @@ from sklearn.model_selection import StratifiedKFold
 
 PAPER_SEED = 1
 FOLDS = 10
+
+
+def one_blas_thread(fn):
+    """Run ``fn`` with one BLAS thread. The models here are small: BLAS threads only wait on
+    each other, and beside other busy processes (joblib's workers, a simulation) they spin. On
+    the 2-core test machine the MLP's nested CV took 5-7x longer with two threads than with one."""
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        with threadpoolctl.threadpool_limits(limits=1, user_api="blas"):
+            return fn(*args, **kwargs)
+    return wrapper
 
 
 def wilson_interval(correct: int, n: int) -> tuple[float, float]:

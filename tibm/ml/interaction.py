@@ -32,7 +32,7 @@ import joblib
 from scipy.stats import binomtest
 
 from ..analysis.orbits import CLASSES
-from .evaluate import evaluate_selected, nested_runs, selected_predictions, summarise_runs
+from .evaluate import evaluate_selected, nested_runs, one_blas_thread, selected_predictions, summarise_runs
 from .models import HONEST_MODELS, honest_search
 
 ARRANGEMENT_COLUMNS = ("D", "offset", "angle", "L_other", "Kb_other", "angle_other")
@@ -97,6 +97,7 @@ def _fit_best(d: dict, configs: dict[str, list[dict]]) -> dict:
             "classes": [CLASSES[c] for c in fitted.classes_]}
 
 
+@one_blas_thread
 def compare_inputs(path: Path, repeats: int = 2, models=HONEST_MODELS) -> dict[str, dict]:
     """Per filament: the honest, model-selected accuracy on (L, Kb, G) and with the arrangement,
     the McNemar comparison of the two on the first repeat's folds (``models``: those chosen

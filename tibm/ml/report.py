@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 
 from ..analysis.orbits import CLASSES  # noqa: E402
 from .data import FEATURE_SETS, Dataset  # noqa: E402
-from .evaluate import evaluate_paper, evaluate_selected, nested_runs, summarise_runs  # noqa: E402
+from .evaluate import evaluate_paper, evaluate_selected, nested_runs, one_blas_thread, summarise_runs  # noqa: E402
 from .models import HONEST_MODELS, PAPER_MODELS, honest_search, paper_pipeline  # noqa: E402
 
 METRICS = ("accuracy", "precision", "recall", "f1", "roc_area")
@@ -62,6 +62,7 @@ def _paper_rows(data: Dataset) -> dict:
             "classes": [CLASSES[c] for c in data.present]}
 
 
+@one_blas_thread
 def _honest_runs(data: Dataset, kind: str, name: str, repeats: int) -> tuple[str, str, str, list[dict]]:
     X = data.features(kind)
     return data.filament, kind, name, nested_runs(honest_search(name, X.shape[1], data.present.size), X, data.y, repeats)
@@ -163,9 +164,12 @@ def fit_best(data: Dataset, honest: list[dict]) -> dict:
             "classes": [CLASSES[c] for c in fitted.classes_]}
 
 
+@one_blas_thread
 def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
-           same: dict[str, list[str]] | None = None) -> dict:
+           same: dict[str, list[str]] | None = None, models=HONEST_MODELS) -> dict:
     """Everything in the module docstring; returns results.json's content.
+
+    ``models``: the honest protocol's models (of HONEST_MODELS) to evaluate and choose among.
 
     ``same``: dataset name -> the filaments it stands for (default: itself), for datasets that
     are one for several filaments (F1 and F2 of a symmetric set-up): the paper's numbers of all
@@ -175,7 +179,7 @@ def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
     same = same or {f: [f] for f in datasets}
     start = time.perf_counter()
     paper = {f: _paper_rows(d) for f, d in datasets.items()}
-    tasks = [(d, kind, name) for d in datasets.values() for kind in FEATURE_SETS for name in HONEST_MODELS]
+    tasks = [(d, kind, name) for d in datasets.values() for kind in FEATURE_SETS for name in models]
     fits = joblib.Parallel(n_jobs=jobs)(joblib.delayed(_honest_runs)(d, k, n, repeats) for d, k, n in tasks)
     honest = [{"filament": f, "features": k, "model": n, **summarise_runs(runs, datasets[f].y)} for f, k, n, runs in fits]
     selected = {}
