@@ -150,7 +150,8 @@ def predict_main(argv: list[str]) -> int:
                    help="F2's midpoint less F1's along the flow, at t = 0 (default 0.3)")
     p.add_argument("--offset", type=_number("offset", False), default=0.0,
                    help="F2's midpoint less F1's across the flow, at t = 0 (default 0)")
-    p.add_argument("--angle", type=_number("angle", False), default=-5.0, help="initial angle in degrees, of both filaments or F1's (default -5)")
+    p.add_argument("--angle", type=_number("angle", False), default=-5.0,
+                   help="initial angle in degrees, of both filaments or F1's (default -5)")
     p.add_argument("--f2-length", type=_number("F2 length", True), help="F2's L (default: --length)")
     p.add_argument("--f2-bending", type=_number("F2 bending", True), help="F2's Kb (default: --bending)")
     p.add_argument("--f2-angle", type=_number("F2 angle", False), help="F2's initial angle (default: --angle)")
