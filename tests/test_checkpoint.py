@@ -52,6 +52,12 @@ def test_a_run_continued_equals_the_run_in_one_go(tmp_path, scenes_dir, coupling
     frames = lambda d: len(list(iio.imiter(d / "movie.mp4", plugin="pyav")))  # noqa: E731
     assert frames(tmp_path / "two") == frames(tmp_path / "one") == 4
     assert "t_end: 0.006" in (tmp_path / "two" / "scene.yaml").read_text()
+    # reading only some arrays of a checkpoint (a sweep asks for t alone) gives those, as read whole
+    from tibm.checkpoint import read
+
+    meta, whole = read(tmp_path / "two")
+    meta_t, only_t = read(tmp_path / "two", keys=("t",))
+    assert set(only_t) == {"t"} and only_t["t"] == whole["t"] and meta_t == meta and len(whole) > 5
 
 
 def test_a_run_killed_with_sigkill_continues_to_the_same_answer(tmp_path, scenes_dir):
