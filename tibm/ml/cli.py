@@ -91,12 +91,11 @@ def _number(name, positive: bool):
 # the paper's arrangement, which a model trained on (L, Kb, G) alone assumes
 PAPER_ARRANGEMENT = {"separation": 0.3, "offset": 0.0, "angle": -5.0}
 # the option that sets each dataset column of a filament's row (F2 sees the pair from its side)
+_PAIR_OPTIONS = {"D": "--separation", "offset": "--offset"}
 OPTION_OF = {"F1": {"L": "--length", "Kb": "--bending", "angle": "--angle", "L_other": "--f2-length",
-                    "Kb_other": "--f2-bending", "angle_other": "--f2-angle"},
+                    "Kb_other": "--f2-bending", "angle_other": "--f2-angle", **_PAIR_OPTIONS},
              "F2": {"L": "--f2-length", "Kb": "--f2-bending", "angle": "--f2-angle", "L_other": "--length",
-                    "Kb_other": "--bending", "angle_other": "--angle"}}
-for _options in OPTION_OF.values():
-    _options.update(D="--separation", offset="--offset")
+                    "Kb_other": "--bending", "angle_other": "--angle", **_PAIR_OPTIONS}}
 
 
 def pair_inputs(args) -> dict[str, dict[str, float]]:
