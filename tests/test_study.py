@@ -106,6 +106,15 @@ def test_study_of_a_folder_without_a_dataset_exits_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"{tmp_path / 'nothing'}: no dataset.csv" in err and "Traceback" not in err
     assert not (sweep / "report").exists()
+    # an isolation sweep of another tier (grid and dt) is refused
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    symmetric_sweep(alone)
+    (sweep / "sweep.json").write_text('{"name": "paper", "tier": "full"}')
+    (alone / "sweep.json").write_text('{"name": "isolation", "tier": "quick"}')
+    assert main(["study", str(sweep), "--alone", str(alone)]) == 2
+    err = capsys.readouterr().err
+    assert "its tier is 'quick' and this sweep's 'full'" in err and not (sweep / "report").exists()
 
 
 def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import sys
 from pathlib import Path
 
@@ -54,6 +55,14 @@ def _read_rows(sweep_dir: Path) -> list[dict]:
         for k in ("L", "Kb", "G", "phi"):
             r[k] = float(r[k])
     return rows
+
+
+def _tier(sweep_dir: Path) -> str | None:
+    """The tier the sweep folder was run at (its sweep.json), or None if that is not recorded."""
+    try:
+        return json.loads((sweep_dir / "sweep.json").read_text()).get("tier")
+    except (OSError, ValueError, AttributeError):
+        return None
 
 
 def _case(rows, L, G, Kb):
@@ -175,6 +184,9 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
     rows = _read_rows(sweep_dir)
     # the isolation sweep read first: a wrong folder is said before anything is drawn
     alone_rows = [r for r in _read_rows(Path(alone)) if r["status"] == "finished"] if alone is not None else []
+    if alone is not None and None not in (tiers := (_tier(sweep_dir), _tier(Path(alone)))) and tiers[0] != tiers[1]:
+        raise ValueError(f"--alone {alone}: its tier is {tiers[1]!r} and this sweep's {tiers[0]!r}; the neighbour's "
+                         "effect compares runs on the same grid and time step (run the isolation sweep at that tier)")
     out.mkdir(parents=True, exist_ok=True)
     finished = [r for r in rows if r["status"] == "finished"]
     _progress(f"{sweep_dir}: reading dataset.csv and series.h5")
