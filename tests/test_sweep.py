@@ -106,6 +106,10 @@ def test_interrupted_sweep_resumes_without_running_a_case_twice(tmp_path):
     assert proc.returncode == 130, err
     first = markers(out)
     assert 2 <= len(first) < 4
+    # the record says where it stopped: the finished cases, the others not run
+    record = json.loads((out / "sweep.json").read_text())
+    assert record["interrupted"] and record["counts"]["finished"] == len(first)
+    assert record["counts"]["not run"] == 4 - len(first)
     logs = {cid: (out / "cases" / cid / "log.txt").stat().st_mtime_ns for cid in first}
     # the case that was running kept a checkpoint, and goes on from it
     stopped = [p.parent.name for p in (out / "cases").glob("*/checkpoint.npz") if p.parent.name not in first]

@@ -666,8 +666,9 @@ def main(argv: list[str]) -> int:
             executor = ThreadPoolExecutor(max_workers=workers)
         try:
             record = run_sweep(sweep, out, executor, workers, arch=args.arch, retry_failed=args.retry_failed)
-        except KeyboardInterrupt:
-            write_outputs(sweep, Path(out), prepare(sweep, Path(out)))
+        except KeyboardInterrupt:  # dataset.csv, series.h5 and sweep.json of the cases finished so far
+            record = write_outputs(sweep, Path(out), prepare(sweep, Path(out)))
+            write_json_atomic(Path(out) / "sweep.json", {**record, "interrupted": True})
             print(f"[tibm sweep] interrupted; finished cases keep their markers, rerun the same command to go on",
                   file=sys.stderr)
             return 130
