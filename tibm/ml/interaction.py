@@ -33,7 +33,7 @@ from scipy.stats import binomtest
 
 from ..analysis.orbits import CLASSES
 from .evaluate import evaluate_selected, nested_runs, one_blas_thread, selected_predictions, summarise_runs
-from .models import HONEST_MODELS, honest_search
+from .models import HONEST_MODELS, honest_search, ranking, refit
 
 ARRANGEMENT_COLUMNS = ("D", "offset", "angle", "L_other", "Kb_other", "angle_other")
 BASE_INPUTS = ("L", "Kb", "G")
@@ -85,15 +85,13 @@ def _selected(X, y, repeats: int, models) -> tuple[dict, dict]:
 
 
 def _fit_best(d: dict, configs: dict[str, list[dict]]) -> dict:
-    """The configuration with the best mean accuracy (then macro F1) on the arrangement inputs,
+    """The best configuration on the arrangement inputs (:func:`~tibm.ml.models.ranking`),
     refitted on all of the filament's rows, with what predict must know of its training data."""
-    X, y = d["with"], d["y"]
-    scores = {name: summarise_runs(runs, y) for name, runs in configs.items()}
-    best = max(sorted(scores), key=lambda n: (round(scores[n]["accuracy"], 6), scores[n]["macro_f1"]))
-    search = honest_search(best, X.shape[1], np.unique(y).size).fit(X, y)
-    fitted = getattr(search, "best_estimator_", search)
-    return {"estimator": fitted, "model": best, "inputs": [*BASE_INPUTS, *d["inputs"]], "fixed": d["fixed"],
-            "ranges": d["ranges"], "cv_accuracy": scores[best]["accuracy"],
+    scores = {name: summarise_runs(runs, d["y"]) for name, runs in configs.items()}
+    best = max(sorted(scores), key=lambda n: ranking(scores[n]))
+    fitted, params = refit(best, d["with"], d["y"])
+    return {"estimator": fitted, "model": best, "params": params, "inputs": [*BASE_INPUTS, *d["inputs"]],
+            "fixed": d["fixed"], "ranges": d["ranges"], "cv_accuracy": scores[best]["accuracy"],
             "classes": [CLASSES[c] for c in fitted.classes_]}
 
 

@@ -15,6 +15,8 @@ order per class).
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from sklearn.ensemble import GradientBoostingClassifier
 from sklearn.model_selection import GridSearchCV, StratifiedKFold
@@ -86,3 +88,17 @@ def honest_search(name: str, n_features: int, n_classes: int, inner_folds: int =
     pipe, grid = grids[name]
     return GridSearchCV(pipe, grid or [{}], cv=StratifiedKFold(inner_folds, shuffle=True, random_state=SEED),
                         scoring="accuracy", error_score="raise")
+
+
+def ranking(summary: dict) -> tuple[float, float]:
+    """How a saved model is chosen among evaluated configurations: accuracy (to 6 places), then macro F1."""
+    return round(summary["accuracy"], 6), summary["macro_f1"]
+
+
+def refit(name: str, X, y) -> tuple[object, dict]:
+    """``honest_search(name)`` on all rows: the estimator fitted with the hyper-parameters its
+    inner CV chooses there, and those parameters (what a saved model is)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # small classes in the inner folds, lbfgs iteration caps
+        search = honest_search(name, X.shape[1], np.unique(y).size).fit(X, y)
+    return getattr(search, "best_estimator_", search), getattr(search, "best_params_", {})

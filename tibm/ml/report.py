@@ -21,7 +21,6 @@ import csv
 import io
 import json
 import time
-import warnings
 from pathlib import Path
 
 import matplotlib
@@ -34,7 +33,7 @@ import numpy as np  # noqa: E402
 from ..analysis.orbits import CLASSES  # noqa: E402
 from .data import FEATURE_SETS, Dataset  # noqa: E402
 from .evaluate import evaluate_paper, evaluate_selected, nested_runs, one_blas_thread, summarise_runs  # noqa: E402
-from .models import HONEST_MODELS, PAPER_MODELS, honest_search, paper_pipeline  # noqa: E402
+from .models import HONEST_MODELS, PAPER_MODELS, honest_search, paper_pipeline, ranking, refit  # noqa: E402
 
 METRICS = ("accuracy", "precision", "recall", "f1", "roc_area")
 # Table 2 of the paper (docs/ml.md): model -> filament -> metric
@@ -151,17 +150,11 @@ def confusion_figure(paper_f: dict, filament: str, path: Path) -> Path:
 
 
 def fit_best(data: Dataset, honest: list[dict]) -> dict:
-    """The best honest model (accuracy, then macro F1) refitted on all of one filament's rows."""
-    mine = [r for r in honest if r["filament"] == data.filament]
-    best = max(mine, key=lambda r: (round(r["accuracy"], 6), r["macro_f1"]))
-    X = data.features(best["features"])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # small classes in the inner folds, lbfgs iteration caps
-        search = honest_search(best["model"], X.shape[1], data.present.size).fit(X, data.y)
-    fitted = getattr(search, "best_estimator_", search)
-    return {"estimator": fitted, "features": best["features"], "model": best["model"],
-            "params": getattr(search, "best_params_", {}), "cv_accuracy": best["accuracy"],
-            "classes": [CLASSES[c] for c in fitted.classes_]}
+    """The best honest model (:func:`~tibm.ml.models.ranking`) refitted on all of one filament's rows."""
+    best = max((r for r in honest if r["filament"] == data.filament), key=ranking)
+    fitted, params = refit(best["model"], data.features(best["features"]), data.y)
+    return {"estimator": fitted, "features": best["features"], "model": best["model"], "params": params,
+            "cv_accuracy": best["accuracy"], "classes": [CLASSES[c] for c in fitted.classes_]}
 
 
 @one_blas_thread
