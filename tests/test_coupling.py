@@ -156,3 +156,49 @@ def test_preconditioner_renewal_counts_only_the_solves_beyond_the_typical_ones()
     totals = [growing.add(k) for k in (2, 2, 2, 2, 3, 4, 5)]  # typical 2, then 1 + 2 + 3 beyond it
     assert totals == [0, 0, 0, 0, 1.0, 3.0, 6.0]
     assert totals.index(next(t for t in totals if t >= ImplicitMidpoint.FACTORISATION_COST)) == 6
+
+
+def measured_mobility(s, dt: float, X: np.ndarray) -> np.ndarray:
+    """T = (dt/2) J A S (dt/rho) column by column: a unit force on each point in turn, through
+    the stage's own spread, fluid solve from rest and interpolation."""
+    g = s.grid
+    ru, rv = np.zeros(g.u_shape), np.zeros(g.v_shape)
+    u, v = np.zeros_like(ru), np.zeros_like(rv)
+    F, U = np.zeros_like(X), np.zeros_like(X)
+    T = np.empty((X.size, X.size))
+    for col in range(X.size):
+        F.flat[col] = 1.0
+        ru[...] = 0.0
+        rv[...] = 0.0
+        s.ib.spread_add(X, F, ru, rv, dt / s.rho)
+        s.fluid.response(ru, rv, dt, u, v, theta=0.5)
+        s.ib.interpolate(X, u, v, U)
+        T[:, col] = 0.5 * dt * U.ravel()
+        F.flat[col] = 0.0
+    return T
+
+
+@pytest.mark.parametrize("where", ["channel", "near the wall", "across x = lx", "periodic y"])
+def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_dir, where):
+    """GridResponses: the fluid stage is shift-invariant in x, so T assembled from one response
+    per source row equals T measured column by column (2 x points solves), near the walls too,
+    where the stage is not self-adjoint (T there is 8 % asymmetric at 64x32), and for a
+    filament across the periodic boundary and with periodic y (the split solver)."""
+    from tibm.coupling import GridResponses
+
+    sets = ["domain.nx=64", "domain.ny=32", "filaments.0.points=12", "filaments.1.points=12"]
+    sets += {"channel": [], "near the wall": ["filaments.0.center=[0.85, 0.05]"],
+             "across x = lx": ["filaments.1.center=[1.98, 0.3]"],
+             "periodic y": ["boundary.y=periodic", "flow.initial=rest", "solver.pressure=fft"]}[where]
+    s = TwoStageIB(load_scene(scenes_dir / "paper_cshape.yaml", sets))
+    dt = 1e-4
+    X = np.ascontiguousarray(s.X)
+    responses = GridResponses(s, dt)
+    solves = responses.ensure(s, X)
+    assert 0 < solves <= 2 * s.grid.ny + 1
+    assert responses.ensure(s, X) == 0  # rows are solved once
+    T, reference = responses.mobility(s, X), measured_mobility(s, dt, X)
+    assert np.max(np.abs(T - reference)) <= 1e-12 * np.max(np.abs(reference))
+    asymmetry = np.max(np.abs(reference - reference.T)) / np.max(np.abs(reference))
+    if where in ("channel", "near the wall"):  # the near-wall case is the one that tells symmetric from not
+        assert asymmetry > 0.03 if where == "near the wall" else asymmetry < 1e-5

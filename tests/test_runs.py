@@ -41,11 +41,11 @@ def test_every_shipped_scene_runs(path, tmp_path):
         assert max(summary["max_length_change"]) < 0.01
         cost = summary["coupling"]
         assert cost["scheme"] == scene.ib.coupling
-        if cost["scheme"] == "implicit":  # stage 1, the stage-2 iterations, 2 x points solves a measurement of T
-            points = sum(f.points for f in scene.filaments)
+        if cost["scheme"] == "implicit":  # stage 1, the stage-2 iterations, the grid responses for T
             assert cost["steps"] == steps and 1 <= cost["stage_two_iterations_per_step"] <= cost["most_iterations"]
+            assert 0 < cost["response_solves"] <= 2 * scene.domain.ny + 1  # at most one a source row and component
             assert cost["fluid_solves_per_step"] == pytest.approx(
-                1 + cost["stage_two_iterations_per_step"] + cost["mobility_measurements"] * 2 * points / steps)
+                1 + cost["stage_two_iterations_per_step"] + cost["response_solves"] / steps)
         else:
             assert cost["fluid_solves_per_step"] == 2.0
     u_max = max(abs(s) for s in scene.wall_speeds) or scene.flow.amplitude

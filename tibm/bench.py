@@ -150,7 +150,7 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
         "filament forces": stages * t(lambda: s.forces.forces(s.X, s._F)),
         "preconditioner: solves, factorisations, mobility (amortised)":
             max(solves - 1.0, 0.0) * t(lambda: coupling._precondition(res)) + factor_rate * factor
-            + measure_rate * 2 * s.X.size * t(lambda: coupling._response(s, dt, s.X, s._F, s._U)),
+            + measure_rate * t(lambda: coupling._responses.mobility(s, np.ascontiguousarray(s.X))),
     }
     parts["other (Python, cache misses)"] = max(step - sum(parts.values()), 0.0)
     out_cost = median_time(lambda: sim.record(None), 20)

@@ -122,9 +122,9 @@ class ImplicitMidpoint:
     # The preconditioner is renewed when what it costs to keep it exceeds what renewing costs
     # (the rent-or-buy rule): the solves the steps need beyond the typical count right after
     # the last factorisation add up (_Excess), and at FACTORISATION_COST of them it is factored
-    # anew; the same count since the last measurement of T, at 2 x points (the solves a
-    # measurement takes), measures T anew. Counts, not clocks: a run's iterates do not depend
-    # on the machine's load.
+    # anew; the same count since the last measurement of T, at what its assembly costs in fluid
+    # solves (GridResponses.assembly_cost), measures T anew. Counts, not clocks: a run's
+    # iterates do not depend on the machine's load.
     FACTORISATION_COST = 4  # a 2N x 2N LU with its assembly, in fluid solves (N = 200: 10 ms)
 
     def __init__(self, tolerance: float, max_iterations: int, memory: int = 20):
@@ -132,6 +132,7 @@ class ImplicitMidpoint:
         self._dt, self._stiffness = None, None
         self._last_dX = self._prev_dX = None
         self._F_mid = None
+        self._responses = None  # the fluid's responses to unit sources, for T (GridResponses)
         # secant pairs (change of x, change of the unpreconditioned residual), kept across
         # steps: the Jacobian changes little from one step to the next, so they carry what the
         # preconditioner misses
@@ -139,7 +140,7 @@ class ImplicitMidpoint:
         self._pdres = collections.deque(maxlen=memory)  # P^-1 of each _dres column, for the current P
         self.iterations: list[int] = []  # stage-2 fluid solves per step of this process (diagnostics, benchmark)
         self.factorisations = self.measurements = 0  # LU factorisations; measurements of T after the first
-        self._measuring_solves = 0  # fluid solves the measurements of T took in this process
+        self._measuring_solves = 0  # fluid solves for the grid responses T is assembled from, this process
         self._refactor, self._remeasure = True, False
         self._since_factor, self._since_measure = _Excess(), _Excess()
 
@@ -169,9 +170,6 @@ class ImplicitMidpoint:
     def restore(self, s, state: dict) -> None:
         if not state:
             return
-        g = s.grid
-        self._ru, self._rv = np.zeros(g.u_shape, s.dtype), np.zeros(g.v_shape, s.dtype)
-        self._u, self._v = np.zeros_like(self._ru), np.zeros_like(self._rv)
         self._stiffness = implicit.ImplicitUpdate(s.layout, 1.0, full_geometric=True)
         self._dt = float(state["dt"])
         self._T_local = np.array(state["T_local"])
@@ -193,53 +191,39 @@ class ImplicitMidpoint:
     def diagnostics(self) -> dict:
         """What a step cost, for summary.json: over this process's steps (a continued run counts
         from its continuation) the fluid solves a step (stage 1, the stage-2 iterations and the
-        measurements of T, 2 x points solves each) and the stage-2 iterations alone; over the
-        whole run the renewals of the preconditioner (measurements of T, LU factorisations)."""
+        solves for the grid responses that T is assembled from) and the stage-2 iterations
+        alone; over the whole run the renewals of the preconditioner (assemblies of T, LU
+        factorisations)."""
         steps = len(self.iterations)
         if not steps:
             return {"scheme": self.name}
         return {"scheme": self.name, "steps": steps,
                 "fluid_solves_per_step": (steps + sum(self.iterations) + self._measuring_solves) / steps,
                 "stage_two_iterations_per_step": sum(self.iterations) / steps,
-                "most_iterations": max(self.iterations),
+                "most_iterations": max(self.iterations), "response_solves": self._measuring_solves,
                 "mobility_measurements": self.measurements + 1, "factorisations": self.factorisations}
 
     # -- the preconditioner --------------------------------------------------------------
-    def _response(self, s, dt: float, X: np.ndarray, F: np.ndarray, out: np.ndarray) -> None:
-        """out <- (dt/2) J(X) A_dt S(X) (dt/rho) F: stage 2's displacement from rest for forces F."""
-        self._ru[...] = 0.0
-        self._rv[...] = 0.0
-        s.ib.spread_add(X, F, self._ru, self._rv, dt / s.rho)
-        s.fluid.response(self._ru, self._rv, dt, self._u, self._v, theta=0.5)
-        s.ib.interpolate(X, self._u, self._v, out)
-        out *= 0.5 * dt
-
     def _measure_mobility(self, s, dt: float) -> None:
         """The stage-2 mobility T of all points (displacement per unit point force), in local frames.
 
-        Column (a, d) of T is the response of the fluid stage from rest to a unit force on
-        point a in direction d, through the same spread, Helmholtz solve, projection and
-        interpolation the step uses (2 x points fluid solves). It couples the filaments as
-        the fluid does. It is stored rotated into each point's (tangent, normal) frame, so
-        that it turns with the filaments at every factorisation (T moves with a filament in a
-        translation-invariant, unbounded fluid; walls and the kernel's grid dependence are
-        left out, which only makes the preconditioner approximate; it is measured anew when it
-        no longer serves).
+        T = (dt/2) J(X) A_dt S(X) (dt/rho), the same spread, Helmholtz solve, projection and
+        interpolation the step uses, assembled exactly at the current points from the fluid's
+        responses to a unit source in each grid row (:class:`GridResponses`). It couples the
+        filaments as the fluid does. It is stored rotated into each point's (tangent, normal)
+        frame, so that it turns with the filaments at every factorisation in between (exact for
+        a rigid turn in an unbounded, isotropic fluid; the walls and the kernel's grid
+        dependence are what it misses there, and it is assembled anew when it no longer serves).
         """
-        g = s.grid
-        self._ru, self._rv = np.zeros(g.u_shape, s.dtype), np.zeros(g.v_shape, s.dtype)
-        self._u, self._v = np.zeros_like(self._ru), np.zeros_like(self._rv)
+        if self._responses is None or self._responses.dt != dt:
+            self._responses = GridResponses(s, dt)
         X = np.ascontiguousarray(s.X)
-        F, U = np.zeros_like(X), np.zeros_like(X)
-        T = np.empty((X.size, X.size))
-        for col in range(X.size):
-            F.flat[col] = 1.0
-            self._response(s, dt, X, F, U)
-            T[:, col] = U.ravel()
-            F.flat[col] = 0.0
+        self._measuring_solves += self._responses.ensure(s, X)
+        T = self._responses.mobility(s, X)
         self._T_local = _rotate(self._frames_all(s, X), 0.5 * (T + T.T), inverse=True)
         self._since_measure = _Excess()
-        self._measuring_solves += X.size
+        for pairs in (self._dx, self._dres, self._pdres):  # what they carried, the new T has
+            pairs.clear()
 
     @staticmethod
     def _frames_all(s, X: np.ndarray) -> np.ndarray:
@@ -327,7 +311,78 @@ class ImplicitMidpoint:
         self._last_dX[...] = g
         self.iterations.append(k)
         self._refactor = self._since_factor.add(k) >= self.FACTORISATION_COST
-        self._remeasure = self._since_measure.add(k) >= s.X.size  # a measurement: 2 x points solves
+        self._remeasure = self._since_measure.add(k) >= GridResponses.assembly_cost(s)
+
+
+class GridResponses:
+    """The fluid stage's responses to a unit source in each grid row, from which the mobility
+    T = (dt/2) J(X) A_dt S(X) (dt/rho) of any points X is assembled exactly.
+
+    A_dt (Helmholtz solve with Crank-Nicolson viscous term, then projection, from rest) is
+    linear and invariant under shifts in x (periodic, solved in Fourier space in x), so its
+    response to a unit right-hand side on the u or v node (i', j) is the response to one at
+    (0, j) shifted by i'. One fluid solve per source row and component gives all of them: a
+    row is solved the first time a point's stencil reaches it (a filament's band of rows, not
+    the whole channel), so the responses cost at most 2 ny + 1 solves a run, and each assembly
+    of T (``transfer.mobility``: 4 x 16 x 7 terms a pair of points) what
+    :meth:`assembly_cost` says, about 20 solves for 200 points at 512x128. (Column by column,
+    a unit force on each point in turn, T took 2 x points = 400 solves.) Memory: the solved
+    rows only (the arrays are allocated untouched), 1 MB a row at 512x128 in f64.
+    """
+
+    def __init__(self, s, dt: float):
+        g = s.grid
+        self.dt = dt
+        nyu, nyv = g.u_shape[1], g.v_shape[1]
+        self.G = {"uu": np.zeros((nyu, g.nx, nyu), s.dtype), "uv": np.zeros((nyu, g.nx, nyv), s.dtype),
+                  "vu": np.zeros((nyv, g.nx, nyu), s.dtype), "vv": np.zeros((nyv, g.nx, nyv), s.dtype)}
+        self.solved = {"u": np.zeros(nyu, bool), "v": np.zeros(nyv, bool)}
+        # the source rows that are unknowns (with walls v's rows 0 and ny are the walls)
+        self.valid = {"u": np.arange(nyu), "v": np.arange(1, nyv - 1) if g.walls else np.arange(nyv)}
+
+    def _rows(self, s, X: np.ndarray, component: str) -> np.ndarray:
+        """The source rows the points' stencils reach for one component, one row of margin."""
+        g = s.grid
+        shift = 0.5 if component == "u" else 0.0  # u nodes at (j + 1/2) dy, v nodes at j dy
+        first = np.floor(X[:, 1] / g.dy - shift).astype(np.int64) - 1
+        rows = np.unique((first[:, None] + np.arange(-1, 5)[None, :]).ravel())
+        rows = np.mod(rows, g.ny) if not g.walls else rows
+        return np.intersect1d(rows, self.valid[component])
+
+    def ensure(self, s, X: np.ndarray) -> int:
+        """Solve the source rows X's stencils need that are not solved yet; the solves made."""
+        g = s.grid
+        made = 0
+        for c in ("u", "v"):
+            for j in self._rows(s, X, c):
+                if self.solved[c][j]:
+                    continue
+                ru, rv = np.zeros(g.u_shape, s.dtype), np.zeros(g.v_shape, s.dtype)
+                (ru if c == "u" else rv)[0, j] = 1.0
+                u, v = np.zeros(g.u_shape, s.dtype), np.zeros(g.v_shape, s.dtype)
+                s.fluid.response(ru, rv, self.dt, u, v, theta=0.5)
+                self.G[c + "u"][j], self.G[c + "v"][j] = u, v
+                self.solved[c][j] = True
+                made += 1
+        return made
+
+    # an assembly's time in fluid solves per points^2 / grid cells (f64, one thread, quiet
+    # machine: 200 points took 22 ms at 512x128, 20 solves; 19 ms at 256x64, 70 solves)
+    ASSEMBLY_COST = 32.0
+
+    @classmethod
+    def assembly_cost(cls, s) -> float:
+        """What an assembly of T costs, in fluid solves (the rent-or-buy count of ImplicitMidpoint)."""
+        g = s.grid
+        return cls.ASSEMBLY_COST * s.X.shape[0] ** 2 / (g.nx * g.ny)
+
+    def mobility(self, s, X: np.ndarray) -> np.ndarray:
+        """T(X), (2 N x 2 N) in interleaved (x, y) order."""
+        g = s.grid
+        T = np.empty((X.size, X.size), s.dtype)
+        scale = 0.5 * self.dt * (self.dt / s.rho) / (g.dx * g.dy)
+        s.ib.mobility(X, self.G["uu"], self.G["uv"], self.G["vu"], self.G["vv"], scale, T)
+        return T.astype(np.float64)
 
 
 class _Excess:

@@ -146,4 +146,60 @@ def build(grid: Grid, delta) -> SimpleNamespace:
             out[2 * k] = 0.5 * (interp_point(u0, u_st, ti.static(U_ROWS)) + interp_point(u1, u_st, ti.static(U_ROWS)))
             out[2 * k + 1] = 0.5 * (interp_point(v0, v_st, ti.static(V_ROWS)) + interp_point(v1, v_st, ti.static(V_ROWS)))
 
-    return SimpleNamespace(**{k.__name__: backend.flat_arrays(k) for k in (spread, spread_add, interpolate, interpolate_mean)})
+    @ti.func
+    def response_sum(G: ti.template(), src: ti.template(), tgt: ti.template(), src_rows: ti.template(),
+                     tgt_rows: ti.template()):
+        """The sum over the source point's nodes q and the target point's nodes p of their weights
+        times G[q's row, (p's column - q's column) mod nx, p's row]: one entry of J A S.
+
+        The column offset is d0 + ta - sa (d0 between the first columns), so the x-weights
+        enter through their correlation c[m] = sum over ta - sa = m of wx_src[sa] wx_tgt[ta],
+        7 numbers: 16 x 7 terms instead of 16 x 16.
+        """
+        si0, sj0, swx, swy = src
+        ti0, tj0, twx, twy = tgt
+        corr = ti.Vector([0.0] * 7)
+        for sa in ti.static(range(4)):
+            for ta in ti.static(range(4)):
+                corr[ta - sa + 3] += swx[sa] * twx[ta]
+        d0 = ti0 - si0
+        d0 = ti.select(d0 < 0, d0 + nx, d0)
+        acc = 0.0
+        for sb in range(4):  # loops, not unrolled: unrolled, the kernel took minutes to compile
+            js = row(sj0 + sb, src_rows[0], src_rows[1])
+            if js >= 0:
+                part = 0.0
+                for tb in range(4):
+                    jt = row(tj0 + tb, tgt_rows[0], tgt_rows[1])
+                    if jt >= 0:
+                        line = 0.0
+                        for m in ti.static(range(7)):
+                            di = d0 + (m - 3)
+                            di = ti.select(di < 0, di + nx, ti.select(di >= nx, di - nx, di))
+                            line += corr[m] * G[(js * nx + di) * tgt_rows[2] + jt]
+                        part += twy[tb] * line
+                acc += swy[sb] * part
+        return acc
+
+    @ti.kernel
+    def mobility(X: ti.types.ndarray(), Guu: ti.types.ndarray(), Guv: ti.types.ndarray(), Gvu: ti.types.ndarray(),
+                 Gvv: ti.types.ndarray(), scale: float, T: ti.types.ndarray()):
+        """T <- scale J(X) A S(X), (2N x 2N) in interleaved (x, y) order, from the fluid's
+        responses to a unit right-hand side at column 0 of each row: G_cd[row, i, j] is
+        component d at node (i, j) for a source on a c node (u or v) of that row. The fluid
+        stage is invariant under shifts in x (periodic, spectral), so a source at column i'
+        responds with the same field shifted by i'."""
+        n = X.shape[0] // 2
+        m = 2 * n
+        ti.loop_config(serialize=SERIAL)
+        for k in range(n * n):
+            a, b = k // n, k % n
+            ua, va = stencils(X[2 * a], X[2 * a + 1])
+            ub, vb = stencils(X[2 * b], X[2 * b + 1])
+            T[(2 * a) * m + 2 * b] = scale * response_sum(Guu, ub, ua, ti.static(U_ROWS), ti.static(U_ROWS))
+            T[(2 * a) * m + 2 * b + 1] = scale * response_sum(Gvu, vb, ua, ti.static(V_ROWS), ti.static(U_ROWS))
+            T[(2 * a + 1) * m + 2 * b] = scale * response_sum(Guv, ub, va, ti.static(U_ROWS), ti.static(V_ROWS))
+            T[(2 * a + 1) * m + 2 * b + 1] = scale * response_sum(Gvv, vb, va, ti.static(V_ROWS), ti.static(V_ROWS))
+
+    kernels = (spread, spread_add, interpolate, interpolate_mean, mobility)
+    return SimpleNamespace(**{k.__name__: backend.flat_arrays(k) for k in kernels})
