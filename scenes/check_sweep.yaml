@@ -1,7 +1,8 @@
 # The sweep tiers' time steps checked against a quarter of them: 24 cases of the paper sweep
 # (3 L x 2 G x 4 Kb, phi = mu G L^3 / Kb from 1.6 to 86,400: every orbit class), each tier's
 # grid at its dt and at dt / 4 (the same scheme), and the quick tier against the paper's grid.
-#   python -m tibm sweep scenes/check_sweep.yaml --tier quick      (and quick_ref, full, full_ref)
+#   python -m tibm sweep scenes/check_sweep.yaml --tier quick      (and quick_ref, quick_perturbed,
+#                                                                   full, full_ref)
 #   python -m tibm bench --only agreement
 name: check
 base: paper_cshape.yaml
@@ -20,4 +21,8 @@ tiers:
               output.field_interval: 0, render: off}
   full_ref: {domain.nx: 512, domain.ny: 128, time.dt: 2.5e-5, output.interval: 0.01,
              output.field_interval: 0, render: off}
+  # the quick tier with both initial angles 1e-4 deg further into the compressional quadrant: how
+  # much a class or tumble count moves under a perturbation far below any discretisation error
+  quick_perturbed: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+                    output.field_interval: 0, render: off, filaments.*.angle: -5.0001}
 tier: full

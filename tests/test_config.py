@@ -47,6 +47,11 @@ def test_set_overrides(tmp_path):
     assert s.output.interval == 2e-3
     with pytest.raises(SceneError, match="filaments.3"):
         load_scene(write(tmp_path, GOOD), ["filaments.3.bending=1"])
+    two = GOOD.replace("angle: 5}", "angle: 5}\n  - {center: [1.2, 0.25], length: 0.2, angle: 5}")
+    s = load_scene(write(tmp_path, two), ["filaments.*.bending=0.02", "filaments.1.angle=-3"])
+    assert [f.bending for f in s.filaments] == [0.02, 0.02] and [f.angle for f in s.filaments] == [5, -3]
+    with pytest.raises(SceneError, match=r"--set flow\.\*\.x: 'flow' is not a non-empty list, so '\*' matches nothing"):
+        load_scene(write(tmp_path, GOOD), ["flow.*.x=1"])
 
 
 BAD = {

@@ -12,6 +12,8 @@ path (``filaments.0.length``), the value given and what is allowed.
 
 from __future__ import annotations
 
+import copy
+
 import math
 import re
 from pathlib import Path
@@ -302,8 +304,22 @@ def parse_yaml(text: str, source: str = "<string>") -> Any:
 
 
 def _set_path(data: dict, path: str, value: Any) -> None:
-    """Set data[a][b][0][c] = value for path 'a.b.0.c', creating mappings as needed."""
+    """Set data[a][b][0][c] = value for path 'a.b.0.c', creating mappings as needed.
+
+    A ``*`` in place of a list index sets the key in every element: 'filaments.*.length'.
+    """
     keys = path.split(".")
+    if "*" in keys:
+        star = keys.index("*")
+        node = data
+        for key in keys[:star]:
+            node = node.get(key) if isinstance(node, dict) else None
+        if not isinstance(node, list) or not node:
+            head = ".".join(keys[:star])
+            raise SceneError([f"--set {path}: '{head}' is not a non-empty list, so '*' matches nothing"])
+        for index in range(len(node)):
+            _set_path(data, ".".join(keys[:star] + [str(index)] + keys[star + 1:]), copy.deepcopy(value))
+        return
     node: Any = data
     walked = []
     for key, nxt in zip(keys, keys[1:] + [None]):

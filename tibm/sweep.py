@@ -105,23 +105,9 @@ class Sweep:
 # ------------------------------------------------------------------------------ sweep file
 
 
-def _expand(key: str, data: dict) -> list[str]:
-    """'filaments.*.length' -> ['filaments.0.length', 'filaments.1.length', ...]."""
-    if "*" not in key.split("."):
-        return [key]
-    head, _, tail = key.partition(".*.")
-    node: Any = data
-    for part in head.split("."):
-        node = node.get(part) if isinstance(node, dict) else None
-    if not isinstance(node, list) or not node:
-        raise SweepError([f"{key}: '{head}' is not a non-empty list in the base scene, so '*' matches nothing"])
-    return [f"{head}.{i}.{tail}" for i in range(len(node))]
-
-
 def _set(data: dict, key: str, value: Any, where: str) -> None:
     try:
-        for k in _expand(key, data):
-            _set_path(data, k, copy.deepcopy(value))
+        _set_path(data, key, copy.deepcopy(value))
     except SceneError as exc:
         raise SweepError([f"{where}: {line.removeprefix('--set ')}" for line in exc.problems]) from None
 
