@@ -17,7 +17,7 @@ from .models import HONEST_MODELS
 EXIT_BAD_INPUT = 2
 DEFAULT_OUT = Path("renders/ml")
 # the model of the committed study report: what predict uses until python -m tibm ml makes one
-STUDY_MODEL = Path("renders/sweep/paper-quick/report/ml/model.joblib")
+STUDY_MODEL = Path("renders/sweep/paper-full/report/ml/model.joblib")
 
 
 def ml_main(argv: list[str]) -> int:
