@@ -140,7 +140,7 @@ def test_killed_process_leaves_a_readable_run(tmp_path, scenes_dir, sig):
     assert "Traceback" not in err
     with h5py.File(tmp_path / "run.h5", "r", swmr=True) as h5:
         n = h5["time"].shape[0]
-        assert n >= 2 and h5["filaments/points"].shape[0] == n
+        assert n >= 2 and h5["filaments/points"].shape[0] in (n, n + 1)  # a row cut by SIGKILL: time last
         assert np.all(np.isfinite(h5["filaments/points"][...]))
     s = json.loads(summary.read_text())
     if sig in (signal.SIGINT, signal.SIGTERM):  # stops after the step in progress, cleanly

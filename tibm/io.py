@@ -127,8 +127,11 @@ class RunWriter:
         ds[n] = value
 
     def write_output(self, values: dict[str, Any]) -> None:
-        """Append one output row: keys are dataset names (time, step, diagnostics/..., ...)."""
-        for name, value in values.items():
+        """Append one output row: keys are dataset names (time, step, diagnostics/..., ...).
+
+        ``time`` is appended last, so that a process killed mid-row leaves no series shorter
+        than ``time``: readers take ``time``'s length as the rows complete."""
+        for name, value in sorted(values.items(), key=lambda item: item[0] == "time"):
             self._append(name, value)
         self.h5.flush()
 
@@ -206,9 +209,10 @@ def load_run(path, fields: bool = True) -> Run:
     summary_path = path / SUMMARY_FILE
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
     with h5py.File(path / RUN_FILE, "r", swmr=True) as h5:
-        diags = {k: h5["diagnostics"][k][...] for k in h5["diagnostics"]}
-        points = h5["filaments/points"][...] if "filaments" in h5 else None
+        rows = h5["time"].shape[0]  # the complete rows (RunWriter.write_output appends time last)
+        diags = {k: h5["diagnostics"][k][:rows] for k in h5["diagnostics"]}
+        points = h5["filaments/points"][:rows] if "filaments" in h5 else None
         has_fields = "fields" in h5
         field_time = h5["fields/time"][...] if has_fields else None
         flow = {k: h5["fields"][k][...] for k in h5["fields"] if k != "time"} if (has_fields and fields) else {}
-        return Run(path, scene, summary, h5["time"][...], h5["step"][...], points, diags, field_time, flow)
+        return Run(path, scene, summary, h5["time"][...], h5["step"][:rows], points, diags, field_time, flow)
