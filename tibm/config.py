@@ -13,7 +13,6 @@ path (``filaments.0.length``), the value given and what is allowed.
 from __future__ import annotations
 
 import copy
-
 import math
 import re
 from pathlib import Path
