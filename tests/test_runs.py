@@ -79,6 +79,10 @@ def test_run_folder_layout_and_load_run(tmp_path, scenes_dir):
     text = (tmp_path / "scene.yaml").read_text()
     for key in ("rho:", "pressure:", "delta:", "precision:", "field_interval:"):
         assert key in text
+    # a field output cut short by SIGKILL (u written, its time not yet): the reader drops it
+    with h5py.File(tmp_path / "run.h5", "a") as h5:
+        h5["fields/u"].resize(4, axis=0)
+    assert tibm.load_run(tmp_path).fields["u"].shape == (3, nx, ny)
 
 
 def test_interrupted_run_keeps_its_outputs(tmp_path, scenes_dir, interrupt_after):

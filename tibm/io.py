@@ -136,9 +136,10 @@ class RunWriter:
         self.h5.flush()
 
     def write_fields(self, t: float, fields: dict[str, np.ndarray]) -> None:
-        self._append("fields/time", t)
+        """Append one field output; ``fields/time`` last, as ``time`` in :meth:`write_output`."""
         for name, value in fields.items():
             self._append(f"fields/{name}", value)
+        self._append("fields/time", t)
         self.h5.flush()
 
     @property
@@ -214,5 +215,6 @@ def load_run(path, fields: bool = True) -> Run:
         points = h5["filaments/points"][:rows] if "filaments" in h5 else None
         has_fields = "fields" in h5
         field_time = h5["fields/time"][...] if has_fields else None
-        flow = {k: h5["fields"][k][...] for k in h5["fields"] if k != "time"} if (has_fields and fields) else {}
+        field_rows = len(field_time) if has_fields else 0  # complete field outputs (time written last)
+        flow = {k: h5["fields"][k][:field_rows] for k in h5["fields"] if k != "time"} if (has_fields and fields) else {}
         return Run(path, scene, summary, h5["time"][...], h5["step"][:rows], points, diags, field_time, flow)
