@@ -420,8 +420,17 @@ def neighbour_section(pairs: list[dict], out: Path, name: str, alone_dir: Path) 
     lo, hi = wilson_interval(len(changed), n)
     md.append(f"\nThe neighbour changes the orbit class in {len(changed)} of {_plural(n, 'case')} "
               f"({100 * len(changed) / n:.0f} %, 95 % Wilson interval [{100 * lo:.0f}, {100 * hi:.0f}] %) and the "
-              f"tumble count in {len(tumbles)}.\n\n")
-    md.append("| G | L | cases | class changed | tumbles changed | median shift of the first tumble | "
+              f"tumble count in {len(tumbles)}.")
+    # a complex orbit's tumble count moves by one under a 1e-4 deg nudge of the initial angles
+    # (docs/validation.md, "Accuracy of the sweep tiers"): such a change alone is not the neighbour's
+    chaotic = [p for p in tumbles if p["class_pair"] == p["class_alone"] == "complex"
+               and abs(_number(p["tumbles_pair"]) - _number(p["tumbles_alone"])) == 1]
+    if tumbles:
+        md.append(f" Of the tumble-count changes, {len(chaotic)} {'is' if len(chaotic) == 1 else 'are'} by one tumble in an orbit complex both beside "
+                  "its neighbour and alone: a complex orbit's count moves by one under a nudge of the initial angle "
+                  "far below the discretisation error, so those alone do not show the neighbour's effect; "
+                  f"{len(tumbles) - len(chaotic)} remain.")
+    md.append("\n\n| G | L | cases | class changed | tumbles changed | median shift of the first tumble | "
               "median shift of the buckling time | median change of the peak turning (deg) |\n"
               "|---|---|---|---|---|---|---|---|\n")
     blocks = {}
