@@ -146,11 +146,12 @@ def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
     assert all(p["first_tumble_pair"] == p["first_tumble_alone"] for p in pairs if np.isfinite(p["first_tumble_pair"]))
     text = neighbour_section(pairs, tmp_path, "F1 = F2", alone)
     assert "changes the orbit class in 1 of 14 cases (7 %" in text and "and the tumble count in 2." in text
-    assert "Of the tumble-count changes, 0 are by one tumble in an orbit complex both" in text and "; 2 remain." in text
+    assert "Of the tumble-count changes, 0 are by one tumble in an orbit complex both" in text and "; 2 are of another kind." in text
     # a complex orbit whose count moves by one is set apart as within the orbit's sensitivity
     nudged = [dict(p, class_pair="complex", class_alone="complex", tumbles_pair="4", tumbles_alone="5")
               if (p["L"], p["G"], p["Kb"]) == (0.1, 8, 0.1) else p for p in pairs]
-    assert "Of the tumble-count changes, 1 is by one tumble" in neighbour_section(nudged, tmp_path, "F1 = F2", alone)
+    assert ("Of the tumble-count changes, 1 is by one tumble in an orbit complex both beside its neighbour and alone "
+            "(G = 8: 1)") in neighbour_section(nudged, tmp_path, "F1 = F2", alone)
     assert "L = 0.2, G = 32, Kb = 0.05: rigid / complex" in text or "L = 0.2, G = 32, Kb = 0.05: c-shape / complex" in text
     assert "changes the class in 1 of 1 case of that block and in 0 of 13 elsewhere (100 % against 0 %)" in text
     assert (tmp_path / "neighbour_map.png").stat().st_size > 5000

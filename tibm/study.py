@@ -421,15 +421,17 @@ def neighbour_section(pairs: list[dict], out: Path, name: str, alone_dir: Path) 
     md.append(f"\nThe neighbour changes the orbit class in {len(changed)} of {_plural(n, 'case')} "
               f"({100 * len(changed) / n:.0f} %, 95 % Wilson interval [{100 * lo:.0f}, {100 * hi:.0f}] %) and the "
               f"tumble count in {len(tumbles)}.")
-    # a complex orbit's tumble count moves by one under a 1e-4 deg nudge of the initial angles
-    # (docs/validation.md, "Accuracy of the sweep tiers"): such a change alone is not the neighbour's
-    chaotic = [p for p in tumbles if p["class_pair"] == p["class_alone"] == "complex"
-               and abs(_number(p["tumbles_pair"]) - _number(p["tumbles_alone"])) == 1]
+    # a complex orbit's tumble count is the measure most sensitive to the initial data: a 1e-4 deg
+    # nudge of the initial angles moves some by one or two (docs/validation.md, "Accuracy of the
+    # sweep tiers"), so changes of that kind are counted apart from the others
+    by_one = [p for p in tumbles if p["class_pair"] == p["class_alone"] == "complex"
+              and abs(_number(p["tumbles_pair"]) - _number(p["tumbles_alone"])) == 1]
     if tumbles:
-        md.append(f" Of the tumble-count changes, {len(chaotic)} {'is' if len(chaotic) == 1 else 'are'} by one tumble in an orbit complex both beside "
-                  "its neighbour and alone: a complex orbit's count moves by one under a nudge of the initial angle "
-                  "far below the discretisation error, so those alone do not show the neighbour's effect; "
-                  f"{len(tumbles) - len(chaotic)} remain.")
+        per_G = ", ".join(f"G = {G:g}: {sum(p['G'] == G for p in by_one)}" for G in sorted({p["G"] for p in by_one}))
+        md.append(f" Of the tumble-count changes, {len(by_one)} {'is' if len(by_one) == 1 else 'are'} by one tumble "
+                  f"in an orbit complex both beside its neighbour and alone{f' ({per_G})' if by_one else ''}, the "
+                  "kind of change a nudge of the initial angles far below the discretisation error can also make; "
+                  f"{len(tumbles) - len(by_one)} {'is' if len(tumbles) - len(by_one) == 1 else 'are'} of another kind.")
     md.append("\n\n| G | L | cases | class changed | tumbles changed | median shift of the first tumble | "
               "median shift of the buckling time | median change of the peak turning (deg) |\n"
               "|---|---|---|---|---|---|---|---|\n")
