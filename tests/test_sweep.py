@@ -60,13 +60,16 @@ def test_sweep_file_resolves_cases_and_ids():
     assert full.cases[17].scene.domain.nx == 512 and full.cases[17].id != c.id
 
 
-def test_shipped_sample_sweeps_are_cases_of_the_paper_sweep():
-    # check_sweep and rate_sweep are compared with (and stand for) the paper sweep's cases
-    for name, tiers in (("check_sweep", ("quick", "full")), ("rate_sweep", ("full",))):
+def test_shipped_sample_sweeps_are_cases_of_the_sweeps_they_stand_for():
+    # check_sweep and rate_sweep are compared with (and stand for) the paper sweep's cases,
+    # offset_sweep for the arrangement sweep's
+    for name, whole, tiers in (("check_sweep", "paper_sweep", ("quick", "full")),
+                               ("rate_sweep", "paper_sweep", ("full",)),
+                               ("offset_sweep", "arrangement_sweep", ("quick", "full"))):
         for tier in tiers:
-            paper = {c.id for c in load_sweep(ROOT / "scenes/paper_sweep.yaml", tier).cases}
+            cases = {c.id for c in load_sweep(ROOT / f"scenes/{whole}.yaml", tier).cases}
             sample = [c.id for c in load_sweep(ROOT / f"scenes/{name}.yaml", tier).cases]
-            assert sample and set(sample) <= paper, (name, tier)
+            assert sample and set(sample) <= cases, (name, tier)
 
 
 def test_local_pool_and_dask_give_the_same_dataset(tmp_path):
