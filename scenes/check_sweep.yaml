@@ -2,7 +2,8 @@
 # (3 L x 2 G x 4 Kb, phi = mu G L^3 / Kb from 1.6 to 86,400: every orbit class), each tier's
 # grid at its dt and at dt / 4 (the same scheme), and the quick tier against the paper's grid.
 #   python -m tibm sweep scenes/check_sweep.yaml --tier quick      (and quick_ref, quick_perturbed,
-#                                                       full, full_ref, quick_dt2e-4, quick_dt2e-4_ref)
+#                                                       full, full_ref, quick_dt4e-4,
+#                                                       quick_dt4e-4_ref, quick_dt4e-4_perturbed)
 #   python -m tibm bench --only agreement
 name: check
 base: paper_cshape.yaml
@@ -12,22 +13,24 @@ grid:
   filaments.*.bending: [1.0e-4, 1.0e-3, 0.01, 0.1]
 tiers:
   # as paper_sweep.yaml's tiers
-  quick: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+  quick: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
           output.field_interval: 0, render: off}
   full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off}
   # each tier's grid at a quarter of its dt
-  quick_ref: {domain.nx: 256, domain.ny: 64, time.dt: 1.0e-4, output.interval: 0.01,
+  quick_ref: {domain.nx: 256, domain.ny: 64, time.dt: 5.0e-5, output.interval: 0.01,
               output.field_interval: 0, render: off}
   full_ref: {domain.nx: 512, domain.ny: 128, time.dt: 2.5e-5, output.interval: 0.01,
              output.field_interval: 0, render: off}
   # the quick tier with both initial angles 1e-4 deg further into the compressional quadrant: how
   # much a class or tumble count moves under a perturbation far below any discretisation error
-  quick_perturbed: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+  quick_perturbed: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
                     output.field_interval: 0, render: off, filaments.*.angle: -5.0001}
-  # the quick grid at half the quick tier's dt, and at a quarter of that
-  quick_dt2e-4: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
+  # the quick grid at twice the quick tier's dt, and at a quarter of that: one tumble count short
+  quick_dt4e-4: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
                  output.field_interval: 0, render: off}
-  quick_dt2e-4_ref: {domain.nx: 256, domain.ny: 64, time.dt: 5.0e-5, output.interval: 0.01,
+  quick_dt4e-4_ref: {domain.nx: 256, domain.ny: 64, time.dt: 1.0e-4, output.interval: 0.01,
                      output.field_interval: 0, render: off}
+  quick_dt4e-4_perturbed: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+                           output.field_interval: 0, render: off, filaments.*.angle: -5.0001}
 tier: full

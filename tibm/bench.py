@@ -439,15 +439,15 @@ def bench_render(arch, out: Path) -> list[dict]:
 # case the paper sweep has run at the same tier is read from there (check_sweep.yaml's cases
 # are the paper sweep's, on the same tiers)
 AGREEMENT = (
-    ("quick tier: dt = 4e-4 against dt / 4 (256x64)",
+    ("quick tier: dt = 2e-4 against dt / 4 (256x64)",
      ("renders/sweep/check-quick/dataset.csv", "renders/sweep/paper-quick/dataset.csv"),
      ("renders/sweep/check-quick_ref/dataset.csv",)),
-    ("quick tier: dt = 4e-4 against the same with both initial angles 1e-4 deg off (256x64)",
+    ("quick tier: dt = 2e-4 against the same with both initial angles 1e-4 deg off (256x64)",
      ("renders/sweep/check-quick/dataset.csv", "renders/sweep/paper-quick/dataset.csv"),
      ("renders/sweep/check-quick_perturbed/dataset.csv",)),
-    ("quick tier's grid at dt = 2e-4 against dt / 4 (256x64)",
-     ("renders/sweep/check-quick_dt2e-4/dataset.csv",),
-     ("renders/sweep/check-quick_dt2e-4_ref/dataset.csv",)),
+    ("the quick grid at dt = 4e-4 against dt / 4 (256x64)",
+     ("renders/sweep/check-quick_dt4e-4/dataset.csv",),
+     ("renders/sweep/check-quick_dt4e-4_ref/dataset.csv",)),
     ("full tier: dt = 1e-4 against dt / 4 (512x128)",
      ("renders/sweep/check-full/dataset.csv", "renders/sweep/paper-full/dataset.csv"),
      ("renders/sweep/check-full_ref/dataset.csv",)),
