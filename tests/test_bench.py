@@ -4,6 +4,7 @@ import json
 from pathlib import Path
 
 from tibm.bench import main as bench_main
+from tibm.sweep import load_sweep
 
 SWEEP = Path(__file__).resolve().parents[1] / "scenes" / "paper_sweep.yaml"
 
@@ -20,7 +21,8 @@ def test_bench_smoke(tmp_path):
                                      "IB spread + interpolation", "filament forces", "preconditioner: solves, factorisations, mobility (amortised)", "output (amortised)"}
     case = report["case"]
     assert case["grid"] == "256x64" and case["params"]["filaments.*.length"] == 0.3 and len(case["runs"]) == 2
-    assert all(r["status"] == "finished" and r["steps"] == 10 and r["wall_s"] > 0 for r in case["runs"])
+    steps = round(0.004 / load_sweep(SWEEP, "quick").tier_settings["time.dt"])  # to --case-t-end
+    assert all(r["status"] == "finished" and r["steps"] == steps and r["wall_s"] > 0 for r in case["runs"])
     assert {r["solver"] for r in report["pressure"]["rows"]} == {"fft", "cg", "jacobi"}
     assert all(r["relative_divergence"] < 1e-9 for r in report["pressure"]["rows"] if r["converged"])
     assert len(report["stability"]["rows"]) == 12 and (tmp_path / "stability_map.png").exists()

@@ -58,6 +58,8 @@ def test_sweep_file_resolves_cases_and_ids():
     assert len({c.id for c in sweep.cases}) == 144
     full = load_sweep(ROOT / "scenes/paper_sweep.yaml", "full")
     assert full.cases[17].scene.domain.nx == 512 and full.cases[17].id != c.id
+    # the tier's keys, which sweep.json records (the study compares two sweeps' grid and dt by them)
+    assert sweep.tier_settings["time.dt"] == 2.0e-4 and full.tier_settings["domain.nx"] == 512
 
 
 def test_shipped_sample_sweeps_are_cases_of_the_sweeps_they_stand_for():
@@ -85,7 +87,7 @@ def test_local_pool_and_dask_give_the_same_dataset(tmp_path):
         assert float(r["phi"]) == pytest.approx(float(r["mu"]) * float(r["G"]) * float(r["L"]) ** 3 / float(r["Kb"]),
                                                 rel=1e-5)
     record = json.loads((tmp_path / "pool/sweep.json").read_text())
-    assert record["counts"] == {"finished": 4, "failed": 0, "not run": 0}
+    assert record["counts"] == {"finished": 4, "failed": 0, "not run": 0} and record["tier_settings"] == {}
     case_dir = next((tmp_path / "pool/cases").iterdir())
     assert {"case.yaml", "scene.yaml", "run.h5", "summary.json", "analysis.json", "done.json",
             "log.txt"} <= {p.name for p in case_dir.iterdir()}

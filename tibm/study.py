@@ -57,12 +57,34 @@ def _read_rows(sweep_dir: Path) -> list[dict]:
     return rows
 
 
-def _tier(sweep_dir: Path) -> str | None:
-    """The tier the sweep folder was run at (its sweep.json), or None if that is not recorded."""
+# the tier settings that make two sweeps' runs comparable case by case: the same grid and time step
+_SAME_RUN_KEYS = ("domain.nx", "domain.ny", "time.dt")
+
+
+def _tier(sweep_dir: Path) -> tuple[str | None, dict]:
+    """The tier the sweep folder was run at and the tier's grid and time step (its sweep.json);
+    None and {} where that is not recorded."""
     try:
-        return json.loads((sweep_dir / "sweep.json").read_text()).get("tier")
+        record = json.loads((sweep_dir / "sweep.json").read_text())
+        settings = record.get("tier_settings") or {}
+        return record.get("tier"), {k: settings[k] for k in _SAME_RUN_KEYS if k in settings}
     except (OSError, ValueError, AttributeError):
-        return None
+        return None, {}
+
+
+def _check_same_tier(sweep_dir: Path, alone: Path) -> None:
+    """Refuse an isolation sweep run on another grid or time step than the sweep (by the settings
+    both sweep.json record, else by the tier's name)."""
+    (tier, settings), (alone_tier, alone_settings) = _tier(sweep_dir), _tier(alone)
+    differ = {k: (settings[k], alone_settings[k]) for k in settings.keys() & alone_settings.keys()
+              if settings[k] != alone_settings[k]}
+    if differ:
+        raise ValueError(f"--alone {alone}: " + "; ".join(f"its {k} is {b} and this sweep's {a}" for k, (a, b) in differ.items())
+                         + "; the neighbour's effect compares runs on the same grid and time step (run the isolation "
+                         "sweep with the same tier settings)")
+    if not (settings and alone_settings) and None not in (tier, alone_tier) and tier != alone_tier:
+        raise ValueError(f"--alone {alone}: its tier is {alone_tier!r} and this sweep's {tier!r}; the neighbour's "
+                         "effect compares runs on the same grid and time step (run the isolation sweep at that tier)")
 
 
 def _case(rows, L, G, Kb):
@@ -184,9 +206,8 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
     rows = _read_rows(sweep_dir)
     # the isolation sweep read first: a wrong folder is said before anything is drawn
     alone_rows = [r for r in _read_rows(Path(alone)) if r["status"] == "finished"] if alone is not None else []
-    if alone is not None and None not in (tiers := (_tier(sweep_dir), _tier(Path(alone)))) and tiers[0] != tiers[1]:
-        raise ValueError(f"--alone {alone}: its tier is {tiers[1]!r} and this sweep's {tiers[0]!r}; the neighbour's "
-                         "effect compares runs on the same grid and time step (run the isolation sweep at that tier)")
+    if alone is not None:
+        _check_same_tier(sweep_dir, Path(alone))
     out.mkdir(parents=True, exist_ok=True)
     finished = [r for r in rows if r["status"] == "finished"]
     _progress(f"{sweep_dir}: reading dataset.csv and series.h5")
