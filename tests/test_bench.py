@@ -21,7 +21,7 @@ def test_bench_smoke(tmp_path):
                                      "IB spread + interpolation", "filament forces", "preconditioner: solves, factorisations, mobility (amortised)", "output (amortised)"}
     case = report["case"]
     assert case["grid"] == "256x64" and case["params"]["filaments.*.length"] == 0.3 and len(case["runs"]) == 2
-    steps = round(0.004 / load_sweep(SWEEP, "quick").tier_settings["time.dt"])  # to --case-t-end
+    steps = round(0.004 / load_sweep(SWEEP, "quick").cases[116].scene.time.dt)  # to --case-t-end
     assert all(r["status"] == "finished" and r["steps"] == steps and r["wall_s"] > 0 for r in case["runs"])
     assert {r["solver"] for r in report["pressure"]["rows"]} == {"fft", "cg", "jacobi"}
     assert all(r["relative_divergence"] < 1e-9 for r in report["pressure"]["rows"] if r["converged"])

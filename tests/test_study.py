@@ -115,14 +115,14 @@ def test_study_of_a_folder_without_a_dataset_exits_2(tmp_path, capsys):
     assert main(["study", str(sweep), "--alone", str(alone)]) == 2
     err = capsys.readouterr().err
     assert "its tier is 'quick' and this sweep's 'full'" in err and not (sweep / "report").exists()
-    # the same tier name with another time step is refused too, by the recorded tier settings
-    (sweep / "sweep.json").write_text('{"name": "paper", "tier": "quick", "tier_settings": '
-                                      '{"domain.nx": 256, "domain.ny": 64, "time.dt": 2.0e-4}}')
-    (alone / "sweep.json").write_text('{"name": "isolation", "tier": "quick", "tier_settings": '
-                                      '{"domain.nx": 256, "domain.ny": 64, "time.dt": 4.0e-4}}')
+    # the same tier name with another time step is refused too, by the recorded grid and step
+    (sweep / "sweep.json").write_text('{"name": "paper", "tier": "quick", "grid_and_step": '
+                                      '{"domain.nx": [256], "domain.ny": [64], "time.dt": [2.0e-4]}}')
+    (alone / "sweep.json").write_text('{"name": "isolation", "tier": "quick", "grid_and_step": '
+                                      '{"domain.nx": [256], "domain.ny": [64], "time.dt": [4.0e-4]}}')
     assert main(["study", str(sweep), "--alone", str(alone)]) == 2
     err = capsys.readouterr().err
-    assert "its time.dt is 0.0004 and this sweep's 0.0002" in err and not (sweep / "report").exists()
+    assert "its time.dt is [0.0004] and this sweep's [0.0002]" in err and not (sweep / "report").exists()
 
 
 def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):

@@ -58,8 +58,9 @@ def test_sweep_file_resolves_cases_and_ids():
     assert len({c.id for c in sweep.cases}) == 144
     full = load_sweep(ROOT / "scenes/paper_sweep.yaml", "full")
     assert full.cases[17].scene.domain.nx == 512 and full.cases[17].id != c.id
-    # the tier's keys, which sweep.json records (the study compares two sweeps' grid and dt by them)
-    assert sweep.tier_settings["time.dt"] == 2.0e-4 and full.tier_settings["domain.nx"] == 512
+    # what sweep.json records of the cases' grid and step (the study compares two sweeps by it)
+    assert sweep.grid_and_step() == {"domain.nx": [256], "domain.ny": [64], "time.dt": [2.0e-4]}
+    assert full.grid_and_step()["domain.nx"] == [512]
 
 
 def test_shipped_sample_sweeps_are_cases_of_the_sweeps_they_stand_for():
@@ -87,7 +88,7 @@ def test_local_pool_and_dask_give_the_same_dataset(tmp_path):
         assert float(r["phi"]) == pytest.approx(float(r["mu"]) * float(r["G"]) * float(r["L"]) ** 3 / float(r["Kb"]),
                                                 rel=1e-5)
     record = json.loads((tmp_path / "pool/sweep.json").read_text())
-    assert record["counts"] == {"finished": 4, "failed": 0, "not run": 0} and record["tier_settings"] == {}
+    assert record["counts"] == {"finished": 4, "failed": 0, "not run": 0} and record["grid_and_step"] == {"domain.nx": [32], "domain.ny": [16], "time.dt": [1.0e-3]}
     case_dir = next((tmp_path / "pool/cases").iterdir())
     assert {"case.yaml", "scene.yaml", "run.h5", "summary.json", "analysis.json", "done.json",
             "log.txt"} <= {p.name for p in case_dir.iterdir()}

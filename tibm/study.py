@@ -57,24 +57,19 @@ def _read_rows(sweep_dir: Path) -> list[dict]:
     return rows
 
 
-# the tier settings that make two sweeps' runs comparable case by case: the same grid and time step
-_SAME_RUN_KEYS = ("domain.nx", "domain.ny", "time.dt")
-
-
 def _tier(sweep_dir: Path) -> tuple[str | None, dict]:
-    """The tier the sweep folder was run at and the tier's grid and time step (its sweep.json);
-    None and {} where that is not recorded."""
+    """The tier the sweep folder was run at and its cases' grid sizes and time steps (its
+    sweep.json, Sweep.grid_and_step); None and {} where that is not recorded."""
     try:
         record = json.loads((sweep_dir / "sweep.json").read_text())
-        settings = record.get("tier_settings") or {}
-        return record.get("tier"), {k: settings[k] for k in _SAME_RUN_KEYS if k in settings}
+        return record.get("tier"), record.get("grid_and_step") or {}
     except (OSError, ValueError, AttributeError):
         return None, {}
 
 
 def _check_same_tier(sweep_dir: Path, alone: Path) -> None:
-    """Refuse an isolation sweep run on another grid or time step than the sweep (by the settings
-    both sweep.json record, else by the tier's name)."""
+    """Refuse an isolation sweep run on another grid or time step than the sweep (by what both
+    sweep.json record, else by the tier's name)."""
     (tier, settings), (alone_tier, alone_settings) = _tier(sweep_dir), _tier(alone)
     differ = {k: (settings[k], alone_settings[k]) for k in settings.keys() & alone_settings.keys()
               if settings[k] != alone_settings[k]}

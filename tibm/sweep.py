@@ -100,7 +100,13 @@ class Sweep:
     name: str
     tier: str | None
     cases: list[Case] = field(default_factory=list)
-    tier_settings: dict = field(default_factory=dict)  # the tier's scene keys, recorded in sweep.json
+
+    def grid_and_step(self) -> dict:
+        """The distinct grid sizes and time steps the cases run with, recorded in sweep.json: what
+        makes two sweeps' runs comparable case by case (the study's --alone checks it)."""
+        return {"domain.nx": sorted({c.scene.domain.nx for c in self.cases}),
+                "domain.ny": sorted({c.scene.domain.ny for c in self.cases}),
+                "time.dt": sorted({c.scene.time.dt for c in self.cases})}
 
 
 # ------------------------------------------------------------------------------ sweep file
@@ -174,7 +180,7 @@ def load_sweep(path, tier: str | None = None) -> Sweep:
         raise SweepError(problems)
 
     name = str(raw.get("name") or path.stem)
-    sweep = Sweep(name, tier, tier_settings=copy.deepcopy((tiers.get(tier) or {}) if tier else {}))
+    sweep = Sweep(name, tier)
     keys = list(grid)
     for index, values in enumerate(itertools.product(*(grid[k] for k in keys))):
         data = copy.deepcopy(base)
@@ -592,7 +598,7 @@ def write_outputs(sweep: Sweep, out: Path, dirs: list[Path]) -> dict:
     update_archive(out, {c["id"]: d for c, d in zip(cases, dirs) if c["status"] == "finished"})
     counts = {s: sum(c["status"] == s for c in cases) for s in ("finished", "failed", "not run")}
     walls = [c["wall_s"] for c in cases if c["wall_s"] is not None]
-    return {"name": sweep.name, "tier": sweep.tier, "tier_settings": sweep.tier_settings, "cases": cases, "counts": counts,
+    return {"name": sweep.name, "tier": sweep.tier, "grid_and_step": sweep.grid_and_step(), "cases": cases, "counts": counts,
             "case_wall_s_total": sum(walls), "case_wall_s_median": float(sorted(walls)[len(walls) // 2]) if walls else None}
 
 
