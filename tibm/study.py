@@ -76,7 +76,7 @@ def _check_same_tier(sweep_dir: Path, alone: Path) -> None:
     if differ:
         raise ValueError(f"--alone {alone}: " + "; ".join(f"its {k} is {b} and this sweep's {a}" for k, (a, b) in differ.items())
                          + "; the neighbour's effect compares runs on the same grid and time step (run the isolation "
-                         "sweep with the same tier settings)")
+                         "sweep on that grid and time step)")
     if not (settings and alone_settings) and None not in (tier, alone_tier) and tier != alone_tier:
         raise ValueError(f"--alone {alone}: its tier is {alone_tier!r} and this sweep's {tier!r}; the neighbour's "
                          "effect compares runs on the same grid and time step (run the isolation sweep at that tier)")
