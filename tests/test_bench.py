@@ -58,3 +58,33 @@ def test_agreement_and_change_tables_from_datasets(tmp_path):
     md = render_markdown({"machine": "m", "arch": "cpu", "precision": "f64",
                           "agreement": {"date": "d", "rows": [agree], "changes": [change]}})
     assert "| tier | 3 | 1 | 1 | 1 -> 1 | 1 -> 0 | 0 -> 1 | 0 -> 0 | 1 -> 1 |" in md
+
+
+def test_agreement_of_an_arrangement_sweep_matches_both_filaments_by_case(tmp_path):
+    """F2's row (D and offset negated, its own L) is matched to the other dataset's F2 of the same
+    arrangement, and whether F1 and F2 differ is compared case by case."""
+    import csv
+
+    from tibm.bench import bench_agreement, render_markdown
+
+    def dataset(name, cases):
+        path = tmp_path / f"{name}.csv"
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["case_id", "status", "filament", "L", "Kb", "G", "orbit_class", "tumbles",
+                        "D", "offset", "angle", "L_other", "Kb_other", "angle_other"])
+            for i, (offset, f1, f2) in enumerate(cases):
+                w.writerow([f"{name}{i}", "finished", "F1", 0.2, 0.01, 16, *f1, 0.3, offset, -5, 0.2, 0.01, -5])
+                w.writerow([f"{name}{i}", "finished", "F2", 0.2, 0.01, 16, *f2, -0.3, -offset, -5, 0.2, 0.01, -5])
+        return str(path)
+
+    quick = dataset("quick", [(0.0, ("c-shape", 1), ("c-shape", 1)), (0.02, ("c-shape", 1), ("springy", 1)),
+                              (0.05, ("complex", 3), ("complex", 2))])
+    full = dataset("full", [(0.0, ("c-shape", 1), ("c-shape", 1)), (0.02, ("c-shape", 1), ("c-shape", 1)),
+                            (0.05, ("complex", 3), ("complex", 1))])
+    row = bench_agreement((("quick against full", (quick,), (full,), ("F1", "F2")),))[0]
+    assert (row["cases"], row["class_agree"], row["tumbles_agree"]) == (6, 5, 5)
+    assert (row["pairs"], row["split_fast"], row["split_fine"], row["split_agree"]) == (3, 2, 1, 2)
+    assert [(d["offset"], d["filament"]) for d in row["differ"]] == [(0.02, "F2"), (0.05, "F2")]
+    md = render_markdown({"machine": "m", "arch": "cpu", "precision": "f64", "agreement": {"date": "d", "rows": [row]}})
+    assert "| quick against full | 3 | 2 | 1 | 2 |" in md and "0.2, 16, 0.01, 0.3, 0.02, F2: springy 1 / c-shape 1" in md

@@ -28,7 +28,8 @@ Sections (all by default; ``--only`` picks some):
   dt = 1.25e-5, and the wall time per simulated time unit (long: not in the default sections).
 * ``render``: live rendering's share of the wall time at the default render settings.
 * ``agreement``: the orbit class and tumble count of each sweep tier against its dt / 4 and of
-  the quick tier against the full tier, and what the converged step changed against the sweeps
+  the quick tier against the full tier (for the offset pairs of ``scenes/offset_sweep.yaml``,
+  both filaments and whether they differ), and what the converged step changed against the sweeps
   made with the damped step and the cosine kernel, from the sweeps' dataset.csv files
   (``scenes/check_sweep.yaml`` runs the finer settings; not in the default sections, the sweeps
   take hours).
@@ -453,6 +454,10 @@ AGREEMENT = (
      ("renders/sweep/check-full_ref/dataset.csv",)),
     ("quick tier against full tier", ("renders/sweep/paper-quick/dataset.csv",),
      ("renders/sweep/paper-full/dataset.csv",)),
+    # the pairs of scenes/offset_sweep.yaml (D = 0.3 and 0.6, offsets 0, 0.02, 0.05) are cases of the
+    # arrangement sweep; there F1 and F2 differ, so both are compared, matched by their arrangement too
+    ("offset pairs, F1 and F2: quick tier against full tier", ("renders/sweep/arrangement-quick/dataset.csv",),
+     ("renders/sweep/offset-full/dataset.csv",), ("F1", "F2")),
 )
 # (label, the dataset before, the dataset after): what the converged step and the peskin4 kernel
 # changed against the sweeps made with ib.coupling: damped and ib.delta: cosine4 (kept in the
@@ -463,8 +468,15 @@ CHANGES = (
 )
 
 
-def _finished_rows(paths) -> dict:
-    """(L, G, Kb, filament) -> (orbit class, tumbles) of the finished cases in the dataset files."""
+# dataset.csv's arrangement columns (empty with one filament): with them a case is told apart from
+# another of the same (L, G, Kb) in an arrangement sweep
+ARRANGEMENT_COLUMNS = ("D", "offset", "angle", "L_other", "Kb_other", "angle_other")
+
+
+def _finished_rows(paths, arrangement: bool = False) -> dict:
+    """(L, G, Kb, filament) -> (orbit class, tumbles) of the finished cases in the dataset files;
+    with ``arrangement``, (L, G, Kb, filament, *arrangement columns), every value but the filament
+    F1's row's, so that F1 and F2 of a case differ in the filament alone."""
     import csv
 
     out = {}
@@ -472,29 +484,54 @@ def _finished_rows(paths) -> dict:
         if not Path(path).exists():
             continue
         with open(path, newline="") as fh:
-            for r in csv.DictReader(fh):
-                if r["status"] == "finished":
-                    key = (float(r["L"]), float(r["G"]), float(r["Kb"]), r["filament"])
-                    out[key] = (r["orbit_class"], int(r["tumbles"]))
+            rows = [r for r in csv.DictReader(fh) if r["status"] == "finished"]
+        case = {r["case_id"]: (float(r["L"]), float(r["G"]), float(r["Kb"]),
+                               *tuple(float(r[c]) if r.get(c) else None for c in ARRANGEMENT_COLUMNS) * arrangement)
+                for r in rows if r["filament"] == "F1"}
+        for r in rows:
+            if r["case_id"] in case:
+                k = case[r["case_id"]]
+                out[(*k[:3], r["filament"], *k[3:])] = (r["orbit_class"], int(r["tumbles"]))
     return out
 
 
 def bench_agreement(pairs=AGREEMENT) -> list[dict]:
-    """Orbit class and tumble count of the fast settings against finer ones, case by case (F1)."""
+    """Orbit class and tumble count of the fast settings against finer ones, case by case.
+
+    A pair's optional fourth entry names the filaments compared (default F1 alone: in the paper's
+    arrangement F2 is F1 turned, docs/scenes.md); with F2 as well, cases are matched by their
+    arrangement columns too, and ``split_agree`` counts the cases in which both settings agree on
+    whether F1 and F2 differ (in class or tumble count)."""
     rows = []
-    for label, fast_paths, ref_paths in pairs:
-        fast, ref = _finished_rows(fast_paths), _finished_rows(ref_paths)
-        keys = sorted(k for k in ref if k in fast and k[3] == "F1")  # F2 = F1 (symmetry, docs/scenes.md)
+    for label, fast_paths, ref_paths, *rest in pairs:
+        filaments = rest[0] if rest else ("F1",)
+        both = len(filaments) > 1
+        fast, ref = _finished_rows(fast_paths, both), _finished_rows(ref_paths, both)
+        keys = sorted((k for k in ref if k in fast and k[3] in filaments),
+                      key=lambda k: tuple(-1.0 if v is None else v for v in k))
         if not keys:
             print(f"    {label}: no cases in both (run the sweeps first)", flush=True)
             continue
-        differ = [{"L": k[0], "G": k[1], "Kb": k[2], "fast": fast[k], "fine": ref[k]}
+        differ = [{"L": k[0], "G": k[1], "Kb": k[2], "filament": k[3],
+                   **({"D": k[4], "offset": k[5]} if both else {}), "fast": fast[k], "fine": ref[k]}
                   for k in keys if fast[k] != ref[k]]
-        rows.append({"comparison": label, "cases": len(keys),
-                     "class_agree": sum(fast[k][0] == ref[k][0] for k in keys),
-                     "tumbles_agree": sum(fast[k][1] == ref[k][1] for k in keys), "differ": differ})
-        print(f"    {label}: {len(keys)} cases, class {rows[-1]['class_agree']}, tumbles {rows[-1]['tumbles_agree']}",
-              flush=True)
+        row = {"comparison": label, "cases": len(keys),
+               "class_agree": sum(fast[k][0] == ref[k][0] for k in keys),
+               "tumbles_agree": sum(fast[k][1] == ref[k][1] for k in keys), "differ": differ}
+        if both:
+            def split(rows, k):  # F1's key -> whether F2 of the same case differs from F1
+                f2 = (*k[:3], "F2", *k[4:])
+                return rows[k] != rows[f2] if f2 in rows else None
+
+            f1 = [k for k in keys if k[3] == "F1"]
+            splits = [(split(fast, k), split(ref, k)) for k in f1]
+            splits = [s for s in splits if None not in s]
+            row.update(pairs=len(splits), split_agree=sum(a == b for a, b in splits),
+                       split_fast=sum(a for a, _ in splits), split_fine=sum(b for _, b in splits))
+        rows.append(row)
+        print(f"    {label}: {len(keys)} cases, class {row['class_agree']}, tumbles {row['tumbles_agree']}"
+              + (f"; F1 and F2 differ in {row['split_fast']} / {row['split_fine']} of {row['pairs']} pairs, "
+                 f"the same verdict in {row['split_agree']}" if both else ""), flush=True)
     return rows
 
 
@@ -757,13 +794,24 @@ def render_markdown(report: dict) -> str:
     if "agreement" in report:
         sec = report["agreement"]
         md += _table(f"Accuracy of the sweep tiers ({sec['date']})",
-                     "Orbit class and tumble count of F1 (F2 is the same in every case) against finer runs of the same "
-                     "cases (t = 3), from the sweeps' dataset.csv.",
-                     ["comparison", "cases", "class agrees", "tumbles agree", "cases that differ (L, G, Kb: fast / fine)"],
+                     "Orbit class and tumble count of F1 (F2 is the same in every case of the paper's arrangement; "
+                     "both where they differ) against finer runs of the same cases (t = 3), from the sweeps' dataset.csv.",
+                     ["comparison", "cases", "class agrees", "tumbles agree",
+                      "cases that differ (L, G, Kb[, D, offset, filament]: fast / fine)"],
                      [f"| {r['comparison']} | {r['cases']} | {r['class_agree']} | {r['tumbles_agree']} | "
-                      + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}: {d['fast'][0]} {d['fast'][1]} / "
-                                   f"{d['fine'][0]} {d['fine'][1]}" for d in r["differ"]) or "none") + " |"
+                      + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}"
+                                   + (f", {d['D']:g}, {d['offset']:g}, {d['filament']}" if "D" in d else "")
+                                   + f": {d['fast'][0]} {d['fast'][1]} / {d['fine'][0]} {d['fine'][1]}"
+                                   for d in r["differ"]) or "none") + " |"
                       for r in sec["rows"]])
+        split = [r for r in sec["rows"] if "pairs" in r]
+        if split:
+            md += _table("Whether F1 and F2 differ, across tiers",
+                         "Pairs in which F1 and F2 differ in class or tumble count, with the fast and the fine "
+                         "settings, and the pairs of which both give the same verdict.",
+                         ["comparison", "pairs", "differ (fast)", "differ (fine)", "same verdict"],
+                         [f"| {r['comparison']} | {r['pairs']} | {r['split_fast']} | {r['split_fine']} | "
+                          f"{r['split_agree']} |" for r in split])
         if sec.get("changes"):
             from .analysis.orbits import CLASSES
 
