@@ -23,9 +23,9 @@ grid:
   flow.shear_rate: [8, 16, 32]
   filaments.*.bending: [0.01]
 tiers:
-  # quick: the quick grid at dt = 4e-4 (24 of 24 classes and 21 of 24 tumble counts as at dt / 4 on
-  # check_sweep.yaml's cases, docs/validation.md), where the paper sweep's quick tier runs at 2e-4
-  quick: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+  # quick: the quick grid at dt = 2e-4, as the paper sweep's quick tier (24 of 24 classes and
+  # 22 of 24 tumble counts as at dt / 4 on check_sweep.yaml's cases, docs/validation.md)
+  quick: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
           output.field_interval: 0, render: off}
   full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off}

@@ -17,8 +17,8 @@ grid:
   flow.shear_rate: [8, 16, 32]
   filaments.*.bending: [0.01]
 tiers:
-  # as arrangement_sweep.yaml's tiers (its quick tier at dt = 4e-4)
-  quick: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+  # as arrangement_sweep.yaml's tiers
+  quick: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
           output.field_interval: 0, render: off}
   full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off}
