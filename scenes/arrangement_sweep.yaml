@@ -29,4 +29,7 @@ tiers:
           output.field_interval: 0, render: off}
   full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off}
+  # the quick grid at twice the quick tier's dt (python -m tibm bench --only agreement compares them)
+  quick_dt4e-4: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+                 output.field_interval: 0, render: off}
 tier: quick

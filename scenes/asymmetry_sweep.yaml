@@ -11,10 +11,13 @@ grid:
   filaments.*.length: [0.1, 0.2, 0.3]
   flow.shear_rate: [8, 16, 32]
 tiers:
-  # quick: the quick grid at dt = 4e-4 (24 of 24 classes and 21 of 24 tumble counts as at dt / 4 on
-  # check_sweep.yaml's cases, docs/validation.md), where the paper sweep's quick tier runs at 2e-4
-  quick: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+  # quick: the quick grid at dt = 2e-4, as the paper sweep's quick tier (24 of 24 classes and
+  # 22 of 24 tumble counts as at dt / 4 on check_sweep.yaml's cases, docs/validation.md)
+  quick: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
           output.field_interval: 0, render: off}
   full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off}
+  # the quick grid at twice the quick tier's dt (python -m tibm bench --only agreement compares them)
+  quick_dt4e-4: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+                 output.field_interval: 0, render: off}
 tier: quick

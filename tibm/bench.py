@@ -454,8 +454,15 @@ AGREEMENT = (
      ("renders/sweep/check-full_ref/dataset.csv",)),
     ("quick tier against full tier", ("renders/sweep/paper-quick/dataset.csv",),
      ("renders/sweep/paper-full/dataset.csv",)),
-    # the pairs of scenes/offset_sweep.yaml (D = 0.3 and 0.6, offsets 0, 0.02, 0.05) are cases of the
-    # arrangement sweep; there F1 and F2 differ, so both are compared, matched by their arrangement too
+    # in the arrangement and asymmetry sweeps (scenes/arrangement_sweep.yaml; the pairs of scenes/offset_sweep.yaml,
+    # D = 0.3 and 0.6, offsets 0, 0.02, 0.05, are cases of the first) F1 and F2 differ, so both are
+    # compared, matched by their arrangement too
+    ("arrangement sweep, F1 and F2: the quick grid at dt = 4e-4 against 2e-4 (256x64)",
+     ("renders/sweep/arrangement-quick_dt4e-4/dataset.csv",), ("renders/sweep/arrangement-quick/dataset.csv",),
+     ("F1", "F2")),
+    ("asymmetry sweep, F1 and F2: the quick grid at dt = 4e-4 against 2e-4 (256x64)",
+     ("renders/sweep/asymmetry-quick_dt4e-4/dataset.csv",), ("renders/sweep/asymmetry-quick/dataset.csv",),
+     ("F1", "F2")),
     ("offset pairs, F1 and F2: quick tier against full tier", ("renders/sweep/arrangement-quick/dataset.csv",),
      ("renders/sweep/offset-full/dataset.csv",), ("F1", "F2")),
 )
