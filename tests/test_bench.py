@@ -85,6 +85,6 @@ def test_agreement_of_an_arrangement_sweep_matches_both_filaments_by_case(tmp_pa
     row = bench_agreement((("quick against full", (quick,), (full,), ("F1", "F2")),))[0]
     assert (row["cases"], row["class_agree"], row["tumbles_agree"]) == (6, 5, 5)
     assert (row["pairs"], row["split_fast"], row["split_fine"], row["split_agree"]) == (3, 2, 1, 2)
-    assert [(d["offset"], d["filament"]) for d in row["differ"]] == [(0.02, "F2"), (0.05, "F2")]
+    assert [(d["arrangement"], d["filament"]) for d in row["differ"]] == [({"offset": 0.02}, "F2"), ({"offset": 0.05}, "F2")]
     md = render_markdown({"machine": "m", "arch": "cpu", "precision": "f64", "agreement": {"date": "d", "rows": [row]}})
-    assert "| quick against full | 3 | 2 | 1 | 2 |" in md and "0.2, 16, 0.01, 0.3, 0.02, F2: springy 1 / c-shape 1" in md
+    assert "| quick against full | 3 | 2 | 1 | 2 |" in md and "0.2, 16, 0.01, offset 0.02, F2: springy 1 / c-shape 1" in md

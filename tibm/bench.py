@@ -519,8 +519,14 @@ def bench_agreement(pairs=AGREEMENT) -> list[dict]:
         if not keys:
             print(f"    {label}: no cases in both (run the sweeps first)", flush=True)
             continue
+        # the arrangement columns that vary over the cases tell a differing case apart (F2's L, Kb
+        # or angle only where it is not F1's)
+        own = {"L_other": 0, "Kb_other": 2, "angle_other": 4 + ARRANGEMENT_COLUMNS.index("angle")}
+        varying = [i for i, c in enumerate(ARRANGEMENT_COLUMNS) if len({k[4 + i] for k in keys}) > 1
+                   and (c not in own or any(k[4 + i] != k[own[c]] for k in keys))] if both else []
         differ = [{"L": k[0], "G": k[1], "Kb": k[2], "filament": k[3],
-                   **({"D": k[4], "offset": k[5]} if both else {}), "fast": fast[k], "fine": ref[k]}
+                   **({"arrangement": {ARRANGEMENT_COLUMNS[i]: k[4 + i] for i in varying}} if both else {}),
+                   "fast": fast[k], "fine": ref[k]}
                   for k in keys if fast[k] != ref[k]]
         row = {"comparison": label, "cases": len(keys),
                "class_agree": sum(fast[k][0] == ref[k][0] for k in keys),
@@ -804,10 +810,11 @@ def render_markdown(report: dict) -> str:
                      "Orbit class and tumble count of F1 (F2 is the same in every case of the paper's arrangement; "
                      "both where they differ) against finer runs of the same cases (t = 3), from the sweeps' dataset.csv.",
                      ["comparison", "cases", "class agrees", "tumbles agree",
-                      "cases that differ (L, G, Kb[, D, offset, filament]: fast / fine)"],
+                      "cases that differ (L, G, Kb[, the arrangement, filament]: fast / fine)"],
                      [f"| {r['comparison']} | {r['cases']} | {r['class_agree']} | {r['tumbles_agree']} | "
                       + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}"
-                                   + (f", {d['D']:g}, {d['offset']:g}, {d['filament']}" if "D" in d else "")
+                                   + ("".join(f", {c} {v:g}" for c, v in d["arrangement"].items())
+                                      + f", {d['filament']}" if "arrangement" in d else "")
                                    + f": {d['fast'][0]} {d['fast'][1]} / {d['fine'][0]} {d['fine'][1]}"
                                    for d in r["differ"]) or "none") + " |"
                       for r in sec["rows"]])
