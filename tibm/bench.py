@@ -28,8 +28,9 @@ Sections (all by default; ``--only`` picks some):
   dt = 1.25e-5, and the wall time per simulated time unit (long: not in the default sections).
 * ``render``: live rendering's share of the wall time at the default render settings.
 * ``agreement``: the orbit class and tumble count of each sweep tier against its dt / 4 and of
-  the quick tier against the full tier (for the offset pairs of ``scenes/offset_sweep.yaml``,
-  both filaments and whether they differ), and what the converged step changed against the sweeps
+  the quick tier against the full tier (for the arrangement sweeps at two dt and the offset
+  pairs of ``scenes/offset_sweep.yaml`` at both tiers: both filaments, and whether they differ),
+  and what the converged step changed against the sweeps
   made with the damped step and the cosine kernel, from the sweeps' dataset.csv files
   (``scenes/check_sweep.yaml`` runs the finer settings; not in the default sections, the sweeps
   take hours).
@@ -454,9 +455,9 @@ AGREEMENT = (
      ("renders/sweep/check-full_ref/dataset.csv",)),
     ("quick tier against full tier", ("renders/sweep/paper-quick/dataset.csv",),
      ("renders/sweep/paper-full/dataset.csv",)),
-    # in the arrangement and asymmetry sweeps (scenes/arrangement_sweep.yaml; the pairs of scenes/offset_sweep.yaml,
-    # D = 0.3 and 0.6, offsets 0, 0.02, 0.05, are cases of the first) F1 and F2 differ, so both are
-    # compared, matched by their arrangement too
+    # in the arrangement and asymmetry sweeps F1 and F2 differ, so both are compared, matched by
+    # their arrangement too (the pairs of scenes/offset_sweep.yaml, D = 0.3 and 0.6 with offsets
+    # 0.02 and 0.05, are cases of scenes/arrangement_sweep.yaml)
     ("arrangement sweep, F1 and F2: the quick grid at dt = 4e-4 against 2e-4 (256x64)",
      ("renders/sweep/arrangement-quick_dt4e-4/dataset.csv",), ("renders/sweep/arrangement-quick/dataset.csv",),
      ("F1", "F2")),
@@ -492,8 +493,9 @@ def _finished_rows(paths, arrangement: bool = False) -> dict:
             continue
         with open(path, newline="") as fh:
             rows = [r for r in csv.DictReader(fh) if r["status"] == "finished"]
+        columns = ARRANGEMENT_COLUMNS if arrangement else ()
         case = {r["case_id"]: (float(r["L"]), float(r["G"]), float(r["Kb"]),
-                               *tuple(float(r[c]) if r.get(c) else None for c in ARRANGEMENT_COLUMNS) * arrangement)
+                               *(float(r[c]) if r.get(c) else None for c in columns))
                 for r in rows if r["filament"] == "F1"}
         for r in rows:
             if r["case_id"] in case:
@@ -521,11 +523,14 @@ def bench_agreement(pairs=AGREEMENT) -> list[dict]:
             continue
         # the arrangement columns that vary over the cases tell a differing case apart (F2's L, Kb
         # or angle only where it is not F1's)
-        own = {"L_other": 0, "Kb_other": 2, "angle_other": 4 + ARRANGEMENT_COLUMNS.index("angle")}
-        varying = [i for i, c in enumerate(ARRANGEMENT_COLUMNS) if len({k[4 + i] for k in keys}) > 1
-                   and (c not in own or any(k[4 + i] != k[own[c]] for k in keys))] if both else []
+        def values(k):
+            return {"L": k[0], "Kb": k[2], **dict(zip(ARRANGEMENT_COLUMNS, k[4:]))}
+
+        own = {"L_other": "L", "Kb_other": "Kb", "angle_other": "angle"}
+        varying = [c for c in ARRANGEMENT_COLUMNS if len({values(k)[c] for k in keys}) > 1
+                   and (c not in own or any(values(k)[c] != values(k)[own[c]] for k in keys))] if both else []
         differ = [{"L": k[0], "G": k[1], "Kb": k[2], "filament": k[3],
-                   **({"arrangement": {ARRANGEMENT_COLUMNS[i]: k[4 + i] for i in varying}} if both else {}),
+                   **({"arrangement": {c: values(k)[c] for c in varying}} if both else {}),
                    "fast": fast[k], "fine": ref[k]}
                   for k in keys if fast[k] != ref[k]]
         row = {"comparison": label, "cases": len(keys),
