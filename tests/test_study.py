@@ -162,6 +162,16 @@ def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
             "(G = 8: 1)") in neighbour_section(nudged, tmp_path, "F1 = F2", alone)
     assert "L = 0.2, G = 32, Kb = 0.05: rigid / complex" in text or "L = 0.2, G = 32, Kb = 0.05: c-shape / complex" in text
     assert "changes the class in 1 of 1 case of that block and in 0 of 13 elsewhere (100 % against 0 %)" in text
+    paired_class = next(p["class_pair"] for p in pairs if (p["L"], p["G"], p["Kb"]) == (0.2, 32, 0.05))
+    assert f"The changes, alone to beside the neighbour: complex to {paired_class} 1." in text
+    n_complex = sum(p["class_pair"] == "complex" for p in pairs)
+    assert f"complex {n_complex} / {n_complex + 1}." in text  # complex is the last class
+    # one change in the 14: Fisher's exact test p = 1/14, not below 0.05; the shares by length
+    assert ("With intervals: 1 of 1 (100 % [21, 100]) in the block, 0 of 13 (0 % [0, 23]) elsewhere; Fisher's exact "
+            "test p = 0.071: the block does not stand out.") in text
+    assert "By length, the class changes in 0 of " in text and " at L = 0.1; 1 of " in text
+    # the same cases four times over: 4 of 4 in the block against 0 of 52, p = 1 / C(56, 4)
+    assert "p = 2.7e-06: the block stands out, with more changes." in neighbour_section(pairs * 4, tmp_path, "F1 = F2", alone)
     assert (tmp_path / "neighbour_map.png").stat().st_size > 5000
 
 

@@ -437,9 +437,9 @@ def bench_render(arch, out: Path) -> list[dict]:
 # ------------------------------------------------------------------------ agreement
 
 # (label, the fast settings' datasets, the datasets of the finer settings), from the sweeps in
-# scenes/paper_sweep.yaml and scenes/check_sweep.yaml; cases are matched by (L, G, Kb), so a check
-# case the paper sweep has run at the same tier is read from there (check_sweep.yaml's cases
-# are the paper sweep's, on the same tiers)
+# scenes/paper_sweep.yaml, check_sweep.yaml and isolation_sweep.yaml; cases are matched by
+# (L, G, Kb), so a check case the paper sweep has run at the same tier is read from there
+# (check_sweep.yaml's cases are the paper sweep's, on the same tiers)
 AGREEMENT = (
     ("quick tier: dt = 2e-4 against dt / 4 (256x64)",
      ("renders/sweep/check-quick/dataset.csv", "renders/sweep/paper-quick/dataset.csv"),
@@ -455,6 +455,8 @@ AGREEMENT = (
      ("renders/sweep/check-full_ref/dataset.csv",)),
     ("quick tier against full tier", ("renders/sweep/paper-quick/dataset.csv",),
      ("renders/sweep/paper-full/dataset.csv",)),
+    ("isolation sweep (one filament): quick tier against full tier",
+     ("renders/sweep/isolation-quick/dataset.csv",), ("renders/sweep/isolation-full/dataset.csv",)),
     # in the arrangement and asymmetry sweeps F1 and F2 differ, so both are compared, matched by
     # their arrangement too (the pairs of scenes/offset_sweep.yaml, D = 0.3 and 0.6 with offsets
     # 0.02 and 0.05, are cases of scenes/arrangement_sweep.yaml)

@@ -466,16 +466,43 @@ def neighbour_section(pairs: list[dict], out: Path, name: str, alone_dir: Path) 
     md.append("\nShifts are paired less alone (time in the flow's units), with the number of cases in which both "
               "runs have the event in brackets; a negative shift: the neighbour brings it earlier.\n")
     if changed:
+        from collections import Counter
+
+        md.append("\nClasses beside the neighbour / alone: " + ", ".join(
+            f"{c} {sum(p['class_pair'] == c for p in pairs)} / {sum(p['class_alone'] == c for p in pairs)}"
+            for c in CLASSES) + ". The changes, alone to beside the neighbour: " + ", ".join(
+            f"{a} to {b} {k}" for (a, b), k in Counter((p["class_alone"], p["class_pair"]) for p in changed)
+            .most_common()) + ".\n")
         md.append("\nCases whose class the neighbour changes (paired / alone): "
                   + "; ".join(f"L = {p['L']:g}, G = {p['G']:g}, Kb = {p['Kb']:g}: {p['class_pair']} / {p['class_alone']}"
                               for p in changed) + ".\n")
+    def share(k, m):
+        lo, hi = wilson_interval(k, m)
+        return f"{k} of {m} ({100 * k / m:.0f} % [{100 * lo:.0f}, {100 * hi:.0f}])"
+
+    lengths = sorted({p["L"] for p in pairs})
+    if len(lengths) > 1:
+        md.append("\nBy length, the class changes in " + "; ".join(
+            f"{share(sum(p['class_pair'] != p['class_alone'] for p in pairs if p['L'] == L), sum(p['L'] == L for p in pairs))} "
+            f"at L = {L:g}" for L in lengths) + " (95 % Wilson intervals).\n")
     claim = next((v for k, v in blocks.items() if np.allclose(k, (32, 0.2))), None)
     if claim:
         k, m = claim
         rest_k, rest_m = len(changed) - k, n - m
         md.append(f"\nThe paper concludes that F1 \"significantly impacts\" F2 at L ~ 0.2, G ~ 32. Here the neighbour "
                   f"changes the class in {k} of {_plural(m, 'case')} of that block and in {rest_k} of {rest_m} elsewhere"
-                  + (f" ({100 * k / m:.0f} % against {100 * rest_k / rest_m:.0f} %)" if rest_m else "") + ".\n")
+                  + (f" ({100 * k / m:.0f} % against {100 * rest_k / rest_m:.0f} %)" if rest_m else "") + ".")
+        if rest_m:
+            # does the block stand out? Fisher's exact test on the 2 x 2 table (block / elsewhere x
+            # changed / not), two-sided: exact at these counts, where a chi-squared test is not
+            from scipy.stats import fisher_exact
+
+            p_value = fisher_exact([[k, m - k], [rest_k, rest_m - rest_k]]).pvalue
+            verdict = ("the block does not stand out" if p_value >= 0.05 else
+                       f"the block stands out, with {'more' if k / m > rest_k / rest_m else 'fewer'} changes")
+            md.append(f" With intervals: {share(k, m)} in the block, {share(rest_k, rest_m)} elsewhere; "
+                      f"Fisher's exact test p = {p_value:.2g}: {verdict}.")
+        md.append("\n")
     return "".join(md)
 
 
