@@ -30,6 +30,7 @@ import argparse
 import csv
 import json
 import sys
+from collections import Counter
 from pathlib import Path
 
 import matplotlib
@@ -466,8 +467,6 @@ def neighbour_section(pairs: list[dict], out: Path, name: str, alone_dir: Path) 
     md.append("\nShifts are paired less alone (time in the flow's units), with the number of cases in which both "
               "runs have the event in brackets; a negative shift: the neighbour brings it earlier.\n")
     if changed:
-        from collections import Counter
-
         md.append("\nClasses beside the neighbour / alone: " + ", ".join(
             f"{c} {sum(p['class_pair'] == c for p in pairs)} / {sum(p['class_alone'] == c for p in pairs)}"
             for c in CLASSES) + ". The changes, alone to beside the neighbour: " + ", ".join(
@@ -476,6 +475,7 @@ def neighbour_section(pairs: list[dict], out: Path, name: str, alone_dir: Path) 
         md.append("\nCases whose class the neighbour changes (paired / alone): "
                   + "; ".join(f"L = {p['L']:g}, G = {p['G']:g}, Kb = {p['Kb']:g}: {p['class_pair']} / {p['class_alone']}"
                               for p in changed) + ".\n")
+
     def share(k, m):
         lo, hi = wilson_interval(k, m)
         return f"{k} of {m} ({100 * k / m:.0f} % [{100 * lo:.0f}, {100 * hi:.0f}])"
