@@ -7,12 +7,19 @@ from tibm.config import Filament
 from tibm.grid import Grid
 from tibm.ib import delta, filament, transfer
 
-KERNELS = list(delta.DELTA_KERNELS)
+from tibm.ib.support import Kernel
+
+GRID_TIED = list(delta.DELTA_KERNELS)
 R = np.linspace(-3, 3, 1201)  # offsets in cells
 J = np.arange(-6, 7)
+SPACING = 0.0625  # make()'s grid
+# every kernel on make()'s grid: the Gaussian with sigma 1.2 cells (a 10-node stencil)
+KERNELS = [Kernel(name) for name in GRID_TIED] + [Kernel("gaussian", 1.2 * SPACING)]
+# the Gaussian's discrete sums hold to about 1e-4 (tibm.ib.support); the 4-point kernels' exactly
+SUM_TOL = {"gaussian": 2e-4, "peskin4": 1e-13, "cosine4": 1e-13}
 
 
-@pytest.mark.parametrize("name", KERNELS)
+@pytest.mark.parametrize("name", GRID_TIED)
 def test_kernel_sums(name):
     phi = delta.get(name)[1]
     w = phi(R[:, None] - J[None, :])
@@ -31,10 +38,46 @@ def test_peskin4_moment_and_squares_are_exact_and_cosine4_first_moment_is_not():
     assert 0.015 < np.max(np.abs(moment)) < 0.025  # up to 0.021 h
 
 
+@pytest.mark.parametrize("sigma_cells", [0.75, 1.0, 2.0, 3.3])
+def test_gaussian_unit_integral_and_discrete_sums(sigma_cells):
+    """Unit integral (to quadrature error); on the grid unit sum and zero first moment to 3e-4
+    at the coarsest sigma allowed and 1e-4 above a cell (Poisson summation: exp(-2 pi^2 sigma^2
+    / h^2) plus the cut at 4 sigma); zero at and past the cut."""
+    tol = 3e-4 if sigma_cells < 1 else 1e-4
+    r = np.linspace(-5 * sigma_cells, 5 * sigma_cells, 200001)
+    phi = lambda x: delta.gaussian_np(x, sigma_cells)  # noqa: E731
+    assert abs(np.trapezoid(phi(r), r) - 1.0) < 1e-8
+    s = np.linspace(0.0, 1.0, 101)[:, None]
+    nodes = np.arange(-20, 21)[None, :]
+    w = phi(s - nodes)
+    assert np.max(np.abs(w.sum(axis=1) - 1.0)) < tol
+    assert np.max(np.abs((w * (s - nodes)).sum(axis=1))) < tol
+    assert np.all(phi(np.array([4.0, -4.0, 4.5]) * sigma_cells) == 0.0)
+    assert np.all(np.diff(phi(np.linspace(0, 4 * sigma_cells, 50))) < 0)  # decreasing to the cut
+
+
+def test_gaussian_pair_overlap_is_invariant_under_shifts_and_peskin4_is_not():
+    """sum_j phi(s - j) phi(s + d - j), the discrete overlap of two points d cells apart (what
+    spreading from one and interpolating at the other gives), as the pair slides along the grid.
+    A kernel resolved by the grid gives its continuous value, 1 / (2 sqrt(pi) sigma)
+    exp(-d^2 / (4 sigma^2)) for the Gaussian (cut effects aside), wherever the pair sits; a
+    grid-tied kernel changes with the position, which is what ties its results to the grid."""
+    s = np.linspace(0.0, 1.0, 101)[:, None]
+    nodes = np.arange(-20, 21)[None, :]
+    for d in (0.0, 0.5, 1.0, 1.5):
+        sig = 1.0
+        g = (delta.gaussian_np(s - nodes, sig) * delta.gaussian_np(s + d - nodes, sig)).sum(axis=1)
+        exact = np.exp(-d * d / (4 * sig * sig)) / (2 * np.sqrt(np.pi) * sig)
+        assert np.max(np.abs(g / exact - 1)) < 2e-3, d
+        p = (delta.peskin4_np(s - nodes) * delta.peskin4_np(s + d - nodes)).sum(axis=1)
+        if d > 0:
+            assert np.ptp(p) / np.mean(p) > 0.02, d  # varies by 2-3.5 % with the position
+
+
 def test_taichi_kernels_match_numpy_twins():
     import taichi as ti
 
-    for name in KERNELS:
+    for name in GRID_TIED:
         f_ti, f_np = delta.get(name)
 
         @ti.kernel
@@ -47,42 +90,46 @@ def test_taichi_kernels_match_numpy_twins():
         assert np.allclose(out, f_np(R), atol=1e-15), name
 
 
-def test_weight_pairs_match_the_kernel_at_both_node_sets():
-    """weight_pairs_of(s) = (floor(s), phi(s - (floor(s) - 1 + a)), and the same at s - 1/2),
-    a = 0..3 (for cosine4 all eight weights from one cosine and one sine)."""
+@pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)
+def test_weight_pairs_match_the_kernel_at_both_node_sets(kernel):
+    """weights_pair(s) = (i0, phi(s - (i0 + a)), and the same at s - 1/2), a = 0 .. S - 1 with
+    i0 = floor(s) - (S/2 - 1) (for cosine4 all eight weights from one cosine and one sine)."""
     import taichi as ti
 
     s = np.random.default_rng(3).uniform(-5.0, 5.0, 200)
     s[:6] = [0.0, 1.0, -2.0, 0.5, 1.5, -0.5]  # points on nodes of either set
-    for name in KERNELS:
-        f_ti, f_np = delta.get(name)
-        pair = delta.weight_pairs_of(f_ti)
+    n = kernel.support(SPACING, SPACING)
+    pair = delta.weights_pair(kernel, SPACING, n)
+    f_np = delta.phi_np(kernel, SPACING)
 
-        @ti.kernel
-        def evaluate(s: ti.types.ndarray(), out: ti.types.ndarray(), floors: ti.types.ndarray()):
-            for k in range(s.shape[0]):
-                fl, w, fl_half, w_half = pair(s[k])
-                floors[k, 0], floors[k, 1] = fl, fl_half
-                for a in ti.static(range(4)):
-                    out[k, 0, a] = w[a]
-                    out[k, 1, a] = w_half[a]
+    @ti.kernel
+    def evaluate(s: ti.types.ndarray(), out: ti.types.ndarray(), firsts: ti.types.ndarray()):
+        for k in range(s.shape[0]):
+            i0, w, i0_half, w_half = pair(s[k])
+            firsts[k, 0], firsts[k, 1] = i0, i0_half
+            for a in ti.static(range(n)):
+                out[k, 0, a] = w[a]
+                out[k, 1, a] = w_half[a]
 
-        out, floors = np.zeros((len(s), 2, 4)), np.zeros((len(s), 2))
-        evaluate(s, out, floors)
-        for half, point in enumerate((s, s - 0.5)):
-            assert np.array_equal(floors[:, half], np.floor(point)), name
-            nodes = np.floor(point)[:, None] - 1 + np.arange(4)[None, :]
-            assert np.allclose(out[:, half], f_np(point[:, None] - nodes), atol=1e-14), (name, half)
+    out, firsts = np.zeros((len(s), 2, n)), np.zeros((len(s), 2))
+    evaluate(s, out, firsts)
+    for half, point in enumerate((s, s - 0.5)):
+        assert np.array_equal(firsts[:, half], np.floor(point) - (n // 2 - 1)), kernel.name
+        nodes = firsts[:, half][:, None] + np.arange(n)[None, :]
+        assert np.allclose(out[:, half], f_np(point[:, None] - nodes), atol=1e-14), (kernel.name, half)
+        # the stencil holds all of the kernel: the nodes just outside it weigh nothing
+        outside = np.concatenate([nodes[:, :1] - 1, nodes[:, -1:] + 1], axis=1)
+        assert np.all(f_np(point[:, None] - outside) == 0.0)
 
 
 def test_unknown_kernel_lists_the_valid_ones():
     with pytest.raises(ValueError, match="cosine4, peskin4"):
-        delta.get("gaussian")
+        delta.get("gaussian6")
 
 
-def make(walls, name="cosine4", nx=32, ny=16):
+def make(walls, kernel=Kernel("cosine4"), nx=32, ny=16):
     g = Grid(2.0, 1.0, nx, ny, walls)
-    return g, transfer.build(g, delta.get(name)[0])
+    return g, transfer.build(g, kernel)
 
 
 def points(g, rng, n=40):
@@ -95,10 +142,10 @@ def points(g, rng, n=40):
 
 
 @pytest.mark.parametrize("walls", [True, False])
-@pytest.mark.parametrize("name", KERNELS)
-def test_spread_and_interpolate_are_adjoint(walls, name):
+@pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)
+def test_spread_and_interpolate_are_adjoint(walls, kernel):
     rng = np.random.default_rng(3)
-    g, ib = make(walls, name)
+    g, ib = make(walls, kernel)
     X, F = points(g, rng), rng.standard_normal((40, 2))
     u, v = rng.standard_normal(g.u_shape), rng.standard_normal(g.v_shape)
     if walls:
@@ -113,18 +160,20 @@ def test_spread_and_interpolate_are_adjoint(walls, name):
         assert np.all(fv[:, 0] == 0) and np.all(fv[:, -1] == 0)
 
 
-@pytest.mark.parametrize("name", KERNELS)
-def test_spread_conserves_total_force_and_interpolates_constants(name):
+@pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)
+def test_spread_conserves_total_force_and_interpolates_constants(kernel):
     rng = np.random.default_rng(4)
-    g, ib = make(False, name)
+    g, ib = make(False, kernel)
+    tol = 2 * SUM_TOL[kernel.name]  # the kernel's unit sum, in each direction
     X = np.column_stack([rng.uniform(-1, 3, 25), rng.uniform(-0.5, 1.5, 25)])  # across both periods
     F = rng.standard_normal((25, 2))
     fu, fv = np.zeros(g.u_shape), np.zeros(g.v_shape)
     ib.spread(X, F, fu, fv)
-    assert np.allclose([fu.sum() * g.dx * g.dy, fv.sum() * g.dx * g.dy], F.sum(axis=0), rtol=1e-13, atol=1e-13)
+    total = np.abs(F).sum(axis=0)
+    assert np.all(np.abs([fu.sum() * g.dx * g.dy, fv.sum() * g.dx * g.dy] - F.sum(axis=0)) <= tol * total + 1e-13)
     U = np.zeros_like(X)
     ib.interpolate(X, np.full(g.u_shape, 2.5), np.full(g.v_shape, -1.5), U)
-    assert np.allclose(U, [2.5, -1.5], atol=1e-13)
+    assert np.allclose(U, [2.5, -1.5], rtol=0, atol=2.5 * tol + 1e-13)
 
 
 def test_positions_wrap_across_the_periodic_boundary():

@@ -21,8 +21,10 @@ from typing import Annotated, Any, Literal, Optional, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from .ib.support import KERNEL_NAMES, MIN_SIGMA_CELLS, WIDTH_PER_SIGMA, Kernel
+
 PRESSURE_SOLVERS = ("fft", "cg", "jacobi")
-DELTA_KERNELS = ("cosine4", "peskin4")
+DELTA_KERNELS = KERNEL_NAMES
 
 
 class SceneError(Exception):
@@ -125,13 +127,20 @@ def auto_stretching(mu: float, shear_rate: float, length: float) -> float:
     return max(AUTO_STRETCHING_FLOOR, mu * abs(shear_rate) * length / AUTO_STRETCHING_STRAIN)
 
 
-KERNEL_REACH_CELLS = 2  # a point's delta stencil reaches this many cells; nearer a wall it misses nodes
+POINTS_PER_SIGMA = 1.0  # points: auto with a Gaussian kernel: links of at most sigma
 
 
-def auto_points(length: float, h: float) -> int:
-    """Points for ``points: auto``: the fewest whose links are at most h / 2 (the usual IB rule,
-    close enough that the fluid sees no gap between points, and no closer)."""
-    return max(3, math.ceil(2.0 * length / h - 1e-9) + 1)
+def auto_points(length: float, h: float, kernel: Kernel | None = None) -> int:
+    """Points for ``points: auto``. With a grid-tied kernel the fewest whose links are at most
+    h / 2 (the usual IB rule, close enough that the fluid sees no gap between points); with the
+    Gaussian the fewest whose links are at most sigma / POINTS_PER_SIGMA, whatever the grid:
+    a row of envelopes that far apart sums to a line force uniform to exp(-2 pi^2) = 3e-9, and
+    points closer than that add modes the fluid neither drives nor damps (docs/method.md)."""
+    if kernel is None or kernel.grid_tied:
+        link = 0.5 * h
+    else:
+        link = kernel.sigma / POINTS_PER_SIGMA
+    return max(3, math.ceil(length / link - 1e-9) + 1)
 
 
 class Time(_Section):
@@ -149,9 +158,15 @@ class Solver(_Section):
 
 
 class IB(_Section):
-    delta: Literal["cosine4", "peskin4"] = Field(
-        "peskin4", description="peskin4 (Peskin's 4-point) or cosine4 (the paper's; a near-rigid filament "
-                               "turns the wrong way with it, see docs/method.md)"
+    delta: Literal["gaussian", "peskin4", "cosine4"] = Field(
+        "peskin4", description="gaussian (a Gaussian envelope of physical width ib.width, resolved by the grid), "
+                               "peskin4 (Peskin's 4-point) or cosine4 (the paper's; a near-rigid filament turns the "
+                               "wrong way with it, see docs/method.md); the 4-point kernels are about a grid cell wide"
+    )
+    width: Optional[Annotated[float, Field(gt=0)]] = Field(
+        None, description=f"the filaments' hydrodynamic width (length units), for delta: gaussian; the envelope's "
+                          f"sigma is width / {WIDTH_PER_SIGMA:g} and the grid must resolve it "
+                          f"(h <= {MIN_SIGMA_CELLS:g} sigma)"
     )
     coupling: Literal["implicit", "damped", "explicit"] = Field(
         "implicit",
@@ -228,9 +243,26 @@ class Scene(_Section):
         # stretching and points: auto -> numbers, so that everything downstream (and scene.yaml)
         # sees them; the shear comes from the walls only (a periodic y boundary has none)
         shear = self.flow.shear_rate if self.boundary.y == "walls" else 0.0
+        ib = self.ib
+        if ib.delta == "gaussian" and ib.width is None:
+            raise ValueError("ib.width: missing; ib.delta: gaussian needs the filaments' width (length units), "
+                             f"for example {4 * max(d.dx, d.dy):.3g}, four cells of this grid")
+        if ib.delta != "gaussian" and ib.width is not None:
+            raise ValueError(f"ib.width: got {ib.width}; only ib.delta: gaussian has a width (the {ib.delta} "
+                             "kernel's is about one grid cell); remove it or set ib.delta: gaussian")
+        kernel = Kernel.from_ib(ib)
+        if not kernel.resolved_by(d.dx, d.dy):
+            need = MIN_SIGMA_CELLS / kernel.sigma  # cells per unit length
+            nx, ny = math.ceil(d.lx * need - 1e-9), math.ceil(d.ly * need - 1e-9)
+            nx += nx % 2
+            raise ValueError(
+                f"ib.width: got {ib.width} on a {d.nx}x{d.ny} grid (h = {max(d.dx, d.dy):.4g}); the Gaussian's sigma "
+                f"= width / {WIDTH_PER_SIGMA:g} = {kernel.sigma:.4g} must span at least {MIN_SIGMA_CELLS:g} cells: "
+                f"use domain.nx >= {nx} and domain.ny >= {ny}, or a width >= "
+                f"{WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * max(d.dx, d.dy):.4g}")
         resolved = [fil.model_copy(update={
             "stretching": auto_stretching(self.fluid.mu, shear, fil.length) if fil.stretching == "auto" else fil.stretching,
-            "points": auto_points(fil.length, max(d.dx, d.dy)) if fil.points == "auto" else fil.points})
+            "points": auto_points(fil.length, max(d.dx, d.dy), kernel) if fil.points == "auto" else fil.points})
             for fil in self.filaments]
         object.__setattr__(self, "filaments", resolved)  # frozen model: set once, while validating
         for i, fil in enumerate(self.filaments):
@@ -243,11 +275,12 @@ class Scene(_Section):
                 )
             elif self.boundary.y == "walls":
                 ys = [p[1] for p in pts]
-                margin = KERNEL_REACH_CELLS * d.dy
+                margin = kernel.reach(d.dx, d.dy)
                 if min(ys) < margin or max(ys) > d.ly - margin:
                     problems.append(
-                        f"filaments.{i}: spans y in [{min(ys):.4g}, {max(ys):.4g}]; every point "
-                        f"must stay at least 2 cells ({margin:.4g}) from the walls y = 0 and y = {d.ly}"
+                        f"filaments.{i}: spans y in [{min(ys):.4g}, {max(ys):.4g}]; every point must stay at "
+                        f"least the delta kernel's reach, {kernel.reach_cells(d.dx, d.dy):g} cells ({margin:.4g}), "
+                        f"from the walls y = 0 and y = {d.ly}"
                     )
         if self.flow.initial == "taylor-green" and self.boundary.y != "periodic":
             problems.append("flow.initial: got 'taylor-green'; needs boundary.y: periodic")

@@ -343,9 +343,10 @@ class GridResponses:
     def _rows(self, s, X: np.ndarray, component: str) -> np.ndarray:
         """The source rows the points' stencils reach for one component, one row of margin."""
         g = s.grid
+        n = s.ib.support  # stencil rows a point reaches
         shift = 0.5 if component == "u" else 0.0  # u nodes at (j + 1/2) dy, v nodes at j dy
-        first = np.floor(X[:, 1] / g.dy - shift).astype(np.int64) - 1
-        rows = np.unique((first[:, None] + np.arange(-1, 5)[None, :]).ravel())
+        first = np.floor(X[:, 1] / g.dy - shift).astype(np.int64) - (n // 2 - 1)
+        rows = np.unique((first[:, None] + np.arange(-1, n + 1)[None, :]).ravel())
         rows = np.mod(rows, g.ny) if not g.walls else rows
         return np.intersect1d(rows, self.valid[component])
 
@@ -366,15 +367,16 @@ class GridResponses:
                 made += 1
         return made
 
-    # an assembly's time in fluid solves per points^2 / grid cells (f64, one thread, quiet
-    # machine: 200 points took 22 ms at 512x128, 20 solves; 19 ms at 256x64, 70 solves)
+    # an assembly's time in fluid solves per points^2 / grid cells for a 4-point kernel (f64,
+    # one thread, quiet machine: 200 points took 22 ms at 512x128, 20 solves; 19 ms at 256x64,
+    # 70 solves); a pair of points costs S^2 (2 S - 1) products for a stencil of S nodes a side
     ASSEMBLY_COST = 32.0
 
     @classmethod
     def assembly_cost(cls, s) -> float:
         """What an assembly of T costs, in fluid solves (the rent-or-buy count of ImplicitMidpoint)."""
-        g = s.grid
-        return cls.ASSEMBLY_COST * s.X.shape[0] ** 2 / (g.nx * g.ny)
+        g, S = s.grid, s.ib.support
+        return cls.ASSEMBLY_COST * (S * S * (2 * S - 1) / 112.0) * s.X.shape[0] ** 2 / (g.nx * g.ny)
 
     def mobility(self, s, X: np.ndarray) -> np.ndarray:
         """T(X), (2 N x 2 N) in interleaved (x, y) order."""

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from . import checkpoint
-from .config import KERNEL_REACH_CELLS, Scene
+from .config import Scene
 from .coupling import CouplingNotConverged
 from .io import RunWriter
 from .stability import choose_dt
@@ -45,7 +45,7 @@ class Diverged(RuntimeError):
 
 
 class WallContact(RuntimeError):
-    """A filament came within the delta kernel's reach (KERNEL_REACH_CELLS) of a wall."""
+    """A filament came within the delta kernel's reach (half its support) of a wall."""
 
 
 @dataclass
@@ -137,7 +137,7 @@ class Simulation:
             raise WallContact(
                 f"stopped at step {s.step_count}, t = {s.t:.6g}: filaments.{f} came {near[k]:.4g} "
                 f"({near[k] / self.scene.domain.dy:.3f} cells) from the wall {wall}; the delta kernel reaches "
-                f"{KERNEL_REACH_CELLS} cells "
+                f"{margin / self.scene.domain.dy:g} cells "
                 "and nearer it would miss the wall's nodes. Start the filament further from the wall or use a finer "
                 "grid; run.h5 holds every output up to there")
 
@@ -219,7 +219,8 @@ class Simulation:
         status, message = "finished", ""
         # the kernel's reach, checked every step (config checks it at t = 0)
         walls = s.has_filaments and self.scene.boundary.y == "walls"
-        wall_margin = KERNEL_REACH_CELLS * self.scene.domain.dy if walls else 0.0
+        d = self.scene.domain
+        wall_margin = s.kernel.reach(d.dx, d.dy) if walls else 0.0
         stop: list[int] = []  # signals received; the loop stops after the step in progress
         try:
             _catch_stop_signals(stop)

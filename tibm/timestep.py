@@ -50,9 +50,9 @@ from .fluid.pressure import make_pressure_solver
 from .fluid.fourier import FourierChannelSolver
 from .fluid.spectral import SpectralSolver
 from .grid import Grid
-from .ib import delta as delta_kernels
 from . import coupling
 from .ib import filament, transfer
+from .ib.support import Kernel
 from .validation import taylor_green
 
 
@@ -132,8 +132,8 @@ class TwoStageIB:
         if self.has_filaments:
             self.layout, self.X = filament.FilamentLayout.from_scene(scene.filaments, self.dtype)
             self.forces = filament.build(self.layout)
-            ti_delta, _ = delta_kernels.get(scene.ib.delta)
-            self.ib = transfer.build(g, ti_delta)
+            self.kernel = Kernel.from_ib(scene.ib)
+            self.ib = transfer.build(g, self.kernel)
             self._X_half = np.empty_like(self.X)
             self._F = np.empty_like(self.X)
             self._U = np.empty_like(self.X)
@@ -194,7 +194,7 @@ class TwoStageIB:
     def local_mobility(self, dt: float) -> float:
         """The fluid's one-step response to a coherent force on a short piece of filament.
 
-        Unit force on every point of each filament within 2 h (the delta kernel's reach) of
+        Unit force on every point of each filament within the delta kernel's reach of
         its midpoint; the velocity at the midpoint, through stage 1's operator (tau = dt/2,
         backward-Euler viscous term, fluid at rest): spread, Helmholtz solve, projection,
         interpolation. The largest such response over filaments and x/y directions: an upper
@@ -209,7 +209,7 @@ class TwoStageIB:
             s, n = self.layout.start[f], self.layout.count[f]
             P = self.X[s:s + n]
             mid = P[n // 2]
-            X = P[np.linalg.norm(P - mid, axis=1) <= 2.0 * g.h].copy()
+            X = P[np.linalg.norm(P - mid, axis=1) <= self.kernel.reach_cells(g.dx, g.dy) * g.h].copy()
             centre = int(np.argmin(np.linalg.norm(X - mid, axis=1)))
             U = np.zeros_like(X)
             for d in range(2):

@@ -2,6 +2,10 @@
 
 The 2-D kernel is a tensor product, delta_h(x) = phi(x/dx) phi(y/dy) / (dx dy).
 
+* ``gaussian`` (the default): a Gaussian envelope of physical standard deviation sigma set by
+  ``ib.width``, cut at 4 sigma and resolved by the grid (:mod:`tibm.ib.support`, where its
+  formula, support and discrete sums are). Its support grows as the grid is refined.
+
 * ``cosine4`` (the paper, Eqs. 10-11; Peskin 1977):
   phi(r) = (1 + cos(pi r / 2)) / 4 for |r| < 2, else 0.
   sum_j phi(r - j) = 1, even and odd sums 1/2 each; the first moment is not exact
@@ -11,10 +15,11 @@ The 2-D kernel is a tensor product, delta_h(x) = phi(x/dx) phi(y/dy) / (dx dy).
            (5 - 2|r| - sqrt(-7 + 12|r| - 4 r^2)) / 8       for 1 <= |r| <= 2, else 0.
   Unit sum, even/odd sums 1/2, first moment exactly zero, sum of squares exactly 3/8.
 
-Each entry has a Taichi function (used in the transfer kernels) and a NumPy twin (tests,
-analysis). Both have support width 4 (nodes i0 .. i0 + 3 with i0 = floor(r) - 1).
-``weight_pairs_of`` gives a point's four weights at s and at s - 1/2 at once (its u and v
-nodes in one direction). For the cosine kernel one cosine and one sine serve all eight: with
+Each grid-tied entry has a Taichi function and a NumPy twin (tests, analysis), of support
+width 4 (nodes i0 .. i0 + 3 with i0 = floor(r) - 1). :func:`weights_pair` gives, for any
+kernel on a grid spacing, a point's S weights at s and at s - 1/2 at once (its u and v nodes in
+one direction; S = :meth:`tibm.ib.support.Kernel.support`), with the first node of each set
+(i0 = floor(s) - (S/2 - 1)); :func:`phi_np` is the NumPy twin of any kernel. For the cosine kernel one cosine and one sine serve all eight: with
 t = s - floor(s) the distances are t + 1, t, t - 1, t - 2 and cos(pi (t - k)/2 + pi/2) cycles
 through -sin, cos, sin, -cos of pi t / 2; the half-shifted set follows by the angle sum with
 pi / 4, so spreading and interpolation make two trigonometric pairs a point, not eight.
@@ -25,6 +30,8 @@ import math
 
 import numpy as np
 import taichi as ti
+
+from . import support
 
 
 @ti.func
@@ -52,7 +59,7 @@ SQRT_HALF = math.sqrt(0.5)
 
 @ti.func
 def cosine4_weights_pair(s):
-    """(floor(s), weights at s, floor(s - 1/2), weights at s - 1/2) from one cosine and one sine.
+    """(first node, weights at s, first node, weights at s - 1/2) from one cosine and one sine.
 
     The two node sets of a MAC grid sit half a cell apart. With t = s - floor(s), the shifted
     point has t' = t - 1/2 (same floor) or t + 1/2 (floor one less), and its cosine and sine
@@ -65,14 +72,14 @@ def cosine4_weights_pair(s):
     c2, s2, fl2 = r * (c - sn), r * (sn + c), fl - 1.0
     if t >= 0.5:
         c2, s2, fl2 = r * (c + sn), r * (sn - c), fl
-    return (fl, 0.25 * ti.Vector([1.0 - sn, 1.0 + c, 1.0 + sn, 1.0 - c]),
-            fl2, 0.25 * ti.Vector([1.0 - s2, 1.0 + c2, 1.0 + s2, 1.0 - c2]))
+    return (fl - 1.0, 0.25 * ti.Vector([1.0 - sn, 1.0 + c, 1.0 + sn, 1.0 - c]),
+            fl2 - 1.0, 0.25 * ti.Vector([1.0 - s2, 1.0 + c2, 1.0 + s2, 1.0 - c2]))
 
 
 def generic_weights_pair(weights):
     @ti.func
     def pair(s):
-        return ti.floor(s), weights(s), ti.floor(s - 0.5), weights(s - 0.5)
+        return ti.floor(s) - 1.0, weights(s), ti.floor(s - 0.5) - 1.0, weights(s - 0.5)
 
     return pair
 
@@ -98,18 +105,68 @@ def peskin4_np(r):
     return np.where(a <= 1.0, inner, np.where(a < 2.0, outer, 0.0))
 
 
+def _gaussian_constants(sigma_cells: float) -> tuple[float, float, float]:
+    """(R sigma, e_R, 1 / Z) in cells for the cut Gaussian of :mod:`tibm.ib.support`."""
+    R = support.GAUSSIAN_CUTOFF
+    e_R = math.exp(-0.5 * R * R)
+    Z = sigma_cells * (math.sqrt(2.0 * math.pi) * math.erf(R / math.sqrt(2.0)) - 2.0 * R * e_R)
+    return R * sigma_cells, e_R, 1.0 / Z
+
+
+def gaussian_np(r, sigma_cells: float):
+    """The cut Gaussian at offsets r (cells) for sigma in cells."""
+    cut, e_R, inv_Z = _gaussian_constants(sigma_cells)
+    a = np.abs(np.asarray(r, dtype=np.float64))
+    return np.where(a < cut, (np.exp(-0.5 * (a / sigma_cells) ** 2) - e_R) * inv_Z, 0.0)
+
+
+def gaussian_weights_pair(sigma_cells: float, n: int):
+    """The pair function (see :func:`weights_pair`) of the cut Gaussian, n nodes a set."""
+    cut, e_R, inv_Z = _gaussian_constants(sigma_cells)
+    half_inv_var = 0.5 / (sigma_cells * sigma_cells)
+    offset = float(n // 2 - 1)
+
+    @ti.func
+    def weights(s, i0):
+        w = ti.Vector([0.0] * n)
+        for a in range(n):  # a run-time loop: unrolled, wide stencils compile slowly
+            d = s - (i0 + a)
+            if ti.abs(d) < cut:
+                w[a] = (ti.exp(-half_inv_var * d * d) - e_R) * inv_Z
+        return w
+
+    @ti.func
+    def pair(s):
+        i0, i0_half = ti.floor(s) - offset, ti.floor(s - 0.5) - offset
+        return i0, weights(s, i0), i0_half, weights(s - 0.5, i0_half)
+
+    return pair
+
+
 DELTA_KERNELS = {"cosine4": (cosine4, cosine4_np), "peskin4": (peskin4, peskin4_np)}
 WEIGHT_PAIRS = {"cosine4": cosine4_weights_pair, "peskin4": generic_weights_pair(generic_weights(peskin4))}
 
 
 def get(name: str):
-    """(taichi_func, numpy_func) for a kernel name; ValueError naming the valid ones."""
+    """(taichi_func, numpy_func) for a grid-tied kernel name; ValueError naming the valid ones."""
     try:
         return DELTA_KERNELS[name]
     except KeyError:
-        raise ValueError(f"ib.delta: got {name!r}; allowed: {', '.join(DELTA_KERNELS)}") from None
+        raise ValueError(f"ib.delta: got {name!r}; grid-tied kernels: {', '.join(DELTA_KERNELS)}") from None
 
 
-def weight_pairs_of(delta):
-    """The Taichi function giving a kernel's weights at s and at s - 1/2 (see cosine4_weights_pair)."""
-    return next(WEIGHT_PAIRS[name] for name, (f, _) in DELTA_KERNELS.items() if f is delta)
+def weights_pair(kernel: support.Kernel, spacing: float, n: int):
+    """The Taichi function s -> (i0, weights at s, i0', weights at s - 1/2) of ``kernel`` on a
+    grid of ``spacing`` (s in cells; i0, i0' the first nodes; n weights each, n the kernel's
+    support on the grid, 4 for the grid-tied kernels)."""
+    if kernel.grid_tied:
+        return WEIGHT_PAIRS[kernel.name]
+    return gaussian_weights_pair(kernel.sigma_cells(spacing), n)
+
+
+def phi_np(kernel: support.Kernel, spacing: float):
+    """The NumPy twin of ``kernel`` on a grid of ``spacing``: offsets in cells -> weights."""
+    if kernel.grid_tied:
+        return DELTA_KERNELS[kernel.name][1]
+    sigma_cells = kernel.sigma_cells(spacing)
+    return lambda r: gaussian_np(r, sigma_cells)

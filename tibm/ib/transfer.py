@@ -15,7 +15,12 @@ Indices wrap in x (and in y when it is periodic), so positions are never wrapped
 filament may drift across the periodic boundary. With walls, nodes outside the unknowns
 (u rows < 0 or >= ny, v rows <= 0 or >= ny: ghosts and the walls themselves) are skipped
 identically in both directions, so nothing is read or written outside the arrays and the
-adjoint identity still holds; filaments are kept 2 cells from the walls by the scene check.
+adjoint identity still holds; filaments are kept the kernel's reach (half its support) from
+the walls by the scene check and the run's guard.
+
+A point's stencil is S x S nodes for each component, S the kernel's support on the grid
+(:meth:`tibm.ib.support.Kernel.support`: 4 for the grid-tied kernels, 2 ceil(4 sigma / h) for
+the Gaussian), and every loop below runs over it.
 """
 
 
@@ -25,20 +30,23 @@ import taichi as ti
 
 from .. import backend
 from . import delta as delta_module
+from .support import Kernel
 from ..grid import Grid
 
 
 @backend.kernel_cache
-def build(grid: Grid, delta) -> SimpleNamespace:
-    """Spread/interpolate kernels for ``grid`` with the Taichi delta function ``delta``.
+def build(grid: Grid, kernel: Kernel) -> SimpleNamespace:
+    """Spread/interpolate kernels for ``grid`` with the delta kernel ``kernel``.
 
     On the CPU every loop runs serially (:func:`tibm.backend.serial_loops`); on a GPU the
     loop over points runs in parallel and its += into the grid arrays is atomic.
     """
     SERIAL = backend.serial_loops()
-    weight_pair = delta_module.weight_pairs_of(delta)
     nx, ny = grid.nx, grid.ny
     dx, dy = grid.dx, grid.dy
+    S = kernel.support(dx, dy)  # stencil nodes per direction
+    pair_x = delta_module.weights_pair(kernel, dx, S)
+    pair_y = delta_module.weights_pair(kernel, dy, S)
     walls = grid.walls
     inv_area = 1.0 / (dx * dy)
     # (first valid row, last valid row, row length of the array) for the u and v nodes;
@@ -63,15 +71,15 @@ def build(grid: Grid, delta) -> SimpleNamespace:
 
     @ti.func
     def stencils(xk, yk):
-        """The 4 x 4 stencils of a point for the u nodes (i dx, (j + 1/2) dy) and the v nodes
+        """The S x S stencils of a point for the u nodes (i dx, (j + 1/2) dy) and the v nodes
         ((i + 1/2) dx, j dy): first node and 1-D weights of each. The v nodes' x-weights
-        and the u nodes' y-weights are the half-shifted ones of weight_pair, so a point's
-        weights cost one weight_pair per direction."""
-        fx, wx, fx_half, wx_half = weight_pair(xk / dx)
-        fy, wy, fy_half, wy_half = weight_pair(yk / dy)
+        and the u nodes' y-weights are the half-shifted ones of the weight pair, so a point's
+        weights cost one pair per direction."""
+        fx, wx, fx_half, wx_half = pair_x(xk / dx)
+        fy, wy, fy_half, wy_half = pair_y(yk / dy)
         # the first columns wrapped once here (a modulo per node cost more than the weights)
-        u_st = (wrapped(int(fx) - 1), int(fy_half) - 1, wx, wy_half)
-        v_st = (wrapped(int(fx_half) - 1), int(fy) - 1, wx_half, wy)
+        u_st = (wrapped(int(fx)), int(fy_half), wx, wy_half)
+        v_st = (wrapped(int(fx_half)), int(fy), wx_half, wy)
         return u_st, v_st
 
     @ti.func
@@ -80,26 +88,58 @@ def build(grid: Grid, delta) -> SimpleNamespace:
         i = i0 + a
         return ti.select(i >= nx, i - nx, i)
 
+    # A 4-point stencil is unrolled at compile time; a wider one loops at run time (unrolled,
+    # a 16-node stencil took minutes to compile), indexing its weights dynamically.
+    UNROLL = S <= 4
+
+    @ti.func
+    def spread_row(f: ti.template(), i0, jj, wx: ti.template(), vb, rows: ti.template()):
+        if ti.static(UNROLL):
+            for a in ti.static(range(S)):
+                f[column(i0, a) * rows[2] + jj] += vb * wx[a]
+        else:
+            for a in range(S):
+                f[column(i0, a) * rows[2] + jj] += vb * wx[a]
+
+    @ti.func
+    def interp_row(f: ti.template(), i0, jj, wx: ti.template(), rows: ti.template()):
+        line = 0.0
+        if ti.static(UNROLL):
+            for a in ti.static(range(S)):
+                line += f[column(i0, a) * rows[2] + jj] * wx[a]
+        else:
+            for a in range(S):
+                line += f[column(i0, a) * rows[2] + jj] * wx[a]
+        return line
+
     @ti.func
     def spread_point(f: ti.template(), st: ti.template(), value, rows: ti.template()):
         i0, j0, wx, wy = st
-        for b in ti.static(range(4)):
-            jj = row(j0 + b, rows[0], rows[1])
-            if jj >= 0:
-                for a in ti.static(range(4)):
-                    ii = column(i0, a)
-                    f[ii * rows[2] + jj] += value * wy[b] * wx[a] * inv_area
+        if ti.static(UNROLL):
+            for b in ti.static(range(S)):
+                jj = row(j0 + b, rows[0], rows[1])
+                if jj >= 0:
+                    spread_row(f, i0, jj, wx, value * wy[b] * inv_area, rows)
+        else:
+            for b in range(S):
+                jj = row(j0 + b, rows[0], rows[1])
+                if jj >= 0:
+                    spread_row(f, i0, jj, wx, value * wy[b] * inv_area, rows)
 
     @ti.func
     def interp_point(f: ti.template(), st: ti.template(), rows: ti.template()):
         i0, j0, wx, wy = st
         acc = 0.0
-        for b in ti.static(range(4)):
-            jj = row(j0 + b, rows[0], rows[1])
-            if jj >= 0:
-                for a in ti.static(range(4)):
-                    ii = column(i0, a)
-                    acc += f[ii * rows[2] + jj] * wy[b] * wx[a]
+        if ti.static(UNROLL):
+            for b in ti.static(range(S)):
+                jj = row(j0 + b, rows[0], rows[1])
+                if jj >= 0:
+                    acc += wy[b] * interp_row(f, i0, jj, wx, rows)
+        else:
+            for b in range(S):
+                jj = row(j0 + b, rows[0], rows[1])
+                if jj >= 0:
+                    acc += wy[b] * interp_row(f, i0, jj, wx, rows)
         return acc
 
     @ti.kernel
@@ -147,6 +187,12 @@ def build(grid: Grid, delta) -> SimpleNamespace:
             out[2 * k + 1] = 0.5 * (interp_point(v0, v_st, ti.static(V_ROWS)) + interp_point(v1, v_st, ti.static(V_ROWS)))
 
     @ti.func
+    def shifted(d0, m):
+        """The column offset d0 + m - (S - 1), wrapped into 0 .. nx - 1."""
+        di = d0 + (m - (S - 1))
+        return ti.select(di < 0, di + nx, ti.select(di >= nx, di - nx, di))
+
+    @ti.func
     def response_sum(G: ti.template(), src: ti.template(), tgt: ti.template(), src_rows: ti.template(),
                      tgt_rows: ti.template()):
         """The sum over the source point's nodes q and the target point's nodes p of their weights
@@ -154,29 +200,36 @@ def build(grid: Grid, delta) -> SimpleNamespace:
 
         The column offset is d0 + ta - sa (d0 between the first columns), so the x-weights
         enter through their correlation c[m] = sum over ta - sa = m of wx_src[sa] wx_tgt[ta],
-        7 numbers: 16 x 7 terms instead of 16 x 16.
+        2 S - 1 numbers: S^2 (2 S - 1) terms instead of S^4 (16 x 7 for a 4-point kernel).
         """
         si0, sj0, swx, swy = src
         ti0, tj0, twx, twy = tgt
-        corr = ti.Vector([0.0] * 7)
-        for sa in ti.static(range(4)):
-            for ta in ti.static(range(4)):
-                corr[ta - sa + 3] += swx[sa] * twx[ta]
+        corr = ti.Vector([0.0] * (2 * S - 1))
+        if ti.static(UNROLL):
+            for sa in ti.static(range(S)):
+                for ta in ti.static(range(S)):
+                    corr[ta - sa + S - 1] += swx[sa] * twx[ta]
+        else:
+            for sa in range(S):
+                for ta in range(S):
+                    corr[ta - sa + S - 1] += swx[sa] * twx[ta]
         d0 = ti0 - si0
         d0 = ti.select(d0 < 0, d0 + nx, d0)
         acc = 0.0
-        for sb in range(4):  # loops, not unrolled: unrolled, the kernel took minutes to compile
+        for sb in range(S):  # loops, not unrolled: unrolled, the kernel took minutes to compile
             js = row(sj0 + sb, src_rows[0], src_rows[1])
             if js >= 0:
                 part = 0.0
-                for tb in range(4):
+                for tb in range(S):
                     jt = row(tj0 + tb, tgt_rows[0], tgt_rows[1])
                     if jt >= 0:
                         line = 0.0
-                        for m in ti.static(range(7)):
-                            di = d0 + (m - 3)
-                            di = ti.select(di < 0, di + nx, ti.select(di >= nx, di - nx, di))
-                            line += corr[m] * G[(js * nx + di) * tgt_rows[2] + jt]
+                        if ti.static(UNROLL):
+                            for m in ti.static(range(2 * S - 1)):
+                                line += corr[m] * G[(js * nx + shifted(d0, m)) * tgt_rows[2] + jt]
+                        else:
+                            for m in range(2 * S - 1):
+                                line += corr[m] * G[(js * nx + shifted(d0, m)) * tgt_rows[2] + jt]
                         part += twy[tb] * line
                 acc += swy[sb] * part
         return acc
@@ -202,4 +255,4 @@ def build(grid: Grid, delta) -> SimpleNamespace:
             T[(2 * a + 1) * m + 2 * b + 1] = scale * response_sum(Gvv, vb, va, ti.static(V_ROWS), ti.static(V_ROWS))
 
     kernels = (spread, spread_add, interpolate, interpolate_mean, mobility)
-    return SimpleNamespace(**{k.__name__: backend.flat_arrays(k) for k in kernels})
+    return SimpleNamespace(support=S, **{k.__name__: backend.flat_arrays(k) for k in kernels})
