@@ -10,8 +10,12 @@ grid:
   filaments.*.bending: [1.0e-4, 2.5e-4, 5.0e-4, 1.0e-3, 2.5e-3, 5.0e-3, 7.5e-3, 0.01, 0.025, 0.05,
                         0.075, 0.1, 0.25, 0.5, 0.75, 1.0]
 tiers:
+  # the tiers below run the 4-point kernel with 100 points, the set-up their committed runs were made
+  # with (renders/sweep/); the base scene's own kernel is the Gaussian of docs/method.md
   quick: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
-          output.field_interval: 0, render: off}
+          output.field_interval: 0, render: off,
+          ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
   full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
-         output.field_interval: 0, render: off}
+         output.field_interval: 0, render: off,
+         ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
 tier: quick

@@ -6,11 +6,13 @@ boundary: {y: walls}
 fluid: {rho: 1.0, mu: 10.0, model: navier-stokes}
 flow: {shear_rate: 16, initial: shear}
 filaments:
-  - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.01, stretching: auto}
-  - {center: [1.15, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.01, stretching: auto}
+  - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: auto, bending: 0.01, stretching: auto}
+  - {center: [1.15, 0.25], length: 0.3, angle: -5.0, points: auto, bending: 0.01, stretching: auto}
 time: {t_end: 3.0, dt: 1.0e-4}
 solver: {pressure: fft}
-# Peskin's 4-point kernel, not the paper's cosine kernel (ib.delta: cosine4): with the cosine
-# kernel a converged near-rigid filament turns the wrong way (docs/method.md, "Why the default kernel is not the paper's").
-ib: {delta: peskin4}
+# A filament 0.012 wide (ib.delta: gaussian, the default): an envelope of sigma = 0.003, resolved by
+# the grid, so that refining the grid converges to the same filament (docs/method.md, "The width
+# of the paper scenes"); points: auto spaces the points by sigma. ib.delta: peskin4 with 100
+# points is the grid-tied set-up (a filament about one cell wide on every grid).
+ib: {delta: gaussian, width: 0.012}
 output: {interval: 0.005, field_interval: 0.05}

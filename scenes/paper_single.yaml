@@ -5,8 +5,10 @@ boundary: {y: walls}
 fluid: {rho: 1.0, mu: 10.0, model: navier-stokes}
 flow: {shear_rate: 16, initial: shear}
 filaments:
-  - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: 100, bending: 0.01, stretching: auto}
+  - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: auto, bending: 0.01, stretching: auto}
 time: {t_end: 3.0, dt: 1.0e-4}
 solver: {pressure: fft}
-ib: {delta: peskin4}
+# A filament 0.012 wide (docs/method.md, "The width of the paper scenes"); points: auto
+# spaces the points by the envelope's sigma = 0.003.
+ib: {delta: gaussian, width: 0.012}
 output: {interval: 0.005, field_interval: 0.05}

@@ -22,6 +22,10 @@ Sections (all by default; ``--only`` picks some):
   turn from 80 to 40 degrees against the finest run, over grids and time steps.
 * ``cshape``: work-precision of the paper's C-shape case: F1's shape at t = 0.6 against the
   finest run (512x128, dt = 5e-5), over three grids and three time steps.
+* ``space``: the spatial error at fixed filament width: the C-shape case with the Gaussian
+  kernel at the paper scenes' width on 512x128, 768x192 and 1024x256 against 2048x512 (t = 0.3),
+  F1's points, its total turning and the wall time per simulated unit; Peskin's kernel beside it
+  on 256x64 ... 1024x256, a cell wide on each (long: not in the default sections).
 * ``coupling``: work-precision of the coupling schemes (implicit, damped, explicit) with each
   kernel on the C-shape case at 256x64 and 512x128 (t = 0.6) and the stiffest sweep case
   (L = 0.1, G = 32, Kb = 1) at 512x128: F1's points against the implicit scheme at
@@ -54,6 +58,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .ib.support import WIDTH_PER_SIGMA, Kernel
+
 GRIDS = ((256, 64), (512, 128), (1024, 256))
 SWEEP_L = (0.1, 0.2, 0.3)
 SWEEP_G = (8.0, 16.0, 32.0)
@@ -62,21 +68,21 @@ DT_LADDER = (1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 2e-4, 4e-4)
 
 
 def paper_pair(nx: int, ny: int, length=0.3, shear=16.0, kb=0.01, dt=1e-4, coupling="implicit",
-               precision="f64", arch="cpu", t_end=1.0, solver=None, delta="peskin4"):
+               precision="f64", arch="cpu", t_end=1.0, solver=None, delta="peskin4", width=None, points=100):
     """The paper's two-filament scene on an nx x ny grid of the 2 x 0.5 channel.
 
     The filaments start at -5 deg, in the compressional quadrant, like the shipped scenes
-    (docs/scenes.md, "The initial angle")."""
+    (docs/scenes.md, "The initial angle"). ``width`` goes with ``delta="gaussian"``."""
     from .config import validate_scene
 
-    fil = dict(length=length, angle=-5.0, points=100, bending=kb, stretching="auto")  # as paper_cshape.yaml
+    fil = dict(length=length, angle=-5.0, points=points, bending=kb, stretching="auto")
     return validate_scene({
         "name": f"bench_{nx}x{ny}",
         "domain": {"lx": 2.0, "ly": 0.5, "nx": nx, "ny": ny},
         "flow": {"shear_rate": shear},
         "filaments": [{"center": [0.85, 0.25], **fil}, {"center": [1.15, 0.25], **fil}],
         "time": {"t_end": t_end, "dt": dt},
-        "ib": {"coupling": coupling, "delta": delta},
+        "ib": {"coupling": coupling, "delta": delta} | ({"width": width} if width is not None else {}),
         "output": {"interval": 0.005, "field_interval": 0.1},
         "backend": {"arch": arch, "precision": precision},
         "solver": solver or {},
@@ -111,11 +117,11 @@ def numpy_laplacian_time(nx: int, ny: int, repeats: int = 200) -> float:
 # ------------------------------------------------------------------------------ step
 
 
-def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
+def bench_step(nx, ny, arch, precision, steps, warmup=20, delta="peskin4", width=None, points=100) -> dict:
     from .fluid import operators
     from .simulation import Simulation
 
-    scene = paper_pair(nx, ny, precision=precision, arch=arch)
+    scene = paper_pair(nx, ny, precision=precision, arch=arch, delta=delta, width=width, points=points)
     sim = Simulation(scene, arch=arch)
     s = sim.stepper
     dt = sim.dt
@@ -158,7 +164,9 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20) -> dict:
     out_cost = median_time(lambda: sim.record(None), 20)
     parts["output (amortised)"] = out_cost / sim.output_every
     ref = numpy_laplacian_time(nx, ny)
-    return {"grid": f"{nx}x{ny}", "ms_per_step": 1e3 * step, "numpy_laplacian_ms": 1e3 * ref,
+    kernel = delta if width is None else f"{delta} {width:g}"
+    return {"grid": f"{nx}x{ny}", "kernel": kernel, "points": int(s.layout.count[0]),
+            "ms_per_step": 1e3 * step, "numpy_laplacian_ms": 1e3 * ref,
             "solves_per_step": solves, "factorisations_per_step": factor_rate, "mobility_measurements_per_step": measure_rate,
             "ratio_to_laplacian": step / ref, "parts_ms": {k: 1e3 * v for k, v in parts.items()}}
 
@@ -322,6 +330,50 @@ def bench_cshape(arch) -> list[dict]:
             print(f"    c-shape {nx}x{ny} dt={dt:g}: {wall:.1f} s", flush=True)
     for r, X in zip(rows, shapes):
         r["error"] = float(np.max(np.linalg.norm(X - shapes[-1], axis=1)) / 0.3)
+    return rows
+
+
+# the spatial error at fixed width: the C-shape case with the paper scenes' width on these grids
+# (sigma = 0.77, 1.15, 1.54 cells), against 2048x512 (3.1 cells); the 4-point kernel beside it
+SPACE_WIDTH = 0.012
+SPACE_GRIDS = ((512, 128), (768, 192), (1024, 256))
+SPACE_REFERENCE = (2048, 512)
+SPACE_TIED_GRIDS = ((256, 64), (512, 128), (1024, 256))
+# the step section's kernels: (delta, width, points); the Gaussian only on grids that resolve it
+STEP_KERNELS = (("peskin4", None, 100), ("gaussian", SPACE_WIDTH, "auto"))
+
+
+def bench_space(arch, t_end: float = 0.3, dt: float = 1e-4) -> list[dict]:
+    """The spatial error of the C-shape case (L = 0.3, G = 16, Kb = 0.01, t = 0.3, dt = 1e-4):
+    F1's points against the finest grid of the same kernel, with F1's total turning and the wall
+    time per simulated unit. ``gaussian`` at width SPACE_WIDTH and points: auto (a fixed
+    filament on every grid); ``peskin4`` with 100 points, whose width is a cell of each grid."""
+    from .analysis.shape import turning_angles
+
+    runs = [("gaussian", SPACE_WIDTH, "auto", grid) for grid in SPACE_GRIDS + (SPACE_REFERENCE,)]
+    runs += [("peskin4", None, 100, grid) for grid in SPACE_TIED_GRIDS]
+    rows, shapes = [], []
+    for delta, width, points, (nx, ny) in runs:
+        scene = paper_pair(nx, ny, dt=dt, arch=arch, delta=delta, width=width, points=points, t_end=t_end)
+        wall, s = _timed_run(scene, arch, t_end)
+        n = int(s.layout.count[0])
+        X = s.X[:n].astype(np.float64).copy()
+        shapes.append(X)
+        rows.append({"delta": delta, "width": width, "grid": f"{nx}x{ny}", "points": n,
+                     "sigma_cells": None if width is None else s.kernel.sigma_cells(s.grid.h),
+                     "turning_deg": float(np.degrees(np.sum(np.abs(turning_angles(X))))),
+                     "wall_per_time_unit_s": wall / t_end})
+        print(f"    space {delta} {nx}x{ny}: {wall:.1f} s", flush=True)
+    for delta in ("gaussian", "peskin4"):
+        mine = [(r, X) for r, X in zip(rows, shapes) if r["delta"] == delta]
+        finest = mine[-1][1]
+        previous = None
+        for r, X in mine:
+            r["error"] = float(np.max(np.linalg.norm(X - finest, axis=1)) / 0.3)
+            nx = int(r["grid"].split("x")[0])
+            r["order"] = (None if previous is None or r is mine[-1][0] or r["error"] == 0
+                          else float(np.log(previous[1] / r["error"]) / np.log(nx / previous[0])))
+            previous = (nx, r["error"])
     return rows
 
 
@@ -741,12 +793,15 @@ def render_markdown(report: dict) -> str:
         rows = sec["rows"]
         names = list(rows[0]["parts_ms"])
         md += [f"## Time per step ({sec['date']})\n",
-               f"Two filaments of 100 points, dt = 1e-4, median of {sec['steps']} steps; parts in ms per step.\n",
-               "| grid | ms / step | stage-2 fluid solves / step | NumPy Laplacian (ms) | step / Laplacian | "
-               + " | ".join(names) + " |",
-               "|---" * (5 + len(names)) + "|"]
+               f"The paper's C-shape pair, dt = 1e-4, median of {sec['steps']} steps; parts in ms per step. "
+               "Kernel: `peskin4` with 100 points a filament, or `gaussian` at the paper scenes' width with "
+               "points: auto.\n",
+               "| grid | kernel | points | ms / step | stage-2 fluid solves / step | NumPy Laplacian (ms) | "
+               "step / Laplacian | " + " | ".join(names) + " |",
+               "|---" * (7 + len(names)) + "|"]
         for r in rows:
-            md.append(f"| {r['grid']} | {r['ms_per_step']:.2f} | {r['solves_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
+            md.append(f"| {r['grid']} | {r.get('kernel', 'peskin4')} | {r.get('points', 100)} | {r['ms_per_step']:.2f} | "
+                      f"{r['solves_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
                       f"{r['ratio_to_laplacian']:.0f} | " + " | ".join(f"{r['parts_ms'][k]:.2f}" for k in names) + " |")
         md.append("")
     if "case" in report:
@@ -783,6 +838,19 @@ def render_markdown(report: dict) -> str:
                          f"Error: {what}, against the finest run (the last row).\n\n![]({name}_work_precision.png)",
                          [key, "dt", "wall (s)", "error"],
                          [f"| {r[key]} | {r['dt']:g} | {r['wall_s']:.2f} | {r['error']:.2e} |" for r in sec["rows"]])
+    if "space" in report:
+        sec = report["space"]
+        md += _table(f"Spatial error at fixed width ({sec['date']})",
+                     "The C-shape case (L = 0.3, G = 16, Kb = 0.01) at t = 0.3, dt = 1e-4: F1's points against the "
+                     "finest grid of the same kernel (the last row of each), the observed order against the grid "
+                     "before, F1's total turning, and the wall time per simulated time unit. `gaussian`: the "
+                     "paper scenes' width on every grid; `peskin4`: a cell wide on each.",
+                     ["kernel", "width", "grid", "sigma / h", "points", "error / L", "order", "turning (deg)",
+                      "wall s per time unit"],
+                     [f"| {r['delta']} | {r['width'] if r['width'] is not None else '-'} | {r['grid']} | "
+                      + (f"{r['sigma_cells']:.2f}" if r["sigma_cells"] is not None else "-") + f" | {r['points']} | "
+                      f"{r['error']:.2e} | " + (f"{r['order']:.2f}" if r["order"] is not None else "-")
+                      + f" | {r['turning_deg']:.1f} | {r['wall_per_time_unit_s']:.1f} |" for r in sec["rows"]])
     if "coupling" in report:
         sec = report["coupling"]
         md += _table(f"Work-precision of the couplings ({sec['date']})",
@@ -885,6 +953,7 @@ BENCH_SECTIONS = {  # name: one line for --help (the module docstring has the de
     "couette": "work-precision of start-up Couette flow",
     "rigid": "work-precision of a near-rigid filament's turning",
     "cshape": "work-precision of the paper's C-shape case",
+    "space": "spatial error at fixed filament width against the finest grid (long: 2048x512)",
     "coupling": "work-precision of the coupling schemes and kernels (not in the default set)",
     "render": "live rendering's share of the wall time",
     "agreement": "each sweep tier's classes and tumbles against dt / 4 and the other tier (not in the default set)",
@@ -939,10 +1008,12 @@ def main(argv: list[str] | None = None) -> int:
 
     if "step" in sections:
         rows = []
-        for nx, ny in grids:
-            r = bench_step(nx, ny, arch, args.precision, args.steps)
+        for (nx, ny), (delta, width, points) in ((g, k) for g in grids for k in STEP_KERNELS):
+            if width is not None and not Kernel(delta, width / WIDTH_PER_SIGMA).resolved_by(2.0 / nx, 0.5 / ny):
+                continue  # a grid too coarse for the width (paper_pair's 2 x 0.5 channel)
+            r = bench_step(nx, ny, arch, args.precision, args.steps, delta=delta, width=width, points=points)
             rows.append(r)
-            print(f"  step {r['grid']}: {r['ms_per_step']:.2f} ms (median of {args.steps}), "
+            print(f"  step {r['grid']} {r['kernel']}: {r['ms_per_step']:.2f} ms (median of {args.steps}), "
                   f"{r['solves_per_step']:.2f} stage-2 fluid solves a step, "
                   f"{r['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
         report["step"] = {"date": date, "steps": args.steps, "rows": rows}
@@ -976,6 +1047,8 @@ def main(argv: list[str] | None = None) -> int:
         _plot_work_precision(rows, "grid", args.out / "cshape_work_precision.png", "max |X - X_finest| / L at t = 0.6",
                              "C-shape case L = 0.3, G = 16, Kb = 0.01 (dt 2e-4 ... 5e-5)")
         report["cshape"] = {"date": date, "rows": rows}
+    if "space" in sections:
+        report["space"] = {"date": date, "rows": bench_space(arch)}
     if "coupling" in sections:
         rows = bench_coupling(arch)
         _plot_coupling(rows, args.out / "coupling_work_precision.png")

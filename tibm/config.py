@@ -159,7 +159,7 @@ class Solver(_Section):
 
 class IB(_Section):
     delta: Literal["gaussian", "peskin4", "cosine4"] = Field(
-        "peskin4", description="gaussian (a Gaussian envelope of physical width ib.width, resolved by the grid), "
+        "gaussian", description="gaussian (a Gaussian envelope of physical width ib.width, resolved by the grid), "
                                "peskin4 (Peskin's 4-point) or cosine4 (the paper's; a near-rigid filament turns the "
                                "wrong way with it, see docs/method.md); the 4-point kernels are about a grid cell wide"
     )
@@ -244,14 +244,16 @@ class Scene(_Section):
         # sees them; the shear comes from the walls only (a periodic y boundary has none)
         shear = self.flow.shear_rate if self.boundary.y == "walls" else 0.0
         ib = self.ib
-        if ib.delta == "gaussian" and ib.width is None:
-            raise ValueError("ib.width: missing; ib.delta: gaussian needs the filaments' width (length units), "
-                             f"for example {4 * max(d.dx, d.dy):.3g}, four cells of this grid")
+        if ib.delta == "gaussian" and ib.width is None and self.filaments:
+            raise ValueError(
+                "ib.width: missing; the filaments' width (length units) is required with ib.delta: gaussian (the "
+                f"default): this grid resolves widths >= {WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * max(d.dx, d.dy):.4g} "
+                "(the paper scenes use 0.012 on 512x128); or set ib.delta: peskin4 for a kernel a grid cell wide")
         if ib.delta != "gaussian" and ib.width is not None:
             raise ValueError(f"ib.width: got {ib.width}; only ib.delta: gaussian has a width (the {ib.delta} "
                              "kernel's is about one grid cell); remove it or set ib.delta: gaussian")
-        kernel = Kernel.from_ib(ib)
-        if not kernel.resolved_by(d.dx, d.dy):
+        kernel = Kernel.from_ib(ib) if self.filaments else None  # a scene without filaments spreads nothing
+        if kernel is not None and not kernel.resolved_by(d.dx, d.dy):
             need = MIN_SIGMA_CELLS / kernel.sigma  # cells per unit length
             nx, ny = math.ceil(d.lx * need - 1e-9), math.ceil(d.ly * need - 1e-9)
             nx += nx % 2

@@ -125,9 +125,14 @@ def _joint_keys(key: str) -> list[str]:
 
 
 def case_id(scene: Scene) -> str:
-    """SHA-256 (12 hex digits) of the resolved scene without its name: same physics, same id."""
+    """SHA-256 (12 hex digits) of the resolved scene without its name: same physics, same id.
+
+    ``ib.width`` is left out where it is null (a grid-tied kernel), so that the cases made
+    before the key existed keep their ids."""
     data = scene.model_dump(mode="json")
     data.pop("name", None)
+    if data["ib"].get("width") is None:
+        data["ib"].pop("width", None)
     return hashlib.sha256(yaml.safe_dump(data, sort_keys=True).encode()).hexdigest()[:12]
 
 

@@ -7,3 +7,5 @@ filaments:
   - {center: [1.9, 0.35], length: 0.2, angle: -5.0, points: 100, bending: 0.05, stretching: 1.0e4}
 time: {t_end: 3.0, dt: 1.0e-4}
 output: {interval: 0.005, field_interval: 0.1}
+# the 4-point kernel these hard cases were measured with (docs/validation.md, "Stability")
+ib: {delta: peskin4}

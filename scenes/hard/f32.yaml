@@ -8,3 +8,5 @@ filaments:
 time: {t_end: 3.0, dt: 1.0e-4}
 output: {interval: 0.005, field_interval: 0.1}
 backend: {precision: f32}
+# the 4-point kernel these hard cases were measured with (docs/validation.md, "Stability")
+ib: {delta: peskin4}
