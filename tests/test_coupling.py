@@ -178,16 +178,20 @@ def measured_mobility(s, dt: float, X: np.ndarray) -> np.ndarray:
     return T
 
 
+@pytest.mark.parametrize("kernel", ["peskin4", "gaussian"])
 @pytest.mark.parametrize("where", ["channel", "near the wall", "across x = lx", "periodic y"])
-def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_dir, where):
+def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_dir, where, kernel):
     """GridResponses: the fluid stage is shift-invariant in x, so T assembled from one response
     per source row equals T measured column by column (2 x points solves), near the walls too,
     where the stage is not self-adjoint (T there is 8 % asymmetric at 64x32), and for a
-    filament across the periodic boundary and with periodic y (the split solver)."""
+    filament across the periodic boundary and with periodic y (the split solver); for the
+    4-point kernel and for the Gaussian (width 0.125: sigma = 1 cell, an 8-node stencil)."""
     from tibm.coupling import GridResponses
 
     sets = ["domain.nx=64", "domain.ny=32", "filaments.0.points=12", "filaments.1.points=12"]
-    sets += {"channel": [], "near the wall": ["filaments.0.center=[0.85, 0.05]"],
+    sets += ["ib.delta=peskin4", "ib.width=null"] if kernel == "peskin4" else ["ib.width=0.125"]
+    low = 0.05 if kernel == "peskin4" else 0.145  # as near the wall as the kernel's reach allows (8 cells of dy)
+    sets += {"channel": [], "near the wall": [f"filaments.0.center=[0.85, {low}]"],
              "across x = lx": ["filaments.1.center=[1.98, 0.3]"],
              "periodic y": ["boundary.y=periodic", "flow.initial=rest", "solver.pressure=fft"]}[where]
     s = TwoStageIB(load_scene(scenes_dir / "paper_cshape.yaml", sets))
@@ -200,5 +204,7 @@ def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_di
     T, reference = responses.mobility(s, X), measured_mobility(s, dt, X)
     assert np.max(np.abs(T - reference)) <= 1e-12 * np.max(np.abs(reference))
     asymmetry = np.max(np.abs(reference - reference.T)) / np.max(np.abs(reference))
-    if where in ("channel", "near the wall"):  # the near-wall case is the one that tells symmetric from not
+    # the near-wall case is the one that tells symmetric from not: the 4-point stencil there
+    # reaches the wall rows (the Gaussian's, kept its wider reach away, does not)
+    if kernel == "peskin4" and where in ("channel", "near the wall"):
         assert asymmetry > 0.03 if where == "near the wall" else asymmetry < 1e-5

@@ -251,7 +251,7 @@ class Scene(_Section):
                 "(the paper scenes use 0.012 on 512x128); or set ib.delta: peskin4 for a kernel a grid cell wide")
         if ib.delta != "gaussian" and ib.width is not None:
             raise ValueError(f"ib.width: got {ib.width}; only ib.delta: gaussian has a width (the {ib.delta} "
-                             "kernel's is about one grid cell); remove it or set ib.delta: gaussian")
+                             "kernel's is about one grid cell); remove it (--set ib.width=null) or set ib.delta: gaussian")
         kernel = Kernel.from_ib(ib) if self.filaments else None  # a scene without filaments spreads nothing
         if kernel is not None and not kernel.resolved_by(d.dx, d.dy):
             need = MIN_SIGMA_CELLS / kernel.sigma  # cells per unit length
