@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-NEAR_CONTACT_CELLS = 2.0  # closer than the delta kernel's reach, the two filaments' stencils overlap
+NEAR_CONTACT_CELLS = 2.0  # a 4-point kernel: closer than its reach, the two filaments' stencils overlap
 
 
 def _finite(P: np.ndarray) -> np.ndarray:
@@ -51,12 +51,15 @@ def half_turn_mismatch(points: np.ndarray, centre) -> np.ndarray:
     return np.max(np.linalg.norm(X2 - image, axis=-1), axis=1)
 
 
-def pair_summary(t: np.ndarray, points: np.ndarray, lx: float, h: float, lengths) -> dict:
+def pair_summary(t: np.ndarray, points: np.ndarray, lx: float, h: float, lengths, contact: float | None = None) -> dict:
     """The analysis.json entry of a run with two or more filaments: the least gap over the run
-    (its time, in grid cells, and whether it came within NEAR_CONTACT_CELLS of contact)."""
+    (its time, in grid cells, and whether it came within ``contact`` of contact: the filaments'
+    width for a kernel of physical width, where their envelopes' +-2 sigma bands touch;
+    NEAR_CONTACT_CELLS cells for a 4-point kernel, the default)."""
     gaps = min_gap(points, lx)
     k = int(np.argmin(gaps))
     g = float(gaps[k])
+    near = NEAR_CONTACT_CELLS * h if contact is None else contact
     return {"min_gap": g, "min_gap_time": float(t[k]), "min_gap_cells": g / h,
-            "min_gap_over_length": g / float(min(lengths)), "near_contact": bool(g < NEAR_CONTACT_CELLS * h),
+            "min_gap_over_length": g / float(min(lengths)), "near_contact": bool(g < near),
             "initial_gap": float(gaps[0])}

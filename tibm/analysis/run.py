@@ -104,5 +104,7 @@ def analyze_run(run, series: list[dict] | None = None) -> dict:
     if len(scene.filaments) >= 2:  # the gap between the filaments over the run
         d = scene.domain
         h = min(d.lx / d.nx, d.ly / d.ny)
-        out["pair"] = pair_summary(run.time, run.points, d.lx, h, [f.length for f in scene.filaments])  # x periodic
+        contact = scene.ib.width if scene.ib.delta == "gaussian" else None  # the envelopes' +-2 sigma bands touch
+        out["pair"] = pair_summary(run.time, run.points, d.lx, h, [f.length for f in scene.filaments],  # x periodic
+                                   contact=contact)
     return out
