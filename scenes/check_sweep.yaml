@@ -22,7 +22,7 @@ tiers:
          output.field_interval: 0, render: off,
          ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
   # the full tier with the base scene's filament of physical width (ib.delta: gaussian, width
-  # 0.012: sigma = 0.77 cells of 512x128, points spaced by sigma)
+  # 0.016: sigma = 1.02 cells of 512x128, points spaced by sigma)
   width: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
           output.field_interval: 0, render: off}
   # each tier's grid at a quarter of its dt

@@ -10,5 +10,5 @@ filaments:
 time: {t_end: 1.5, dt: 1.0e-4}
 output: {interval: 0.01, field_interval: 0.05}
 # Peskin's 4-point kernel, about a cell wide: a filament of the default kernel's width (ib.width)
-# needs a grid that resolves it, and 0.012, the paper scenes' width, needs 512x128
+# needs a grid that resolves it, and 0.016, the paper scenes' width, needs 512x128
 ib: {delta: peskin4}

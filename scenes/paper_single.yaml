@@ -8,7 +8,7 @@ filaments:
   - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: auto, bending: 0.01, stretching: auto}
 time: {t_end: 3.0, dt: 1.0e-4}
 solver: {pressure: fft}
-# A filament 0.012 wide (docs/method.md, "The width of the paper scenes"); points: auto
-# spaces the points by the envelope's sigma = 0.003.
-ib: {delta: gaussian, width: 0.012}
+# A filament 0.016 wide (docs/method.md, "The width of the paper scenes"); points: auto
+# spaces the points by the envelope's sigma = 0.004.
+ib: {delta: gaussian, width: 0.016}
 output: {interval: 0.005, field_interval: 0.05}

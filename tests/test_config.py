@@ -68,7 +68,7 @@ BAD = {
     "gaussian without width": (GOOD + "ib: {delta: gaussian}\n", "ib.width", "missing"),
     "width of a grid-tied kernel": (GOOD + "ib: {delta: peskin4, width: 0.05}\n", "ib.width", "only ib.delta: gaussian"),
     "width the grid cannot resolve": (GOOD + "ib: {delta: gaussian, width: 0.05}\n", "ib.width",
-                                      "use domain.nx >= 120 and domain.ny >= 30, or a width >= 0.1875"),
+                                      "use domain.nx >= 160 and domain.ny >= 40, or a width >= 0.25"),
     "missing section": ("domain: {lx: 2.0, ly: 0.5, nx: 32, ny: 8}\n", "time", "required"),
     "unreadable yaml": ("domain: {lx: 2.0, ly: [0.5\ntime: 3", "scene.yaml", "not valid YAML"),
     "not a mapping": ("- 1\n- 2\n", "scene", "mapping"),

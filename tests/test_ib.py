@@ -40,9 +40,9 @@ def test_peskin4_moment_and_squares_are_exact_and_cosine4_first_moment_is_not():
 
 @pytest.mark.parametrize("sigma_cells", [0.75, 1.0, 2.0, 3.3])
 def test_gaussian_unit_integral_and_discrete_sums(sigma_cells):
-    """Unit integral (to quadrature error); on the grid unit sum and zero first moment to 3e-4
-    at the coarsest sigma allowed and 1e-4 above a cell (Poisson summation: exp(-2 pi^2 sigma^2
-    / h^2) plus the cut at 4 sigma); zero at and past the cut."""
+    """Unit integral (to quadrature error); on the grid unit sum and zero first moment to 1e-4
+    from a cell up (scenes need sigma >= h) and 3e-4 at 0.75 cells (Poisson summation:
+    exp(-2 pi^2 sigma^2 / h^2) plus the cut at 4 sigma); zero at and past the cut."""
     tol = 3e-4 if sigma_cells < 1 else 1e-4
     r = np.linspace(-5 * sigma_cells, 5 * sigma_cells, 200001)
     phi = lambda x: delta.gaussian_np(x, sigma_cells)  # noqa: E731

@@ -334,8 +334,8 @@ def bench_cshape(arch) -> list[dict]:
 
 
 # the spatial error at fixed width: the C-shape case with the paper scenes' width on these grids
-# (sigma = 0.77, 1.15, 1.54 cells), against 2048x512 (3.1 cells); the 4-point kernel beside it
-SPACE_WIDTH = 0.012
+# (sigma = 1.02, 1.54, 2.05 cells), against 2048x512 (4.1 cells); the 4-point kernel beside it
+SPACE_WIDTH = 0.016
 SPACE_GRIDS = ((512, 128), (768, 192), (1024, 256))
 SPACE_REFERENCE = (2048, 512)
 SPACE_TIED_GRIDS = ((256, 64), (512, 128), (1024, 256))

@@ -248,7 +248,7 @@ class Scene(_Section):
             raise ValueError(
                 "ib.width: missing; the filaments' width (length units) is required with ib.delta: gaussian (the "
                 f"default): this grid resolves widths >= {WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * max(d.dx, d.dy):.4g} "
-                "(the paper scenes use 0.012 on 512x128); or set ib.delta: peskin4 for a kernel a grid cell wide")
+                "(the paper scenes use 0.016 on 512x128); or set ib.delta: peskin4 for a kernel a grid cell wide")
         if ib.delta != "gaussian" and ib.width is not None:
             raise ValueError(f"ib.width: got {ib.width}; only ib.delta: gaussian has a width (the {ib.delta} "
                              "kernel's is about one grid cell); remove it (--set ib.width=null) or set ib.delta: gaussian")

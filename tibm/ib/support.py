@@ -14,7 +14,7 @@ sigma comes from the filament width ``ib.width`` (sigma = width / WIDTH_PER_SIGM
 calibration in docs/method.md) and is resolved by the grid: its support is
 2 ceil(R sigma / h) nodes in each direction. By Poisson summation its discrete sums
 (sum_j phi(r - j h) h = 1, first moment 0) hold to exp(-2 pi^2 sigma^2 / h^2) plus the
-cut's share: 1e-4 for sigma >= h, 3e-4 at sigma = 0.75 h (R = 4): the kernel is nearly invariant under
+cut's share: 1e-4 for sigma >= h (R = 4): the kernel is nearly invariant under
 shifts against the grid, and as h -> 0 at fixed sigma the discrete problem tends to a
 continuous regularised one, so results converge in h.
 """
@@ -29,7 +29,11 @@ KERNEL_NAMES = ("gaussian",) + GRID_TIED
 
 GAUSSIAN_CUTOFF = 4.0  # R: the envelope is cut at R sigma (e_R = 3.4e-4 of its peak)
 WIDTH_PER_SIGMA = 4.0  # ib.width = WIDTH_PER_SIGMA sigma (calibrated, docs/method.md)
-MIN_SIGMA_CELLS = 0.75  # sigma must span this many cells: the discrete sums then hold to 3e-4
+# sigma must span a cell: the sampled envelope then keeps 0.7 % of its weight at the grid's
+# Nyquist wavenumber (exp(-pi^2 sigma^2 / (2 h^2))), where the discrete operators are least
+# accurate and a point's response depends on where it sits in its cell; at 0.75 cells (6 %) a
+# rigid filament passes the vertical 7 % late, at 1 cell 0.5 % early (docs/method.md)
+MIN_SIGMA_CELLS = 1.0
 
 
 @dataclass(frozen=True)
