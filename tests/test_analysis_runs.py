@@ -27,7 +27,7 @@ def pair_scene(bending: float, t_end: float = 1.2) -> dict:
             "fluid": {"rho": 1.0, "mu": 10.0, "model": "navier-stokes"}, "flow": {"shear_rate": 16.0},
             "filaments": [{"center": [0.35, 0.25], **fil}, {"center": [0.65, 0.25], **fil}],
             "time": {"t_end": t_end, "dt": 5e-4}, "output": {"interval": 0.01, "field_interval": 0},
-            "render": None}
+            "ib": {"delta": "peskin4"}, "render": None}  # the kernel the classes were built with
 
 
 @pytest.fixture(scope="module")

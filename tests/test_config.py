@@ -9,12 +9,13 @@ import pytest
 from tibm.cli import main
 from tibm.config import SceneError, load_scene, parse_yaml, scene_to_yaml, validate_scene
 
-GOOD = """
+BARE = """
 domain: {lx: 2.0, ly: 0.5, nx: 32, ny: 8}
 filaments:
   - {center: [0.8, 0.25], length: 0.2, angle: 5}
 time: {t_end: 1e-3, dt: 1e-4}
 """
+GOOD = BARE + "ib: {delta: peskin4}\n"  # a grid this coarse resolves no filament width: the 4-point kernel
 
 
 def write(tmp_path, text, name="scene.yaml"):
@@ -27,7 +28,8 @@ def test_defaults_and_float_spellings(tmp_path):
     s = load_scene(write(tmp_path, GOOD))
     assert s.name == "scene"
     assert s.time.t_end == 1e-3 and isinstance(s.time.dt, float)
-    assert s.fluid.mu == 10.0 and s.solver.pressure == "fft" and s.ib.delta == "peskin4" and s.ib.coupling == "implicit"
+    assert s.fluid.mu == 10.0 and s.solver.pressure == "fft" and s.ib.coupling == "implicit"
+    assert load_scene(write(tmp_path, BARE), ["domain.nx=256", "domain.ny=64", "ib.width=0.04"]).ib.delta == "gaussian"
     assert s.filaments[0].points == 100 and s.backend.precision == "f64"
     assert s.wall_speeds == (-0.5 * 16.0 * 0.5, 0.5 * 16.0 * 0.5)
     for text, value in (("5E4", 5e4), (".5", 0.5), ("-2.5e-3", -2.5e-3), ("1.0e-5", 1e-5), ("3", 3)):
@@ -64,10 +66,10 @@ BAD = {
     "nx <= 0": (GOOD.replace("nx: 32", "nx: 0"), "domain.nx", "greater than 0"),
     "odd nx": (GOOD.replace("nx: 32", "nx: 33"), "domain.nx", "even"),
     "unknown solver": (GOOD + "solver: {pressure: multigrid}\n", "solver.pressure", "'fft', 'cg' or 'jacobi'"),
-    "unknown delta": (GOOD + "ib: {delta: gauss}\n", "ib.delta", "'gaussian', 'peskin4' or 'cosine4'"),
-    "gaussian without width": (GOOD + "ib: {delta: gaussian}\n", "ib.width", "missing"),
-    "width of a grid-tied kernel": (GOOD + "ib: {delta: peskin4, width: 0.05}\n", "ib.width", "only ib.delta: gaussian"),
-    "width the grid cannot resolve": (GOOD + "ib: {delta: gaussian, width: 0.05}\n", "ib.width",
+    "unknown delta": (BARE + "ib: {delta: gauss}\n", "ib.delta", "'gaussian', 'peskin4' or 'cosine4'"),
+    "gaussian without width": (BARE + "ib: {delta: gaussian}\n", "ib.width", "missing"),
+    "width of a grid-tied kernel": (BARE + "ib: {delta: peskin4, width: 0.05}\n", "ib.width", "only ib.delta: gaussian"),
+    "width the grid cannot resolve": (BARE + "ib: {delta: gaussian, width: 0.05}\n", "ib.width",
                                       "use domain.nx >= 160 and domain.ny >= 40, or a width >= 0.25"),
     "missing section": ("domain: {lx: 2.0, ly: 0.5, nx: 32, ny: 8}\n", "time", "required"),
     "unreadable yaml": ("domain: {lx: 2.0, ly: [0.5\ntime: 3", "scene.yaml", "not valid YAML"),
@@ -91,7 +93,7 @@ def test_missing_file_exits_2(tmp_path, capsys):
 
 
 def test_several_problems_one_line_each(tmp_path):
-    text = GOOD.replace("nx: 32", "nx: -1").replace("length: 0.2", "length: 0") + "ib: {delta: x}\n"
+    text = BARE.replace("nx: 32", "nx: -1").replace("length: 0.2", "length: 0") + "ib: {delta: x}\n"
     with pytest.raises(SceneError) as exc:
         load_scene(write(tmp_path, text))
     keys = [line.split(":")[0] for line in exc.value.problems]
@@ -141,6 +143,15 @@ def test_stretching_auto_resolves_from_the_tension_scale(tmp_path):
         load_scene(write(tmp_path, GOOD), ["flow.shear_rate=32", "filaments.0.length=0.3"]))
     with pytest.raises(SceneError, match="filaments.0.stretching"):
         load_scene(write(tmp_path, GOOD), ["filaments.0.stretching=-1"])
+
+
+@pytest.mark.parametrize("grid, length", [((256, 64), 0.1), ((512, 128), 0.1), ((512, 128), 0.3)])
+def test_points_auto_with_a_width_spaces_the_points_by_sigma_on_any_grid(tmp_path, grid, length):
+    s = load_scene(write(tmp_path, BARE), [f"domain.nx={grid[0]}", f"domain.ny={grid[1]}", "filaments.0.points=auto",
+                                           f"filaments.0.length={length}", "ib.width=0.032"])
+    sigma, n = 0.032 / 4, s.filaments[0].points
+    assert length / (n - 1) <= sigma < length / (n - 2)  # the fewest with links <= sigma, whatever the grid
+    assert n == {0.1: 14, 0.3: 39}[length]
 
 
 @pytest.mark.parametrize("grid, length, expected", [((512, 128), 0.1, 53), ((256, 64), 0.1, 27), ((256, 64), 0.3, 78)])

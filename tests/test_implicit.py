@@ -107,7 +107,7 @@ def _peak_length_change(stretching, nx=128) -> float:
         "domain": {"lx": 2.0, "ly": 0.5, "nx": nx, "ny": nx // 4}, "fluid": {"mu": 10.0, "model": "stokes"},
         "flow": {"shear_rate": 32}, "time": {"t_end": 0.4, "dt": 4e-4}, "render": None,
         "filaments": [{"center": [1.0, 0.25], "length": 0.3, "angle": -5.0, "bending": 1.0, "stretching": stretching}],
-        "output": {"interval": 0.005, "field_interval": 0}}, "tension")
+        "output": {"interval": 0.005, "field_interval": 0}, "ib": {"delta": "peskin4"}}, "tension")
     sim = Simulation(scene)
     assert sim.run(None, progress=False).status == "finished"
     return float(sim.summary("finished", 0.0)["max_length_change"][0])

@@ -28,6 +28,7 @@ TINY = {  # 32x16, two filaments of 12 points, 100 steps: a few seconds a case
     "time": {"t_end": 0.1, "dt": 1.0e-3},
     "output": {"interval": 0.01, "field_interval": 0},
     "render": "off",
+    "ib": {"delta": "peskin4"},  # a grid this coarse resolves no filament width
 }
 
 
