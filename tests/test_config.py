@@ -146,12 +146,12 @@ def test_stretching_auto_resolves_from_the_tension_scale(tmp_path):
 
 
 @pytest.mark.parametrize("grid, length", [((256, 64), 0.1), ((512, 128), 0.1), ((512, 128), 0.3)])
-def test_points_auto_with_a_width_spaces_the_points_by_sigma_on_any_grid(tmp_path, grid, length):
+def test_points_auto_with_a_width_spaces_the_points_by_one_and_a_half_sigma_on_any_grid(tmp_path, grid, length):
     s = load_scene(write(tmp_path, BARE), [f"domain.nx={grid[0]}", f"domain.ny={grid[1]}", "filaments.0.points=auto",
                                            f"filaments.0.length={length}", "ib.width=0.032"])
-    sigma, n = 0.032 / 4, s.filaments[0].points
-    assert length / (n - 1) <= sigma < length / (n - 2)  # the fewest with links <= sigma, whatever the grid
-    assert n == {0.1: 14, 0.3: 39}[length]
+    link, n = 1.5 * 0.032 / 4, s.filaments[0].points
+    assert length / (n - 1) <= link < length / (n - 2)  # the fewest with links <= 1.5 sigma, whatever the grid
+    assert n == {0.1: 10, 0.3: 26}[length]
 
 
 @pytest.mark.parametrize("grid, length, expected", [((512, 128), 0.1, 53), ((256, 64), 0.1, 27), ((256, 64), 0.3, 78)])

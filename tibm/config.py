@@ -127,19 +127,21 @@ def auto_stretching(mu: float, shear_rate: float, length: float) -> float:
     return max(AUTO_STRETCHING_FLOOR, mu * abs(shear_rate) * length / AUTO_STRETCHING_STRAIN)
 
 
-POINTS_PER_SIGMA = 1.0  # points: auto with a Gaussian kernel: links of at most sigma
+LINK_PER_SIGMA = 1.5  # points: auto with a Gaussian kernel: links of at most 1.5 sigma
 
 
 def auto_points(length: float, h: float, kernel: Kernel | None = None) -> int:
     """Points for ``points: auto``. With a grid-tied kernel the fewest whose links are at most
     h / 2 (the usual IB rule, close enough that the fluid sees no gap between points); with the
-    Gaussian the fewest whose links are at most sigma / POINTS_PER_SIGMA, whatever the grid:
-    a row of envelopes that far apart sums to a line force uniform to exp(-2 pi^2) = 3e-9, and
-    points closer than that add modes the fluid neither drives nor damps (docs/method.md)."""
+    Gaussian the fewest whose links are at most 1.5 sigma, whatever the grid: a row of envelopes
+    that far apart sums to a line force uniform to exp(-2 pi^2 / 1.5^2) = 1.5e-4, and the
+    closer the points, the less the fluid sees the modes in which neighbouring links lengthen
+    and shorten in turn, which it then neither drives nor damps (near the free ends such a mode
+    grew to 1.5 % of a link with links of sigma, 0.5 % with 1.5 sigma; docs/method.md)."""
     if kernel is None or kernel.grid_tied:
         link = 0.5 * h
     else:
-        link = kernel.sigma / POINTS_PER_SIGMA
+        link = LINK_PER_SIGMA * kernel.sigma
     return max(3, math.ceil(length / link - 1e-9) + 1)
 
 
