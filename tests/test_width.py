@@ -51,9 +51,10 @@ def total_turning_deg(X):
 
 def test_buckling_filament_converges_in_h_at_fixed_width_and_a_grid_tied_one_does_not():
     """L = 0.3, G = 16, Kb = 0.01 (mu G L^3 / Kb = 432: it buckles into a C by t = 0.4), width
-    0.0625 (sigma = 1, 1.5, 2 and 3 cells on 64x32 ... 192x96). Errors against 192x96: 2.7e-3,
-    1.0e-3, 3.9e-4 of L (orders 2.3, 3.4); total turning 61.6, 63.3, 64.1, 64.5 deg. peskin4
-    (60 points) on 128x64 and 192x96 turns 27.5 and 18.5 deg: a thinner filament each time."""
+    0.0625 (sigma = 1, 1.5, 2 and 3 cells on 64x32 ... 192x96; 14 points). Errors against
+    192x96: 2.5e-3, 9.4e-4, 3.8e-4 of L (orders 2.5, 3.1); total turning 51.5, 53.6, 54.4,
+    54.9 deg. peskin4 (60 points) on 128x64 and 192x96 turns 27.5 and 18.5 deg: a thinner
+    filament each time."""
     shapes = {nx: run(stokes_filament(nx, "gaussian", 0.0625, 0.3, 16.0, 0.01), 0.4, every=1000)[0]
               for nx in (64, 96, 128, 192)}
     ref = shapes[192]
@@ -72,8 +73,8 @@ def test_buckling_filament_converges_in_h_at_fixed_width_and_a_grid_tied_one_doe
 def test_straight_filament_turns_as_a_material_line_with_a_resolved_kernel(delta, width):
     """L = 0.1, Kb = 1 (rigid), G = 32, 128x64 (sigma = 1 cell for the Gaussian), to t = 1.2.
     Material line: vertical at t = 1 / (G tan 5 deg) = 0.357, then -177.88 deg at t = 1.2.
-    gaussian: vertical at 0.355, -177.94 deg, at most 3.5 deg off the material line (0.6 on
-    192x96); peskin4: vertical at 0.334, then it keeps turning (-198.7 deg, 41 deg off)."""
+    gaussian (10 points): vertical at 0.3567, -177.89 deg, at most 0.9 deg off the material
+    line; peskin4: vertical at 0.334, then it keeps turning (-198.7 deg, 41 deg off)."""
     G = 32.0
     _, t, theta = run(stokes_filament(128, delta, width, 0.1, G, 1.0), 1.2)
     tan0 = np.tan(np.radians(-5.0))
