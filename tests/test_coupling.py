@@ -17,20 +17,27 @@ def final_points(scene, dt: float, t_end: float) -> np.ndarray:
     return s.X.copy()
 
 
-def observed_orders(scenes_dir, coupling: str, dts, ref_dt: float, t_end: float):
+def observed_orders(scenes_dir, coupling: str, dts, ref_dt: float, t_end: float, extra=()):
     """Errors (max over all points of both filaments of |X - X_ref| / L) and orders per halving."""
     def scene(dt):
         return load_scene(scenes_dir / "demo.yaml", ["domain.nx=128", "domain.ny=32", f"ib.coupling={coupling}",
-                                                     f"time.dt={dt}"])
+                                                     f"time.dt={dt}", *extra])
     ref = final_points(scene(ref_dt), ref_dt, t_end)
     errors = np.array([np.max(np.linalg.norm(final_points(scene(dt), dt, t_end) - ref, axis=1)) / 0.3 for dt in dts])
     return errors, np.log2(errors[:-1] / errors[1:])
 
 
-def test_default_coupling_is_second_order_on_the_two_filament_problem(scenes_dir):
-    """Navier-Stokes, walls, shear, both filaments, default coupling and kernel: dt = 4e-4 (the
+# the demo's kernel (peskin4), and the default Gaussian at the narrowest width 128x32 resolves
+# (0.0625: sigma = h, an 8-node stencil; 14 points 1.5 sigma apart)
+KERNEL_SETS = {"peskin4": (), "gaussian": ("ib.delta=gaussian", "ib.width=0.0625", "filaments.*.points=auto")}
+
+
+@pytest.mark.parametrize("kernel", list(KERNEL_SETS))
+def test_default_coupling_is_second_order_on_the_two_filament_problem(scenes_dir, kernel):
+    """Navier-Stokes, walls, shear, both filaments, default coupling, each kernel: dt = 4e-4 (the
     quick tier's step) halved three times, against dt = 1.25e-5, at t = 0.1."""
-    errors, orders = observed_orders(scenes_dir, "implicit", (4e-4, 2e-4, 1e-4, 5e-5), 1.25e-5, 0.1)
+    errors, orders = observed_orders(scenes_dir, "implicit", (4e-4, 2e-4, 1e-4, 5e-5), 1.25e-5, 0.1,
+                                     KERNEL_SETS[kernel])
     print("errors", errors, "orders", orders)
     assert np.all(orders >= 1.8), (errors, orders)
     assert errors[2] < 1e-6  # dt = 1e-4: far below the 1e-4 L the study needs
