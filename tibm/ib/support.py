@@ -10,8 +10,9 @@ cell and refining the grid thins the filament. The ``gaussian`` kernel has a phy
 a Gaussian envelope of standard deviation sigma (the force-coupling method's, Maxey & Patel,
 Int. J. Multiphase Flow 27 (2001) 1603; Lomholt & Maxey, J. Comput. Phys. 184 (2003) 381),
 cut at R sigma and lowered by its value there so that it is continuous, with unit integral.
-sigma comes from the filament width ``ib.width`` (sigma = width / WIDTH_PER_SIGMA, the
-calibration in docs/method.md) and is resolved by the grid: its support is
+sigma comes from the filament width ``ib.width`` (sigma = width / WIDTH_PER_SIGMA: the width is
+the band of +-2 sigma that carries 95 % of a point's force) and is resolved by the grid
+(h <= sigma / MIN_SIGMA_CELLS, docs/method.md): its support is
 2 ceil(R sigma / h) nodes in each direction. By Poisson summation its discrete sums
 (sum_j phi(r - j h) h = 1, first moment 0) hold to exp(-2 pi^2 sigma^2 / h^2) plus the
 cut's share: 1e-4 for sigma >= h (R = 4): the kernel is nearly invariant under
@@ -28,7 +29,7 @@ GRID_TIED = ("peskin4", "cosine4")
 KERNEL_NAMES = ("gaussian",) + GRID_TIED
 
 GAUSSIAN_CUTOFF = 4.0  # R: the envelope is cut at R sigma (e_R = 3.4e-4 of its peak)
-WIDTH_PER_SIGMA = 4.0  # ib.width = WIDTH_PER_SIGMA sigma (calibrated, docs/method.md)
+WIDTH_PER_SIGMA = 4.0  # ib.width = 4 sigma: the band of +-2 sigma, 95 % of a point's force
 # sigma must span a cell: the sampled envelope then keeps 0.7 % of its weight at the grid's
 # Nyquist wavenumber (exp(-pi^2 sigma^2 / (2 h^2))), where the discrete operators are least
 # accurate and a point's response depends on where it sits in its cell; at 0.75 cells (6 %) a
