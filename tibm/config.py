@@ -21,10 +21,9 @@ from typing import Annotated, Any, Literal, Optional, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from .ib.support import KERNEL_NAMES, MIN_SIGMA_CELLS, WIDTH_PER_SIGMA, Kernel
+from .ib.support import MIN_SIGMA_CELLS, WIDTH_PER_SIGMA, Kernel
 
 PRESSURE_SOLVERS = ("fft", "cg", "jacobi")
-DELTA_KERNELS = KERNEL_NAMES
 
 
 class SceneError(Exception):

@@ -26,7 +26,6 @@ import math
 from dataclasses import dataclass
 
 GRID_TIED = ("peskin4", "cosine4")
-KERNEL_NAMES = ("gaussian",) + GRID_TIED
 
 GAUSSIAN_CUTOFF = 4.0  # R: the envelope is cut at R sigma (e_R = 3.4e-4 of its peak)
 WIDTH_PER_SIGMA = 4.0  # ib.width = 4 sigma: the band of +-2 sigma, 95 % of a point's force
