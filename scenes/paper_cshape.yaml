@@ -12,7 +12,7 @@ time: {t_end: 3.0, dt: 1.0e-4}
 solver: {pressure: fft}
 # A filament 0.016 wide (ib.delta: gaussian, the default): an envelope of sigma = 0.004, resolved by
 # the grid, so that refining the grid converges to the same filament (docs/method.md, "The width
-# of the paper scenes"); points: auto spaces the points by sigma. ib.delta: peskin4 with 100
+# of the paper scenes"); points: auto spaces the points at most 1.5 sigma apart. ib.delta: peskin4 with 100
 # points is the grid-tied set-up (a filament about one cell wide on every grid).
 ib: {delta: gaussian, width: 0.016}
 output: {interval: 0.005, field_interval: 0.05}

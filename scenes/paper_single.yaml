@@ -9,6 +9,6 @@ filaments:
 time: {t_end: 3.0, dt: 1.0e-4}
 solver: {pressure: fft}
 # A filament 0.016 wide (docs/method.md, "The width of the paper scenes"); points: auto
-# spaces the points by the envelope's sigma = 0.004.
+# spaces the points at most 1.5 sigma apart (sigma = 0.004).
 ib: {delta: gaussian, width: 0.016}
 output: {interval: 0.005, field_interval: 0.05}
