@@ -26,6 +26,10 @@ Sections (all by default; ``--only`` picks some):
   kernel at the paper scenes' width on 512x128, 768x192 and 1024x256 against 2048x512 (t = 0.3),
   F1's points, its total turning and the wall time per simulated unit; Peskin's kernel beside it
   on 256x64 ... 1024x256, a cell wide on each (long: not in the default sections).
+* ``speed``: wall time per simulated unit at a stated error (1e-4 L at t = 0.3), the
+  default scheme: the C-shape and the stiffest sweep case (L = 0.1, G = 32, Kb = 1) at 256x64
+  (Peskin's kernel), 512x128 and 1024x256 (the paper width), a dt ladder against dt = 5e-5, in
+  seconds and in NumPy Laplacian sweeps of the grid (long: not in the default sections).
 * ``coupling``: work-precision of the coupling schemes (implicit, damped, explicit) with each
   kernel on the C-shape case at 256x64 and 512x128 (t = 0.6) and the stiffest sweep case
   (L = 0.1, G = 32, Kb = 1) at 512x128: F1's points against the implicit scheme at
@@ -375,6 +379,56 @@ def bench_space(arch, t_end: float = 0.3, dt: float = 1e-4) -> list[dict]:
                           else float(np.log(previous[1] / r["error"]) / np.log(nx / previous[0])))
             previous = (nx, r["error"])
     return rows
+
+
+# speed at a stated error: the default scheme's time error against its own dt = PRECISION_REF_DT
+PRECISION_TARGET = 1e-4  # max |X - X_ref| / L at t = PRECISION_T_END that the study needs
+PRECISION_T_END = 0.3
+PRECISION_DT = (1e-3, 6.25e-4, 5e-4, 2.5e-4, 1e-4)
+PRECISION_REF_DT = 5e-5
+PRECISION_CASES = (("C-shape", (0.3, 16.0, 0.01)), ("stiffest", (0.1, 32.0, 1.0)))
+PRECISION_GRIDS = (((256, 64), "peskin4", None, 100), ((512, 128), "gaussian", SPACE_WIDTH, "auto"),
+                   ((1024, 256), "gaussian", SPACE_WIDTH, "auto"))
+
+
+def bench_speed(arch) -> dict:
+    """Wall time per simulated unit at a stated error, the default scheme: the C-shape and the
+    stiffest sweep case at each grid (Peskin's kernel on 256x64, which cannot resolve the paper
+    width; the paper width above), F1's points at t = PRECISION_T_END for each dt of
+    PRECISION_DT against dt = PRECISION_REF_DT on the same grid and kernel (the time error
+    alone), with the NumPy Laplacian sweep timed before and after each grid's runs. The
+    summary row of a case and grid is the largest dt whose error is at most PRECISION_TARGET."""
+    rows, best = [], []
+    for (nx, ny), delta, width, points in PRECISION_GRIDS:
+        laplacian = [numpy_laplacian_time(nx, ny)]
+        mine = []
+        for label, (length, shear, kb) in PRECISION_CASES:
+            def run(dt):
+                scene = paper_pair(nx, ny, length, shear, kb, dt, arch=arch, delta=delta, width=width,
+                                   points=points, t_end=PRECISION_T_END)
+                wall, s = _timed_run(scene, arch, PRECISION_T_END)
+                n = int(s.layout.count[0])
+                return s.X[:n].astype(np.float64), wall, s.coupling.diagnostics()["fluid_solves_per_step"]
+
+            ref = run(PRECISION_REF_DT)[0]
+            for dt in PRECISION_DT:
+                X, wall, solves = run(dt)
+                mine.append({"case": label, "grid": f"{nx}x{ny}", "delta": delta, "width": width, "dt": dt,
+                             "error": float(np.max(np.linalg.norm(X - ref, axis=1)) / length),
+                             "wall_per_time_unit_s": wall / PRECISION_T_END, "solves_per_step": solves})
+                print(f"    speed {label} {nx}x{ny} dt {dt:g}: {mine[-1]['error']:.2e} L, "
+                      f"{mine[-1]['wall_per_time_unit_s']:.1f} s per time unit", flush=True)
+        laplacian.append(numpy_laplacian_time(nx, ny))
+        lap = statistics.median(laplacian)
+        for r in mine:
+            r["laplacian_ms"] = 1e3 * lap
+            r["laplacian_sweeps_per_time_unit"] = r["wall_per_time_unit_s"] / lap
+        for label, _ in PRECISION_CASES:
+            ok = [r for r in mine if r["case"] == label and r["error"] <= PRECISION_TARGET]
+            if ok:
+                best.append(max(ok, key=lambda r: r["dt"]))
+        rows += mine
+    return {"target": PRECISION_TARGET, "t_end": PRECISION_T_END, "ref_dt": PRECISION_REF_DT, "rows": rows, "best": best}
 
 
 # work-precision cases: label, grid, (L, G, Kb), t_end, and the runs: (coupling, kernel, time steps)
@@ -851,6 +905,23 @@ def render_markdown(report: dict) -> str:
                       + (f"{r['sigma_cells']:.2f}" if r["sigma_cells"] is not None else "-") + f" | {r['points']} | "
                       f"{r['error']:.2e} | " + (f"{r['order']:.2f}" if r["order"] is not None else "-")
                       + f" | {r['turning_deg']:.1f} | {r['wall_per_time_unit_s']:.1f} |" for r in sec["rows"]])
+    if "speed" in report:
+        sec = report["speed"]
+        kernel = lambda r: r["delta"] + (f" {r['width']:g}" if r["width"] is not None else "")  # noqa: E731
+        md += _table(f"Speed at a stated error ({sec['date']})",
+                     f"The default (implicit) scheme: F1's points at t = {sec['t_end']:g} against dt = {sec['ref_dt']:g} "
+                     "on the same grid and kernel (the time error alone), the wall time per simulated time unit, "
+                     "and that time in NumPy Laplacian sweeps of the grid timed in the same run. At most "
+                     f"{sec['target']:g} L, the largest dt of the ladder:",
+                     ["case", "grid", "kernel", "dt", "error / L", "wall s per time unit", "Laplacian sweeps per time unit"],
+                     [f"| {r['case']} | {r['grid']} | {kernel(r)} | {r['dt']:g} | {r['error']:.2e} | "
+                      f"{r['wall_per_time_unit_s']:.1f} | {r['laplacian_sweeps_per_time_unit']:.2e} |" for r in sec["best"]])
+        md += _table("Speed at a stated error: every run", "",
+                     ["case", "grid", "kernel", "dt", "error / L", "wall s per time unit", "fluid solves / step",
+                      "Laplacian sweeps per time unit"],
+                     [f"| {r['case']} | {r['grid']} | {kernel(r)} | {r['dt']:g} | {r['error']:.2e} | "
+                      f"{r['wall_per_time_unit_s']:.1f} | {r['solves_per_step']:.2f} | "
+                      f"{r['laplacian_sweeps_per_time_unit']:.2e} |" for r in sec["rows"]])
     if "coupling" in report:
         sec = report["coupling"]
         md += _table(f"Work-precision of the couplings ({sec['date']})",
@@ -954,6 +1025,7 @@ BENCH_SECTIONS = {  # name: one line for --help (the module docstring has the de
     "rigid": "work-precision of a near-rigid filament's turning",
     "cshape": "work-precision of the paper's C-shape case",
     "space": "spatial error at fixed filament width against the finest grid (long: 2048x512)",
+    "speed": "wall time per simulated unit at a stated time error, per grid (long: not in the default set)",
     "coupling": "work-precision of the coupling schemes and kernels (not in the default set)",
     "render": "live rendering's share of the wall time",
     "agreement": "each sweep tier's classes and tumbles against dt / 4 and the other tier (not in the default set)",
@@ -975,7 +1047,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--grids", default="256x64,512x128,1024x256", help="comma-separated NXxNY")
     p.add_argument("--only", default="step,case,pressure,couette,rigid,cshape,render,stability,hard",
                    help="comma-separated sections, of: " + ", ".join(BENCH_SECTIONS)
-                        + " (default: all but coupling and agreement)")
+                        + " (default: all but space, speed, coupling and agreement)")
     p.add_argument("--case", default="scenes/paper_sweep.yaml:full:116",
                    help="the case section's SWEEP:TIER:INDEX (default: L = 0.3, G = 16, Kb = 2.5e-3 at 512x128, dt = 1e-4)")
     p.add_argument("--case-repeats", type=int, default=1)
@@ -1049,6 +1121,8 @@ def main(argv: list[str] | None = None) -> int:
         report["cshape"] = {"date": date, "rows": rows}
     if "space" in sections:
         report["space"] = {"date": date, "rows": bench_space(arch)}
+    if "speed" in sections:
+        report["speed"] = {"date": date, **bench_speed(arch)}
     if "coupling" in sections:
         rows = bench_coupling(arch)
         _plot_coupling(rows, args.out / "coupling_work_precision.png")
