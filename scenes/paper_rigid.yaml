@@ -8,7 +8,9 @@ flow: {shear_rate: 8, initial: shear}
 filaments:
   - {center: [0.85, 0.25], length: 0.3, angle: -5.0, points: auto, bending: 0.5, stretching: 1.0e4}
   - {center: [1.15, 0.25], length: 0.3, angle: -5.0, points: auto, bending: 0.5, stretching: 1.0e4}
-time: {t_end: 3.0, dt: 1.0e-4}
+# dt = 6.25e-4: a time error under 1e-4 of L at t = 0.3 on the paper cases and the stiffest sweep case
+# (docs/performance.md, "Speed at a stated error"); 8 steps an output.
+time: {t_end: 3.0, dt: 6.25e-4}
 solver: {pressure: fft}
 # A filament 0.016 wide (ib.delta: gaussian, the default): an envelope of sigma = 0.004, resolved by
 # the grid, so that refining the grid converges to the same filament (docs/method.md, "The width

@@ -916,7 +916,7 @@ def render_markdown(report: dict) -> str:
                      ["case", "grid", "kernel", "dt", "error / L", "wall s per time unit", "Laplacian sweeps per time unit"],
                      [f"| {r['case']} | {r['grid']} | {kernel(r)} | {r['dt']:g} | {r['error']:.2e} | "
                       f"{r['wall_per_time_unit_s']:.1f} | {r['laplacian_sweeps_per_time_unit']:.2e} |" for r in sec["best"]])
-        md += _table("Speed at a stated error: every run", "",
+        md += _table("Speed at a stated error: every run", "Each dt of the ladder.",
                      ["case", "grid", "kernel", "dt", "error / L", "wall s per time unit", "fluid solves / step",
                       "Laplacian sweeps per time unit"],
                      [f"| {r['case']} | {r['grid']} | {kernel(r)} | {r['dt']:g} | {r['error']:.2e} | "
