@@ -14,6 +14,8 @@ import io
 import numpy as np
 import taichi as ti
 
+from . import threads
+
 _current: tuple[str, str] | None = None
 
 
@@ -180,6 +182,10 @@ def init(arch: str = "cpu", precision: str = "f64", quiet: bool = False) -> str:
     unless ENABLE_TAICHI_HEADER_PRINT=0, which ``python -m tibm --quiet`` sets).
     """
     global _current
+    try:
+        threads.fft_threads()  # a bad TIBM_THREADS is an error before anything runs
+    except ValueError as exc:
+        raise BackendError(str(exc)) from None
     if arch == "auto":
         arch = "cuda" if _has_cuda() else "cpu"
     elif arch == "cuda" and not _has_cuda():

@@ -1,6 +1,6 @@
 """Command line.
 
-    python -m tibm SCENE.yaml [--out DIR] [--set key.path=value ...] [--arch ...]   run a scene
+    python -m tibm SCENE.yaml [--out DIR] [--set key.path=value ...] [--force]     run a scene
     python -m tibm run SCENE.yaml ...                                               the same
     python -m tibm continue RUN_DIR [--t-end T]                                    carry a run on
     python -m tibm render RUN_DIR [--field ...] [--zoom ...] [--formats ...]         frames, movie
@@ -84,6 +84,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--arch", choices=("cpu", "cuda", "auto"), help="override backend.arch")
     p.add_argument("--quiet", action="store_true",
                    help="print warnings and errors only (no banner, progress or summary lines)")
+    p.add_argument("--force", action="store_true", help="replace a run already in the run folder")
     return p
 
 
@@ -121,7 +122,41 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  {line}", file=sys.stderr)
         return EXIT_SCENE
 
-    return _execute(scene, args.out or DEFAULT_ROOT / scene.name, args.quiet)
+    out = args.out or DEFAULT_ROOT / scene.name
+    problem = _run_folder_problem(out, args.force)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return EXIT_SCENE
+    return _execute(scene, out, args.quiet)
+
+
+def _run_folder_problem(out: Path, force: bool) -> str | None:
+    """Why ``out`` cannot take a new run (None when it can): a path that cannot be a folder,
+    or, without ``force``, a folder that holds a run already (a run is never replaced silently)."""
+    from .io import RUN_FILE, SUMMARY_FILE
+
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        return f"--out {out}: cannot make the run folder there ({exc.strerror or exc}); name a folder that can be created"
+    held = [name for name in (RUN_FILE, SUMMARY_FILE) if (out / name).exists()]
+    if held and not force:
+        return (f"{out} holds a run already ({', '.join(held)}); pass --force to replace it, --out for another "
+                f"folder, or carry it on with: python -m tibm continue {out} --t-end T")
+    return None
+
+
+def _next_steps(out: Path, status: str) -> str:
+    """The end line's second half: what the run folder holds and the command that comes next."""
+    from .io import RUN_FILE, SUMMARY_FILE
+
+    files = [name for name in (RUN_FILE, SUMMARY_FILE, "checkpoint.npz", "movie.mp4", "movie.gif") if (out / name).exists()]
+    if status in ("finished", "interrupted"):
+        then = (f"python -m tibm analyze {out}" if status == "finished"
+                else f"python -m tibm continue {out} to go on, python -m tibm analyze {out}")
+    else:
+        then = f"python -m tibm analyze {out} for the outputs up to the stop"
+    return f"{out} holds {', '.join(files)}; next: {then}"
 
 
 def _execute(scene, out: Path, quiet: bool, run_dir: Path | None = None) -> int:
@@ -166,6 +201,7 @@ def _execute(scene, out: Path, quiet: bool, run_dir: Path | None = None) -> int:
         for line in renderer.writer.warnings:
             print(f"[tibm] warning: {line}", file=sys.stderr)
     # Ctrl-C and SIGTERM stop the run after the step in progress (Simulation.run catches them)
+    start_step = sim.stepper.step_count
     result = sim.run(out, progress=not quiet, renderer=renderer)
     s = result.summary
     if result.status == "finished":
@@ -175,10 +211,14 @@ def _execute(scene, out: Path, quiet: bool, run_dir: Path | None = None) -> int:
         lc_txt = f", max length change {max(lc) * 100:.3g} %" if lc else ""
         cost = s.get("coupling") or {}
         solves = f", {cost['fluid_solves_per_step']:.2f} fluid solves a step" if "fluid_solves_per_step" in cost else ""
-        print(f"[tibm] finished: {s['steps']} steps in {s['wall_time_s']:.1f} s "
-              f"({s['steps_per_second']:.1f} steps/s{solves}), max div {s['max_divergence']:.2e}{lc_txt}", file=sys.stderr)
+        part = (f"{s['steps']} steps in {s['wall_time_s']:.1f} s" if run_dir is None else
+                f"{s['steps']} steps, {s['steps'] - start_step} of them in this continuation")
+        print(f"[tibm] finished: {part} ({s['steps_per_second']:.1f} steps/s{solves}), "
+              f"max div {s['max_divergence']:.2e}{lc_txt}", file=sys.stderr)
+        print(f"[tibm] {_next_steps(out, result.status)}", file=sys.stderr)
         return EXIT_OK
     print(f"[tibm] {result.message}", file=sys.stderr)  # it names what happened, where and what is kept
+    print(f"[tibm] {_next_steps(out, result.status)}", file=sys.stderr)
     return EXIT_DIVERGED if result.status in ("diverged", "stopped") else EXIT_INTERRUPTED
 
 

@@ -328,10 +328,12 @@ def _interrupts_deferred():
 
 
 class _Progress:
-    """tqdm on a terminal; otherwise a plain log line every output.log_interval wall seconds."""
+    """tqdm on a terminal; otherwise a plain log line every output.log_interval wall seconds.
+    Rates and ETAs count this process's steps only (a continued run starts at its checkpoint's)."""
 
     def __init__(self, sim: Simulation, enabled: bool | None):
         self.sim = sim
+        self._first = sim.stepper.step_count
         tty = sys.stderr.isatty()
         self.enabled = tty if enabled is None else enabled
         self.bar = None
@@ -341,8 +343,8 @@ class _Progress:
         if self.enabled and tty:
             from tqdm import tqdm
 
-            self.bar = tqdm(total=sim.n_steps, unit="step", dynamic_ncols=True, file=sys.stderr)
-        self._shown = 0
+            self.bar = tqdm(total=sim.n_steps, initial=self._first, unit="step", dynamic_ncols=True, file=sys.stderr)
+        self._shown = self._first
 
     def update(self, n: int):
         if not self.enabled:
@@ -355,7 +357,7 @@ class _Progress:
                 self.bar.set_postfix_str(f"t={self.sim.stepper.t:.4g} dt={self.sim.dt:.3g}", refresh=False)
                 self._last_log = now
         elif now - self._last_log >= self._every or n == self.sim.n_steps:
-            rate = n / (now - self._t0)
+            rate = (n - self._first) / (now - self._t0)
             eta = (self.sim.n_steps - n) / rate if rate > 0 else float("nan")
             print(
                 f"[tibm] step {n}/{self.sim.n_steps}  t = {self.sim.stepper.t:.5g}  dt = {self.sim.dt:.3g}  "

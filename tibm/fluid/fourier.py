@@ -37,7 +37,7 @@ import ducc0
 import numpy as np
 import taichi as ti
 
-from .. import backend
+from .. import backend, threads
 from ..grid import Grid
 
 # slots of the Fourier-space state array, shape (N_SLOTS, nx/2 + 1, ny + 1) complex; the
@@ -55,14 +55,15 @@ def rfft_x(a: np.ndarray, out: np.ndarray) -> None:
     ducc0's transforms (the successor of the pocketfft that NumPy and SciPy use) run several
     columns at once in SIMD registers: measured here beside a running sweep, an rfft along x
     at 256x64 took 31 us with NumPy and 18 us with ducc0 (512x128: 128 / 107 us, 1024x256:
-    1100 / 700 us), and an irfft 43 / 20 us; a step makes four of each.
+    1100 / 700 us), and an irfft 43 / 20 us; a step makes four of each. Threads:
+    :func:`tibm.threads.fft_threads`.
     """
-    ducc0.fft.r2c(np.asarray(a, dtype=np.float64), axes=(0,), out=out, nthreads=1)  # f32 scenes: in f64
+    ducc0.fft.r2c(np.asarray(a, dtype=np.float64), axes=(0,), out=out, nthreads=threads.fft_threads())  # f32: in f64
 
 
 def irfft_x(a: np.ndarray, n: int, out: np.ndarray) -> None:
     """out <- the inverse real FFT of a along x to n points, as numpy.fft.irfft(a, n, axis=0)."""
-    ducc0.fft.c2r(a, axes=(0,), lastsize=n, out=out, forward=False, inorm=2, nthreads=1)
+    ducc0.fft.c2r(a, axes=(0,), lastsize=n, out=out, forward=False, inorm=2, nthreads=threads.fft_threads())
 
 
 def padded_modes(nx: int) -> int:

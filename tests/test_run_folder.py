@@ -1,0 +1,67 @@
+"""The run folder from the command line: a path that cannot be one, a run that is there already,
+what the end and interrupt lines say, and the rate after a continuation."""
+
+import pytest
+
+from tibm import simulation
+from tibm.cli import main
+
+SHORT = ["--set", "time.t_end=0.004", "--set", "output.interval=0.002", "--set", "output.field_interval=0",
+         "--set", "render=off"]
+
+
+def test_an_out_path_below_a_file_is_refused_without_a_traceback(tmp_path, scenes_dir, capsys):
+    (tmp_path / "a_file").write_text("")
+    code = main([str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "a_file" / "run"), "--quiet", *SHORT])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.startswith(f"error: --out {tmp_path / 'a_file' / 'run'}: cannot make the run folder there (Not a directory)")
+
+
+def test_a_run_is_not_replaced_without_force_and_the_end_line_says_what_next(tmp_path, scenes_dir, capsys):
+    out = tmp_path / "run"
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), *SHORT]) == 0
+    err = capsys.readouterr().err
+    assert f"{out} holds run.h5, summary.json, checkpoint.npz; next: python -m tibm analyze {out}" in err
+    before = (out / "run.h5").stat().st_mtime_ns
+
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), "--quiet", *SHORT]) == 2
+    err = capsys.readouterr().err
+    assert "holds a run already (run.h5, summary.json); pass --force to replace it" in err
+    assert f"python -m tibm continue {out} --t-end T" in err
+    assert (out / "run.h5").stat().st_mtime_ns == before  # untouched
+
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), "--quiet", "--force", *SHORT]) == 0
+    assert (out / "run.h5").stat().st_mtime_ns != before
+
+
+def test_the_interrupt_line_names_the_continue_command(tmp_path, scenes_dir, capsys, monkeypatch):
+    real_step = simulation.TwoStageIB.step
+    calls = []
+
+    def step(self, dt):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        real_step(self, dt)
+
+    monkeypatch.setattr(simulation.TwoStageIB, "step", step)
+    out = tmp_path / "run"
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), *SHORT]) == 130
+    err = capsys.readouterr().err
+    assert "interrupted at step 2" in err
+    assert f"next: python -m tibm continue {out} to go on, python -m tibm analyze {out}" in err
+
+
+def test_progress_after_a_continuation_counts_this_part_only(monkeypatch, capsys, scenes_dir):
+    from tibm.config import load_scene
+
+    sim = simulation.Simulation(load_scene(scenes_dir / "demo.yaml", ["time.t_end=0.01", "render=off"]))
+    sim.stepper.step_count = 1000  # as restored from a checkpoint
+    clock = iter([0.0, 10.0])
+    monkeypatch.setattr(simulation.wallclock, "perf_counter", lambda: next(clock))
+    reporter = simulation._Progress(sim, True)
+    reporter._every = 1.0
+    reporter.update(1050)  # 50 steps of this part in 10 s
+    line = capsys.readouterr().err
+    assert f"step 1050/{sim.n_steps}" in line and "5.0 steps/s" in line

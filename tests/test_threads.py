@@ -1,0 +1,61 @@
+"""TIBM_THREADS: the FFT threads of a process (tibm.threads), its errors, and what a sweep gives its cases."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tibm import sweep, threads
+from tibm.bench import paper_pair
+from tibm.timestep import TwoStageIB
+
+
+@pytest.fixture
+def unread(monkeypatch):
+    """tibm.threads as if TIBM_THREADS had not been read yet (restored afterwards)."""
+    monkeypatch.setattr(threads, "_fft_threads", None)
+    return monkeypatch
+
+
+def test_threads_come_from_the_variable_or_the_cores(unread):
+    unread.setenv(threads.VARIABLE, "3")
+    assert threads.fft_threads() == 3
+    unread.setattr(threads, "_fft_threads", None)
+    unread.delenv(threads.VARIABLE)
+    assert threads.fft_threads() == threads.available_cores() >= 1
+
+
+@pytest.mark.parametrize("value", ["two", "0", "-1", "1.5"])
+def test_a_bad_thread_count_names_the_variable_and_the_value(unread, value):
+    unread.setenv(threads.VARIABLE, value)
+    with pytest.raises(ValueError, match=rf"TIBM_THREADS: got '{value}'; a whole number of threads, at least 1"):
+        threads.fft_threads()
+
+
+def test_the_cli_refuses_a_bad_thread_count_without_a_traceback(tmp_path, scenes_dir):
+    env = {**sweep.child_env(), "TIBM_THREADS": "many"}
+    proc = subprocess.run([sys.executable, "-m", "tibm", str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "run"),
+                           "--quiet"], capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 2
+    assert "TIBM_THREADS: got 'many'" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_two_fft_threads_step_the_same_to_the_last_bit(unread):
+    def run(n):
+        unread.setattr(threads, "_fft_threads", n)
+        s = TwoStageIB(paper_pair(64, 16, dt=4e-4, points=12, t_end=0.004))
+        for _ in range(10):
+            s.step(4e-4)
+        return s.u.copy(), s.X.copy()
+
+    (u1, X1), (u2, X2) = run(1), run(2)
+    assert np.array_equal(u1, u2) and np.array_equal(X1, X2)
+
+
+def test_a_sweep_gives_each_case_its_share_of_the_cores(monkeypatch):
+    monkeypatch.delenv(threads.VARIABLE, raising=False)
+    monkeypatch.setattr(sweep, "_case_threads", 2)
+    assert sweep.child_env()[threads.VARIABLE] == "2"
+    monkeypatch.setenv(threads.VARIABLE, "1")  # the user's choice stands
+    assert sweep.child_env()[threads.VARIABLE] == "1"
