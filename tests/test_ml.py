@@ -163,3 +163,16 @@ def test_selection_inside_the_folds_scores_only_the_configuration_each_fold_chos
     sel = evaluate_selected({"A": [right], "B": [wrong]}, y)
     assert sel["chosen"] == [["B"] + ["A"] * (len(folds) - 1)]
     assert sel["accuracy"] == pytest.approx(1 - folds[0][1].size / y.size)  # only fold 0's rows are wrong
+
+
+def test_predict_finds_the_shipped_model_from_any_directory(tmp_path, monkeypatch, capsys):
+    from tibm.ml import cli as ml_cli
+
+    monkeypatch.chdir(tmp_path)  # no renders/ here
+    assert ml_cli.STUDY_MODEL.exists()
+    assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16"]) == 0
+    assert "F1" in capsys.readouterr().out
+    monkeypatch.setattr(ml_cli, "STUDY_MODEL", tmp_path / "gone.joblib")
+    assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16"]) == 2
+    err = capsys.readouterr().err
+    assert f"looked for renders/ml/model.joblib and {tmp_path / 'gone.joblib'}" in err and "--model PATH" in err

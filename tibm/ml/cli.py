@@ -16,8 +16,9 @@ from .models import HONEST_MODELS
 
 EXIT_BAD_INPUT = 2
 DEFAULT_OUT = Path("renders/ml")
-# the model of the committed study report: what predict uses until python -m tibm ml makes one
-STUDY_MODEL = Path("renders/sweep/paper-full/report/ml/model.joblib")
+# the model of the committed study report (in the repository the package was installed from):
+# what predict uses until python -m tibm ml makes one, from whatever directory it is called
+STUDY_MODEL = Path(__file__).resolve().parents[2] / "renders/sweep/paper-full/report/ml/model.joblib"
 
 
 def ml_main(argv: list[str]) -> int:
@@ -160,16 +161,17 @@ def predict_main(argv: list[str]) -> int:
     args = p.parse_args(argv)
     import joblib
 
+    looked = None
     if args.model is None:
-        args.model = DEFAULT_OUT / "model.joblib"
-        if not args.model.exists() and STUDY_MODEL.exists():
-            args.model = STUDY_MODEL
+        looked = [DEFAULT_OUT / "model.joblib", STUDY_MODEL]
+        args.model = next((path for path in looked if path.exists()), looked[0])
 
     try:
         saved = joblib.load(args.model)
         models = saved["models"]
     except FileNotFoundError:
-        print(f"error: {args.model}: no such model; run python -m tibm ml DATASET.csv first", file=sys.stderr)
+        where = f"looked for {' and '.join(map(str, looked))}" if looked else f"{args.model}: no such model"
+        print(f"error: {where}; run python -m tibm ml DATASET.csv first, or pass --model PATH", file=sys.stderr)
         return EXIT_BAD_INPUT
     except Exception as exc:  # noqa: BLE001 - any unpickling failure is the same problem to the user
         print(f"error: {args.model}: not a tibm model ({type(exc).__name__})", file=sys.stderr)
