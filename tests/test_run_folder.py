@@ -65,3 +65,21 @@ def test_progress_after_a_continuation_counts_this_part_only(monkeypatch, capsys
     reporter.update(1050)  # 50 steps of this part in 10 s
     line = capsys.readouterr().err
     assert f"step 1050/{sim.n_steps}" in line and "5.0 steps/s" in line
+
+
+@pytest.mark.parametrize("offset", [0, 4096])
+def test_a_damaged_run_file_is_refused_within_seconds(tmp_path, scenes_dir, capsys, offset):
+    import time
+
+    out = tmp_path / "run"
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), "--quiet", *SHORT[:-4]]) == 0  # with fields
+    path = out / "run.h5"
+    size = path.stat().st_size
+    with open(path, "r+b") as f:  # the superblock (offset 0) or the metadata after it
+        f.seek(offset)
+        f.write(b"\0" * min(65536, size - offset))
+    start = time.perf_counter()
+    assert main(["analyze", str(out), "--no-figures"]) == 2
+    assert time.perf_counter() - start < 20
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {path}: unreadable (") and "Traceback" not in err

@@ -99,7 +99,7 @@ class RunWriter:
         if not old.exists():
             os.replace(path, old)
         kept: dict[str, np.ndarray] = {}
-        with h5py.File(old, "r", swmr=True) as h5:
+        with open_h5(old) as h5:
             rows = int(np.count_nonzero(h5["step"][...] <= step))
             field_rows = int(np.count_nonzero(h5["fields/time"][...] <= t * (1 + 1e-12))) if "fields" in h5 else 0
             h5.visititems(lambda name, obj: kept.__setitem__(name, obj[: field_rows if name.startswith("fields/") else rows])
@@ -199,8 +199,21 @@ def open_run_folder(path, fields: bool = True) -> Run:
         return load_run(path, fields=fields)
     except SceneError as exc:
         raise RunFolderError(f"{path}/{SCENE_FILE}: {exc.problems[0]}") from None
-    except (OSError, KeyError) as exc:
+    except (OSError, KeyError, RuntimeError) as exc:  # RuntimeError: h5py's for a failed metadata checksum
         raise RunFolderError(f"{path}/{RUN_FILE}: unreadable ({exc})") from None
+
+
+def open_h5(path) -> h5py.File:
+    """An HDF5 file for reading: as a plain reader first, so that a damaged file is refused at
+    once (HDF5's SWMR reader retries a metadata block whose checksum fails, for minutes), and as a
+    SWMR reader when a writer has the file open or had it when it was killed (HDF5 then refuses
+    plain readers: "file is already open for write")."""
+    try:
+        return h5py.File(path, "r")
+    except OSError as exc:
+        if "already open for write" not in str(exc):
+            raise
+    return h5py.File(path, "r", swmr=True)
 
 
 def load_run(path, fields: bool = True) -> Run:
@@ -209,7 +222,7 @@ def load_run(path, fields: bool = True) -> Run:
     scene = load_scene(path / SCENE_FILE)
     summary_path = path / SUMMARY_FILE
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
-    with h5py.File(path / RUN_FILE, "r", swmr=True) as h5:
+    with open_h5(path / RUN_FILE) as h5:
         rows = h5["time"].shape[0]  # the complete rows (RunWriter.write_output appends time last)
         diags = {k: h5["diagnostics"][k][:rows] for k in h5["diagnostics"]}
         points = h5["filaments/points"][:rows] if "filaments" in h5 else None
