@@ -273,3 +273,28 @@ def test_a_joint_grid_key_sets_several_keys_together(tmp_path, capsys):
     with pytest.raises(SweepError) as err:
         load_sweep(sweep_file(tmp_path, grid=bad))
     assert "each value must be a list of 2 values, one per key" in str(err.value)
+
+
+def test_a_sweep_folder_in_use_is_refused_and_a_stale_claim_taken_over(tmp_path, capsys):
+    from tibm.sweep import EXIT_IN_USE, LOCK_FILE, claimed
+
+    path, out = sweep_file(tmp_path, grid={"flow.shear_rate": [8]}), tmp_path / "out"
+    with claimed(out):  # this process's claim: a sweep that is running
+        assert main([str(path), "--out", str(out)]) == EXIT_IN_USE
+        err = capsys.readouterr().err
+        assert err.startswith(f"error: {out} is in use by another sweep (pid {os.getpid()} on ")
+        assert not (out / "cases").exists()  # nothing run
+    assert not (out / LOCK_FILE).exists()  # released
+
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()  # a sweep killed without releasing its claim
+    (out / LOCK_FILE).write_text(json.dumps({"host": os.uname().nodename, "pid": gone.pid, "started": "then"}))
+    assert main([str(path), "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert f"took over {out / LOCK_FILE} of a sweep that is gone (pid {gone.pid}, started then)" in err
+    assert [r["status"] for r in read_dataset(out)] == ["finished", "finished"]
+    assert not (out / LOCK_FILE).exists()
+
+    (out / LOCK_FILE).write_text(json.dumps({"host": "elsewhere", "pid": 1, "started": "now"}))
+    assert main([str(path), "--out", str(out)]) == EXIT_IN_USE  # another host's claim is kept
+    assert f"if that sweep is gone, delete {out / LOCK_FILE}" in capsys.readouterr().err
