@@ -168,8 +168,17 @@ def _execute(scene, out: Path, quiet: bool, run_dir: Path | None = None) -> int:
     except backend.BackendError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_SCENE
+    from . import resources, stability
     from .simulation import Simulation
 
+    dt = stability.choose_dt(scene)[0]
+    refusals, warnings = resources.problems(scene, dt)
+    if refusals:
+        for line in refusals:
+            print(f"error: {line}", file=sys.stderr)
+        return EXIT_SCENE
+    for line in warnings + stability.dt_warnings(scene, dt):
+        print(f"[tibm] warning: {line}", file=sys.stderr)
     sim = Simulation(scene, arch=arch)
     frames = 0
     if run_dir is not None:

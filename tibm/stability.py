@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .config import Scene
 
 AUTO_CFL = 0.5  # fraction of a cell a fluid parcel or filament point may cross per step
@@ -56,3 +58,74 @@ def choose_dt(scene: Scene) -> tuple[float, str]:
     if value >= scene.time.dt_max:
         return scene.time.dt_max, "time.dt_max"
     return value, name
+
+
+# -- what a fixed dt risks ------------------------------------------------------------------
+GROWTH_TOLERANCE = 1e-6  # a mode amplified by at most this a step is stable in practice (doubles in 7e5 steps)
+
+
+def two_stage_amplification(c: float, d: float, n: int = 4096) -> float:
+    """The largest amplification a step of the two-stage scheme gives a Fourier mode of the 1-D
+    advection-diffusion model u_t + a u_x = nu u_xx (central differences; advection explicit in
+    both stages, the viscous term backward Euler in the half step and Crank-Nicolson in the full
+    one, as :mod:`tibm.timestep`), over the wavenumbers theta = k h in (0, pi]:
+
+        z = i c sin(theta),  w = -4 d sin^2(theta / 2),  c = a dt / h,  d = nu dt / h^2,
+        u* = (1 + z/2) / (1 - w/2),   g = (1 + w/2 + z u*) / (1 - w/2).
+
+    Without viscosity |g|^2 = 1 + |z|^4 / 4: explicit central advection alone is never quite
+    stable, and what keeps it stable is the viscous damping of the same modes."""
+    theta = np.linspace(np.pi / n, np.pi, n)
+    z = 1j * c * np.sin(theta)
+    w = -4.0 * d * np.sin(0.5 * theta) ** 2
+    g = (1.0 + 0.5 * w + z * (1.0 + 0.5 * z) / (1.0 - 0.5 * w)) / (1.0 - 0.5 * w)
+    return float(np.max(np.abs(g)))
+
+
+def advection_stability_limit(u: float, nu: float, h: float, dt_ceiling: float = 10.0) -> float:
+    """The largest dt (up to dt_ceiling) at which no mode of the two-stage step grows by more
+    than GROWTH_TOLERANCE a step (:func:`two_stage_amplification`), by bisection from the first
+    unstable dt of a doubling scan; inf if none up to dt_ceiling."""
+    stable = lambda dt: two_stage_amplification(u * dt / h, nu * dt / h**2) <= 1.0 + GROWTH_TOLERANCE  # noqa: E731
+    lo = 1e-3 * h / u
+    if not stable(lo):
+        return lo
+    hi = lo
+    while stable(hi):
+        if hi > dt_ceiling:
+            return math.inf
+        lo, hi = hi, 2.0 * hi
+    for _ in range(40):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return lo
+
+
+def stability_estimates(scene: Scene) -> dict[str, float]:
+    """Each active explicit term's stability estimate without a safety factor: the dt above which
+    a fixed step is expected to diverge. Advection (Navier-Stokes): the two-stage step's
+    von Neumann limit at the largest speed (:func:`advection_stability_limit`), which at the
+    paper's viscosity lies far above the CFL limit; with explicit forces, the filament
+    estimates of the module docstring."""
+    d = scene.domain
+    h = min(d.dx, d.dy)
+    out = {}
+    um = u_max(scene)
+    if scene.fluid.model == "navier-stokes" and um > 0:
+        out["advection (two-stage step)"] = advection_stability_limit(um, scene.fluid.mu / scene.fluid.rho, h)
+    if scene.filaments and scene.ib.coupling == "explicit":
+        mu = scene.fluid.mu
+        ks = max(f.stretching for f in scene.filaments)
+        kb = max(f.bending for f in scene.filaments)
+        out["stretching (explicit)"] = 8 * mu * h / (math.pi * ks)
+        out["bending (explicit)"] = 8 * mu * h**3 / (math.pi**3 * kb) if kb > 0 else math.inf
+    return out
+
+
+def dt_warnings(scene: Scene, dt: float) -> list[str]:
+    """One line for each stability estimate a fixed time.dt exceeds, naming the term and the dt it allows."""
+    if scene.time.dt == "auto":
+        return []
+    return [f"time.dt = {dt:g} is above the stability estimate of {name}, {limit:.3g}; expect the run to "
+            f"diverge, or use time.dt <= {limit:.2g} (or time.dt: auto)"
+            for name, limit in stability_estimates(scene).items() if dt > limit]

@@ -1,0 +1,67 @@
+"""What a run will need, estimated before it starts: memory, and wall time on this machine.
+
+No Taichi here: the command line asks before it builds anything. The constants were measured
+on the paper's pair with the default step (docs/performance.md's machine, f64):
+
+* memory: the peak resident size of a run was 225 MB at 256x64 and 453 MB at 1024x256 (the
+  fields, the Fourier-space state, the fluid's responses to unit sources for the rows the
+  filaments reach, the runtime itself), so about BASE_BYTES plus BYTES_PER_CELL a grid cell;
+* time: a step of the paper's C-shape case at 512x128 cost 10 ms (3.6 fluid solves a step, the
+  filaments buckled), 150 ns a grid cell.
+
+They are estimates for a warning or a refusal, not a forecast: the time of a very wide grid is
+worse (100000x64 stepped at 740 ns a cell, the FFTs' cache misses), so the estimate is a floor.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+BASE_BYTES = 2.1e8
+BYTES_PER_CELL = 930.0
+SECONDS_PER_CELL_STEP = 1.5e-7
+LONG_RUN_S = 2 * 3600.0  # a run estimated longer than this is announced before it starts
+
+
+def available_memory() -> float | None:
+    """Bytes of memory available to a new process (Linux: MemAvailable), None where unknown."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024.0
+    except OSError:
+        pass
+    try:
+        return float(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _duration(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min" if seconds < 7200 else f"{seconds / 3600:.0f} h"
+
+
+def estimate(scene, dt: float) -> dict:
+    """{"memory_bytes", "wall_s", "steps"} of a run of ``scene`` at time step dt, from its start."""
+    cells = scene.domain.nx * scene.domain.ny
+    steps = max(1, math.ceil(scene.time.t_end / dt - 1e-9))
+    scale = 1.0 if scene.backend.precision == "f64" else 0.6
+    return {"memory_bytes": BASE_BYTES + scale * BYTES_PER_CELL * cells,
+            "wall_s": SECONDS_PER_CELL_STEP * cells * steps, "steps": steps}
+
+
+def problems(scene, dt: float) -> tuple[list[str], list[str]]:
+    """(refusals, warnings): memory beyond what the machine has is refused (the run would swap
+    or be killed part way); a run estimated to take more than LONG_RUN_S is announced."""
+    est, refuse, warn = estimate(scene, dt), [], []
+    have = available_memory()
+    grid = f"domain.nx x domain.ny = {scene.domain.nx} x {scene.domain.ny}"
+    if have is not None and est["memory_bytes"] > have:
+        refuse.append(f"{grid} needs about {est['memory_bytes'] / 1e9:.1f} GB of memory, the machine has "
+                      f"{have / 1e9:.1f} GB available; use a coarser grid")
+    if est["wall_s"] > LONG_RUN_S:
+        warn.append(f"{grid} and {est['steps']} steps of dt = {dt:g}: at least {_duration(est['wall_s'])} on a machine "
+                    "like the one in docs/performance.md; Ctrl-C stops it with everything written so far kept")
+    return refuse, warn
