@@ -83,3 +83,60 @@ def test_a_damaged_run_file_is_refused_within_seconds(tmp_path, scenes_dir, caps
     assert time.perf_counter() - start < 20
     err = capsys.readouterr().err
     assert err.startswith(f"error: {path}: unreadable (") and "Traceback" not in err
+
+
+def test_a_full_disk_stops_the_run_with_its_outputs_kept(tmp_path, scenes_dir, capsys, monkeypatch):
+    import shutil
+    from collections import namedtuple
+
+    from tibm import io, load_run
+
+    usage, calls = namedtuple("usage", "total used free"), []
+
+    def disk_usage(path):  # room for three outputs, then none
+        calls.append(path)
+        return usage(1 << 40, 0, (1 << 40) if len(calls) <= 3 else 100_000)
+
+    monkeypatch.setattr(io.shutil, "disk_usage", disk_usage)
+    out = tmp_path / "run"
+    code = main([str(scenes_dir / "demo.yaml"), "--out", str(out), *SHORT[:2], "--set", "time.t_end=0.01",
+                 "--set", "output.interval=0.002", "--set", "render=off", "--set", "output.field_interval=0"])
+    err = capsys.readouterr().err
+    assert code == 4
+    assert (f"stopped at step 60, t = 0.006: writing {out / 'run.h5'} failed (No space left on device: 0.1 MB free"
+            in err) and "run.h5 holds every output up to t = 0.004" in err and "Traceback" not in err
+    run = load_run(out)
+    assert list(run.step) == [0, 20, 40] and run.summary["status"] == "write-failed"
+    assert not list(out.glob("*.tmp"))
+
+
+FAILING_FLUSH = """
+import sys, h5py
+from tibm.cli import main
+calls = []
+real = h5py.File.flush
+def flush(self):  # the fourth flush fails as HDF5 reports a full disk
+    calls.append(1)
+    if len(calls) == 4:
+        raise RuntimeError("Unable to synchronously flush file (file write failed: errno = 28, "
+                           "error message = 'No space left on device')")
+    real(self)
+h5py.File.flush = flush
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_a_write_that_fails_in_hdf5_ends_with_exit_4_and_no_crash(tmp_path, scenes_dir):
+    import subprocess
+    import sys
+
+    from tibm import load_run
+    from tibm.sweep import child_env
+
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-c", FAILING_FLUSH, str(scenes_dir / "demo.yaml"), "--out", str(out),
+                           "--quiet", *SHORT], capture_output=True, text=True, env=child_env(), timeout=300)
+    assert proc.returncode == 4, proc.stderr
+    assert f"writing {out / 'run.h5'} failed (No space left on device)" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert len(load_run(out).time) >= 2  # the outputs flushed before the failure

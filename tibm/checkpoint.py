@@ -29,7 +29,7 @@ import numpy as np
 
 from . import __version__
 from .config import Scene
-from .io import json_default
+from .io import json_default, output_failure
 
 CHECKPOINT_FILE = "checkpoint.npz"
 FORMAT = 1
@@ -53,9 +53,13 @@ def write(run_dir: Path, scene: Scene, state: dict, **meta) -> None:
     doc = {"format": FORMAT, "tibm_version": __version__, "scene": scene_identity(scene), **meta}
     arrays = {k: np.asarray(v) for k, v in state.items()}
     tmp = path.with_name(f"{CHECKPOINT_FILE}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as fh:
-        np.savez(fh, meta=np.array(json.dumps(doc, default=json_default)), **arrays)
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, meta=np.array(json.dumps(doc, default=json_default)), **arrays)
+        os.replace(tmp, path)
+    except OSError as exc:  # the last complete checkpoint stays; no temporary file is left
+        tmp.unlink(missing_ok=True)
+        raise output_failure(path, exc) from None
 
 
 def read(run_dir: Path, keys: tuple[str, ...] | None = None) -> tuple[dict, dict]:

@@ -14,7 +14,8 @@
 
 Exit status: 0 finished; 2 bad scene or usage (one line per problem, no traceback);
 3 diverged (the guard's message names step, time, quantity and a remedy) or stopped (a filament
-within the delta kernel's reach of a wall); 130 interrupted.
+within the delta kernel's reach of a wall); 4 writing the run folder failed (a full disk);
+5 a sweep folder in use by another sweep; 130 interrupted.
 Whatever happens, the run folder keeps every output written before the stop.
 """
 
@@ -26,7 +27,7 @@ import os
 import sys
 from pathlib import Path
 
-EXIT_OK, EXIT_SCENE, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
+EXIT_OK, EXIT_SCENE, EXIT_DIVERGED, EXIT_WRITE_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
 DEFAULT_ROOT = Path("renders")
 SUBCOMMANDS = {  # name: (module, function taking the remaining arguments)
     "continue": (".cli", "continue_main"),
@@ -228,6 +229,14 @@ def _execute(scene, out: Path, quiet: bool, run_dir: Path | None = None) -> int:
         return EXIT_OK
     print(f"[tibm] {result.message}", file=sys.stderr)  # it names what happened, where and what is kept
     print(f"[tibm] {_next_steps(out, result.status)}", file=sys.stderr)
+    if result.status == "write-failed":
+        from .io import ABANDONED
+
+        if ABANDONED:  # an HDF5 file whose write failed crashes the process when it is released
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(EXIT_WRITE_FAILED)
+        return EXIT_WRITE_FAILED
     return EXIT_DIVERGED if result.status in ("diverged", "stopped") else EXIT_INTERRUPTED
 
 

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -53,8 +54,41 @@ from .config import Scene, load_scene, scene_to_yaml
 SCENE_FILE, RUN_FILE, SUMMARY_FILE = "scene.yaml", "run.h5", "summary.json"
 
 
+class OutputError(OSError):
+    """Writing the run folder failed (a full disk, a file system gone read-only); the message
+    names the file and the cause."""
+
+
+def output_failure(path: Path, exc: BaseException) -> OutputError:
+    """An OutputError naming ``path`` and the cause (h5py reports a failed write as a
+    RuntimeError whose text holds the errno)."""
+    text = str(exc)
+    if isinstance(exc, OSError) and exc.strerror:
+        cause = exc.strerror
+    elif "errno = 28" in text or "No space left" in text:
+        cause = "No space left on device"
+    else:
+        cause = text.splitlines()[0] if text else type(exc).__name__
+    return OutputError(f"writing {path} failed ({cause})")
+
+
+# HDF5 files whose write failed: kept referenced, never closed or freed. After a failed write
+# HDF5 (1.14, SWMR) crashes the process when the file's objects are released, at the latest at
+# exit; the command line ends the process without that clean-up (os._exit) when this is not empty.
+ABANDONED: list = []
+SPACE_MARGIN = 256 << 10  # bytes beyond the outputs' chunks that HDF5 may need for its metadata
+
+
 class RunWriter:
-    """Creates a run folder and appends outputs to run.h5 as the simulation goes."""
+    """Creates a run folder and appends outputs to run.h5 as the simulation goes.
+
+    Before each output the free space is checked against what it can take: a whole new chunk of
+    each dataset it appends to, plus SPACE_MARGIN:
+    short of it, OutputError is raised with run.h5 intact and closed normally, as it was after
+    the last complete output. A write that fails all the same (the disk filled meanwhile) raises
+    OutputError too; run.h5 then holds the outputs flushed before it, and the file is abandoned
+    (:data:`ABANDONED`).
+    """
 
     def __init__(self, out_dir: Path, scene: Scene, n_filaments: int, n_points: int, grid):
         self.dir = Path(out_dir)
@@ -67,6 +101,7 @@ class RunWriter:
         a.update(lx=grid.lx, ly=grid.ly, nx=grid.nx, ny=grid.ny, dx=grid.dx, dy=grid.dy,
                  walls=grid.walls, tibm_version=__version__)
         self._series: dict[str, h5py.Dataset] = {}
+        self._abandoned = False
         self._make("time", ())
         self._make("step", (), dtype=np.int64)
         for name in ("max_divergence", "max_speed", "kinetic_energy"):
@@ -131,16 +166,36 @@ class RunWriter:
 
         ``time`` is appended last, so that a process killed mid-row leaves no series shorter
         than ``time``: readers take ``time``'s length as the rows complete."""
-        for name, value in sorted(values.items(), key=lambda item: item[0] == "time"):
-            self._append(name, value)
-        self.h5.flush()
+        self._guarded(lambda: [self._append(name, value) for name, value in
+                               sorted(values.items(), key=lambda item: item[0] == "time")], values)
 
     def write_fields(self, t: float, fields: dict[str, np.ndarray]) -> None:
         """Append one field output; ``fields/time`` last, as ``time`` in :meth:`write_output`."""
-        for name, value in fields.items():
-            self._append(f"fields/{name}", value)
-        self._append("fields/time", t)
-        self.h5.flush()
+        def write():
+            for name, value in fields.items():
+                self._append(f"fields/{name}", value)
+            self._append("fields/time", t)
+        self._guarded(write, ["fields/time", *(f"fields/{name}" for name in fields)])
+
+    def _guarded(self, write, names) -> None:
+        """write() and a flush, if the disk has room for a new chunk of each dataset in ``names``;
+        OutputError otherwise."""
+        path = self.dir / RUN_FILE
+        nbytes = sum(int(np.prod(ds.chunks)) * ds.dtype.itemsize for ds in (self._series[n] for n in names))
+        if self._abandoned or not self.h5.id.valid:
+            raise OutputError(f"writing {path} failed (closed after an earlier failure)")
+        free = shutil.disk_usage(self.dir).free
+        if free < nbytes + SPACE_MARGIN:
+            self.close()
+            raise OutputError(f"writing {path} failed (No space left on device: {free / 1e6:.1f} MB free, an "
+                              f"output needs {(nbytes + SPACE_MARGIN) / 1e6:.1f} MB with HDF5's margin)")
+        try:
+            write()
+            self.h5.flush()
+        except (OSError, RuntimeError) as exc:
+            self._abandoned = True
+            ABANDONED.append((self.h5, self._series))
+            raise output_failure(path, exc) from None
 
     @property
     def writes_fields(self) -> bool:
@@ -150,14 +205,22 @@ class RunWriter:
         write_json_atomic(self.dir / SUMMARY_FILE, summary)
 
     def close(self) -> None:
-        if self.h5.id.valid:
-            self.h5.close()
+        if not self._abandoned and self.h5.id.valid:
+            try:
+                self.h5.close()
+            except (OSError, RuntimeError) as exc:
+                raise output_failure(self.dir / RUN_FILE, exc) from None
 
 
 def write_json_atomic(path: Path, data: dict) -> None:
+    """Write JSON by a temporary file and a rename; OutputError (and no temporary file left) on failure."""
     tmp = path.with_suffix(f"{path.suffix}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=json_default) + "\n")
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(json.dumps(data, indent=2, default=json_default) + "\n")
+        os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise output_failure(path, exc) from None
 
 
 def json_default(obj):

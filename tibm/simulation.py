@@ -26,7 +26,7 @@ import numpy as np
 from . import checkpoint
 from .config import Scene
 from .coupling import CouplingNotConverged
-from .io import RunWriter
+from .io import OutputError, RunWriter
 from .stability import choose_dt
 from .timestep import TwoStageIB
 
@@ -74,6 +74,7 @@ class Simulation:
         self._continued = False
         self._first_step = 0
         self._mid_step = False  # a second Ctrl-C can land inside a step: no checkpoint of that state
+        self._last_output_t = None  # the time of the last output run.h5 holds (this process's)
         self._energy_bound = np.array([elastic_energy_bound(f.length, f.stretching, f.bending) for f in scene.filaments])
 
     # -- checkpoints ----------------------------------------------------------------------
@@ -115,6 +116,7 @@ class Simulation:
         self._guard(row)
         if writer is not None:
             writer.write_output(row)
+            self._last_output_t = s.t
 
     def _fields(self, writer: RunWriter | None):
         if writer is None or not writer.writes_fields:
@@ -266,6 +268,12 @@ class Simulation:
             status, message = "diverged", str(exc)
         except WallContact as exc:
             status, message = "stopped", str(exc)
+        except OutputError as exc:  # a full disk, a file system gone read-only
+            kept = ("no output" if self._last_output_t is None
+                    else f"every output up to t = {self._last_output_t:.6g}")
+            status = "write-failed"
+            message = (f"stopped at step {s.step_count}, t = {s.t:.6g}: {exc}; run.h5 holds {kept}; free space "
+                       "and continue the run (python -m tibm continue) or run it again")
         finally:
             _release_stop_signals()
             with _interrupts_deferred():  # a second Ctrl-C must not cut the clean-up short
@@ -278,10 +286,16 @@ class Simulation:
                 wall = wallclock.perf_counter() - start
                 summary = self.summary(status, wall, message)
                 if writer:
-                    if status in ("finished", "interrupted") and not self._mid_step:  # never a diverged state
-                        self._checkpoint(writer.dir, wall, renderer)
-                    writer.write_summary(summary)
-                    writer.close()
+                    try:
+                        if status in ("finished", "interrupted") and not self._mid_step:  # never a diverged state
+                            self._checkpoint(writer.dir, wall, renderer)
+                        writer.write_summary(summary)
+                        writer.close()
+                    except OutputError as exc:  # the end of a run on a full disk: say so, keep what is there
+                        if status != "write-failed":
+                            status, message = "write-failed", f"finishing the run folder failed: {exc}"
+                            summary = {**summary, "status": status, "message": message}
+                        print(f"[tibm] warning: {exc}; summary.json may be out of date", file=sys.stderr)
         return RunResult(status, summary, message)
 
 
