@@ -232,3 +232,13 @@ def test_spectrum_takes_a_short_last_interval_and_refuses_uneven_outputs():
 def test_bad_points_shape_is_refused():
     with pytest.raises(ValueError, match="shape"):
         orientation(np.zeros((10, 3)))
+
+
+def test_runs_with_the_same_parameters_get_distinct_legend_labels():
+    from tibm.analysis.figures import _run_labels
+
+    f = {"length": 0.3, "bending": 0.01, "shear_rate": 16.0}
+    same = [{"filaments": [f], "run": "renders/a", "scene": "s"}, {"filaments": [f], "run": "renders/b", "scene": "s"}]
+    assert _run_labels(same) == ["L = 0.3, Kb = 0.01, G = 16 [a]", "L = 0.3, Kb = 0.01, G = 16 [b]"]
+    other = [same[0], {"filaments": [{**f, "bending": 0.1}], "run": "renders/b", "scene": "s"}]
+    assert _run_labels(other) == ["Kb = 0.01", "Kb = 0.1"]

@@ -157,3 +157,14 @@ def test_rendering_analysis_and_io_do_not_import_taichi():
             "tibm.load_run; print('taichi' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("field, extend", [("vorticity", "both"), ("speed", "max"), ("pressure", "both")])
+def test_colour_bars_name_their_units_and_speed_is_not_extended_below_zero(field, extend):
+    fields, _ = vortex_fields()
+    d = FrameDrawer(GEOM, size=(321, 163), field=field, clim=(0.0, 1.0) if field == "speed" else (-1.0, 1.0))
+    d.draw(fields, None, 0.0)
+    assert d.colourbar.extend == extend
+    assert d.cax.get_ylabel() == {"vorticity": "vorticity (1 / time)", "speed": "speed (length / time)",
+                                  "pressure": "pressure (mass / time^2)"}[field]
+    assert d.ax.get_xlabel() == "x (the scene's length unit)"

@@ -56,7 +56,7 @@ def label(f: dict) -> str:
 
 def _title(f: dict) -> str:
     phi = f.get("phi")
-    ptxt = f", phi = {phi:.3g}" if phi is not None else ""
+    ptxt = f", phi = mu G L^3 / Kb = {phi:.3g}" if phi is not None else ""
     return f"{label(f)}: {f['orbit_class']}, {_tumbles(f['tumbles']['count'])}{ptxt}"
 
 
@@ -75,7 +75,7 @@ def run_figures(t, series: list[dict], analysis: dict, out: Path) -> list[Path]:
         _mark_tumbles(ax, f["tumbles"]["times"], c)
         ax.set_ylim(0, 90)
         ax.set_yticks([0, 30, 60, 90])
-        ax.set_ylabel("alpha (deg)")
+        ax.set_ylabel("alpha, from the vertical (deg)")
         ax.set_title(_title(f), fontsize=9)
     axes[-1, 0].set_xlabel("t")
     written.append(_save(fig, out / "angle.png"))
@@ -145,12 +145,20 @@ def _differing_label(analyses: list[dict], i: int) -> str:
     return ", ".join(f"{n} = {f0[i].get(k):g}" for k, n in differ if f0[i].get(k) is not None) or analyses[i]["scene"]
 
 
+def _run_labels(analyses: list[dict]) -> list[str]:
+    """Each run's legend label (:func:`_differing_label`), with its folder's name where two
+    runs would otherwise share one (the same parameters)."""
+    labels = [_differing_label(analyses, i) for i in range(len(analyses))]
+    return [f"{text} [{Path(a.get('run', '')).name or i + 1}]" if labels.count(text) > 1 else text
+            for i, (text, a) in enumerate(zip(labels, analyses))]
+
+
 def combined_figures(runs: list[tuple[np.ndarray, list[dict], dict]], out: Path) -> list[Path]:
     """Figures across runs: runs[i] = (t, series per filament, analysis)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     analyses = [a for _, _, a in runs]
-    labels = [_differing_label(analyses, i) for i in range(len(runs))]
+    labels = _run_labels(analyses)
     n_fil = min(len(a["filaments"]) for a in analyses)
     colours = plt.get_cmap("tab10").colors
     written = []
@@ -163,7 +171,7 @@ def combined_figures(runs: list[tuple[np.ndarray, list[dict], dict]], out: Path)
                     label=f"{labels[i]} ({f['orbit_class']}, {_tumbles(f['tumbles']['count'])})")
             _mark_tumbles(ax, f["tumbles"]["times"], colours[i % 10], row=i)
         ax.set_ylim(0, 90)
-        ax.set_ylabel(f"alpha of {name} (deg)")
+        ax.set_ylabel(f"alpha of {name}, from the vertical (deg)")
         ax.set_xlabel("t")
         ax.legend(fontsize=7)
         written.append(_save(fig, out / f"angle_{name}.png"))

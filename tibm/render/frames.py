@@ -112,6 +112,11 @@ def streamline_levels(psi: np.ndarray, ys: np.ndarray, y0: float, y1: float) -> 
     return levels if np.ptp(levels) > 0 else np.array([])
 
 
+# colour-bar labels, in the scene's units (length, time and mass units of its keys)
+FIELD_LABELS = {"vorticity": "vorticity (1 / time)", "speed": "speed (length / time)",
+                "pressure": "pressure (mass / time^2)"}
+
+
 def colour_range(field: str, shear_rate: float, ly: float, mu: float) -> tuple[float, float]:
     """Fixed colour limits for a run, from its scales, so that colours mean the same in every frame.
 
@@ -194,8 +199,10 @@ class FrameDrawer:
         cmap = "YlGnBu" if self.field == "speed" else "RdBu_r"
         self._image = self.ax.imshow(data.T, origin="lower", extent=extent, cmap=cmap, aspect="equal",
                                      interpolation="bilinear", vmin=self.clim[0], vmax=self.clim[1])
-        self.fig.colorbar(self._image, cax=self.cax, label=self.field, extend="both")
-        self.ax.set_xlabel("x")
+        # speed is >= 0 and its range starts at 0: only its top can be exceeded
+        self.colourbar = self.fig.colorbar(self._image, cax=self.cax, label=FIELD_LABELS[self.field],
+                          extend="max" if self.field == "speed" else "both")
+        self.ax.set_xlabel("x (the scene's length unit)")
         self.ax.set_ylabel("y")
         self._title = self.ax.set_title(" ", fontsize=9)
         self._image.set_animated(True)
