@@ -168,3 +168,22 @@ def test_colour_bars_name_their_units_and_speed_is_not_extended_below_zero(field
     assert d.cax.get_ylabel() == {"vorticity": "vorticity (1 / time)", "speed": "speed (length / time)",
                                   "pressure": "pressure (mass / time^2)"}[field]
     assert d.ax.get_xlabel() == "x (the scene's length unit)"
+
+
+def test_zoom_on_one_filament_boxes_that_filament_alone():
+    xs = np.linspace(0.0, 0.3, 20)
+    points = np.stack([np.column_stack([0.7 + xs, np.full(20, 0.25)]), np.column_stack([1.5 + xs, np.full(20, 0.25)])])
+    both = FrameDrawer(GEOM, size=(640, 320), zoom="auto")._box(points)
+    first = FrameDrawer(GEOM, size=(640, 320), zoom="F1")._box(points)
+    second = FrameDrawer(GEOM, size=(640, 320), zoom="F2")._box(points)
+    assert both[0] < 0.7 and both[1] > 1.8
+    assert first[0] < 0.7 < 1.0 < first[1] < 1.5  # F1 inside, F2 outside
+    assert 1.0 < second[0] < 1.5 and second[1] > 1.8
+
+
+def test_zoom_on_a_filament_the_scene_lacks_is_refused(scenes_dir):
+    from tibm.config import SceneError
+
+    with pytest.raises(SceneError, match=r"render.zoom: got 'F3'; the scene has 2 filament\(s\): allowed are auto, F1 ... F2"):
+        load_scene(scenes_dir / "demo.yaml", ["render.zoom=F3"])
+    assert load_scene(scenes_dir / "demo.yaml", ["render.zoom=F2"]).render.zoom == "F2"

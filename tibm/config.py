@@ -195,8 +195,10 @@ class Render(_Section):
 
     interval: float = Field(0.02, gt=0, description="sim time between frames")
     field: Literal["vorticity", "speed", "pressure"] = "vorticity"
-    zoom: Union[None, Literal["auto"], Annotated[list[float], Field(min_length=4, max_length=4)]] = Field(
-        None, description="null: the whole channel; auto: a box around the filaments; [x0, x1, y0, y1]"
+    zoom: Union[None, Literal["auto"], Annotated[str, Field(pattern=r"^F[1-9][0-9]*$")],
+                Annotated[list[float], Field(min_length=4, max_length=4)]] = Field(
+        None, description="null: the whole channel; auto: a box around the filaments; F1, F2, ...: a box around "
+                          "that filament alone; [x0, x1, y0, y1]"
     )
     size: Annotated[list[int], Field(min_length=2, max_length=2)] = Field(
         [960, 320], description="frame [width, height] in pixels"
@@ -292,6 +294,10 @@ class Scene(_Section):
                 f"flow.initial: got 'taylor-green' with lx = {d.lx} != ly = {d.ly}; "
                 "the vortex is an exact solution only in a square box"
             )
+        zoom = self.render.zoom if self.render is not None else None
+        if isinstance(zoom, str) and zoom != "auto" and int(zoom[1:]) > len(self.filaments):
+            problems.append(f"render.zoom: got {zoom!r}; the scene has {len(self.filaments)} filament(s): "
+                            f"allowed are auto, F1 ... F{len(self.filaments)} or [x0, x1, y0, y1]")
         if self.time.dt != "auto" and self.time.dt > self.time.t_end:
             problems.append(f"time.dt: got {self.time.dt}; must not exceed time.t_end = {self.time.t_end}")
         if problems:

@@ -27,7 +27,7 @@ def render_main(argv: list[str]) -> int:
     p.add_argument("run_dir", type=Path)
     p.add_argument("--out", type=Path, help="where to write (default: the run folder)")
     p.add_argument("--field", choices=("vorticity", "speed", "pressure"))
-    p.add_argument("--zoom", help="auto, or x0,x1,y0,y1")
+    p.add_argument("--zoom", help="auto (all filaments), F1, F2, ... (one filament), or x0,x1,y0,y1")
     p.add_argument("--formats", help="comma-separated: png,mp4,gif")
     p.add_argument("--size", help="WIDTHxHEIGHT in pixels")
     p.add_argument("--vtk", action="store_true", help="also write ParaView files (.vti, .vtp, .pvd) under vtk/")
@@ -43,12 +43,16 @@ def render_main(argv: list[str]) -> int:
         if args.field:
             update["field"] = args.field
         if args.zoom:
-            update["zoom"] = "auto" if args.zoom == "auto" else [float(v) for v in args.zoom.split(",")]
+            update["zoom"] = args.zoom if "," not in args.zoom else [float(v) for v in args.zoom.split(",")]
         if args.formats:
             update["formats"] = args.formats.split(",")
         if args.size:
             update["size"] = [int(v) for v in args.size.lower().split("x")]
         render = Render.model_validate({**r.model_dump(), **update})
+        n = len(run.scene.filaments)
+        if isinstance(render.zoom, str) and render.zoom != "auto" and int(render.zoom[1:]) > n:
+            raise ValueError(f"--zoom: got {render.zoom}; the run has {n} filament(s): allowed are auto, "
+                             f"F1 ... F{n} or x0,x1,y0,y1")
         run.scene = run.scene.model_copy(update={"render": render})
         writer = render_run(run, args.out, progress=not args.quiet)
         if args.vtk:

@@ -181,8 +181,9 @@ class FrameDrawer:
     def _box(self, points):
         g = self.geom
         box = self.zoom
-        if box == "auto":
-            box = auto_zoom(points, g, self.aspect, self.zoom_margin) if points is not None else None
+        if isinstance(box, str):  # auto: all filaments; F1, F2, ...: that one
+            chosen = points if box == "auto" or points is None else points[int(box[1:]) - 1:int(box[1:])]
+            box = auto_zoom(chosen, g, self.aspect, self.zoom_margin) if points is not None else None
         return tuple(box) if box is not None else (0.0, g.lx, 0.0, g.ly)
 
     def _place_colourbar(self) -> None:
