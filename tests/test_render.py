@@ -187,3 +187,26 @@ def test_zoom_on_a_filament_the_scene_lacks_is_refused(scenes_dir):
     with pytest.raises(SceneError, match=r"render.zoom: got 'F3'; the scene has 2 filament\(s\): allowed are auto, F1 ... F2"):
         load_scene(scenes_dir / "demo.yaml", ["render.zoom=F3"])
     assert load_scene(scenes_dir / "demo.yaml", ["render.zoom=F2"]).render.zoom == "F2"
+
+
+def test_streamline_closeups_clip_no_vorticity(tmp_path, scenes_dir, monkeypatch):
+    from tibm.render import figures, frames
+
+    run_dir = tmp_path / "run"
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(run_dir), "--quiet", "--set", "time.t_end=0.01",
+                 "--set", "output.field_interval=0.005", "--set", "render=off"]) == 0
+    run = tibm.load_run(run_dir)
+    made = []
+    real = frames.FrameDrawer.__init__
+
+    def spy(self, *args, **kwargs):
+        real(self, *args, **kwargs)
+        made.append(self)
+
+    monkeypatch.setattr(frames.FrameDrawer, "__init__", spy)
+    figures.streamline_closeups(run, [0.005, 0.01], tmp_path / "streamlines.png")
+    (drawer,) = made
+    lo, hi = drawer.clim
+    w = run.fields["vorticity"][1:]
+    assert lo <= w.min() and w.max() <= hi and drawer.extend == "neither"
+    assert (lo + hi) / 2 == pytest.approx(-run.scene.flow.shear_rate)

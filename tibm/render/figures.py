@@ -61,14 +61,19 @@ def streamline_closeups(run, times, path: Path, size=(640, 320)) -> Path:
 
     scene = run.scene
     render = (scene.render or type(scene).model_fields["render"].default).model_copy(
-        update={"zoom": "auto", "size": list(size)})
+        update={"zoom": "auto", "size": list(size), "field": "vorticity"})
+    shown = [_nearest(run.field_time, t) for t in times]
+    # the colour range of the frames shown, about the base shear's vorticity -G: nothing clipped
+    # (the movie's fixed range, -G +- 2|G|, clips the peaks at the filaments of some runs)
+    base = -scene.flow.shear_rate if scene.boundary.y == "walls" else 0.0
+    reach = max(float(np.max(np.abs(run.fields["vorticity"][k] - base))) for k in shown) or 1.0
     # close-ups: the filaments' box grown by a fifth of its length (the movie's auto zoom
     # keeps more of the channel in view)
-    drawer = drawer_for(scene.model_copy(update={"render": render}), zoom_margin=CLOSEUP_MARGIN)
+    drawer = drawer_for(scene.model_copy(update={"render": render}), zoom_margin=CLOSEUP_MARGIN,
+                        clim=(base - reach, base + reach), extend="neither")
     images = []
     try:
-        for t in times:
-            k = _nearest(run.field_time, t)
+        for k in shown:
             tf = float(run.field_time[k])
             fields = {name: run.fields[name][k] for name in ("u", "v", "p", "vorticity")}
             points = run.points[_nearest(run.time, tf)] if run.points is not None else None

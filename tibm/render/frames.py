@@ -143,11 +143,14 @@ class FrameDrawer:
     """
 
     def __init__(self, geom: Grid, size=(960, 320), field="vorticity", zoom=None, points=False,
-                 clim: tuple[float, float] = (-1.0, 1.0), zoom_margin: float = ZOOM_MARGIN):
+                 clim: tuple[float, float] = (-1.0, 1.0), zoom_margin: float = ZOOM_MARGIN, extend: str | None = None):
+        """extend: the colour bar's arrows for values outside clim (matplotlib's neither, min, max,
+        both); default both, and max for speed (>= 0, its range starts at 0)."""
         if field not in FIELDS:
             raise ValueError(f"render.field: got {field!r}; allowed: {', '.join(FIELDS)}")
         self.geom, self.field, self.zoom, self.show_points, self.clim = geom, field, zoom, points, clim
         self.zoom_margin = zoom_margin
+        self.extend = extend or ("max" if field == "speed" else "both")
         self.width, self.height = int(size[0]), int(size[1])
         dpi = 100
         self.fig = plt.Figure(figsize=(self.width / dpi, self.height / dpi), dpi=dpi)
@@ -200,9 +203,8 @@ class FrameDrawer:
         cmap = "YlGnBu" if self.field == "speed" else "RdBu_r"
         self._image = self.ax.imshow(data.T, origin="lower", extent=extent, cmap=cmap, aspect="equal",
                                      interpolation="bilinear", vmin=self.clim[0], vmax=self.clim[1])
-        # speed is >= 0 and its range starts at 0: only its top can be exceeded
         self.colourbar = self.fig.colorbar(self._image, cax=self.cax, label=FIELD_LABELS[self.field],
-                          extend="max" if self.field == "speed" else "both")
+                                           extend=self.extend)
         self.ax.set_xlabel("x (the scene's length unit)")
         self.ax.set_ylabel("y")
         self._title = self.ax.set_title(" ", fontsize=9)

@@ -22,8 +22,8 @@ def drawer_for(scene, **options) -> FrameDrawer:
     d, r = scene.domain, scene.render
     geom = Grid.from_scene(scene)
     shear = scene.flow.shear_rate if scene.boundary.y == "walls" else 0.0
-    clim = colour_range(r.field, shear, d.ly, scene.fluid.mu)
-    return FrameDrawer(geom, size=r.size, field=r.field, zoom=r.zoom, points=r.points, clim=clim, **options)
+    options.setdefault("clim", colour_range(r.field, shear, d.ly, scene.fluid.mu))
+    return FrameDrawer(geom, size=r.size, field=r.field, zoom=r.zoom, points=r.points, **options)
 
 
 class LiveRenderer:
