@@ -7,9 +7,6 @@ import pytest
 
 from tibm import backend
 
-# one test process per core (pytest -n auto): one FFT thread each, and for the runs they start
-os.environ.setdefault("TIBM_THREADS", "1")
-
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ROOT / "scenes"
 

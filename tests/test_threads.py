@@ -1,4 +1,4 @@
-"""TIBM_THREADS: the FFT threads of a process (tibm.threads), its errors, and what a sweep gives its cases."""
+"""TIBM_THREADS: the FFT threads of a process (tibm.threads, default 1), its errors, and what more threads change."""
 
 import subprocess
 import sys
@@ -18,12 +18,12 @@ def unread(monkeypatch):
     return monkeypatch
 
 
-def test_threads_come_from_the_variable_or_the_cores(unread):
+def test_one_thread_unless_the_variable_says_otherwise(unread):
+    unread.delenv(threads.VARIABLE, raising=False)
+    assert threads.fft_threads() == 1
+    unread.setattr(threads, "_fft_threads", None)
     unread.setenv(threads.VARIABLE, "3")
     assert threads.fft_threads() == 3
-    unread.setattr(threads, "_fft_threads", None)
-    unread.delenv(threads.VARIABLE)
-    assert threads.fft_threads() == threads.available_cores() >= 1
 
 
 @pytest.mark.parametrize("value", ["two", "0", "-1", "1.5"])
@@ -41,21 +41,14 @@ def test_the_cli_refuses_a_bad_thread_count_without_a_traceback(tmp_path, scenes
     assert "TIBM_THREADS: got 'many'" in proc.stderr and "Traceback" not in proc.stderr
 
 
-def test_two_fft_threads_step_the_same_to_the_last_bit(unread):
+def test_two_fft_threads_step_the_same_to_round_off(unread):
     def run(n):
         unread.setattr(threads, "_fft_threads", n)
-        s = TwoStageIB(paper_pair(64, 16, dt=4e-4, points=12, t_end=0.004))
+        s = TwoStageIB(paper_pair(128, 33, dt=4e-4, points=12, t_end=0.004))  # v: 34 columns, u: 33 (odd)
         for _ in range(10):
             s.step(4e-4)
         return s.u.copy(), s.X.copy()
 
     (u1, X1), (u2, X2) = run(1), run(2)
-    assert np.array_equal(u1, u2) and np.array_equal(X1, X2)
-
-
-def test_a_sweep_gives_each_case_its_share_of_the_cores(monkeypatch):
-    monkeypatch.delenv(threads.VARIABLE, raising=False)
-    monkeypatch.setattr(sweep, "_case_threads", 2)
-    assert sweep.child_env()[threads.VARIABLE] == "2"
-    monkeypatch.setenv(threads.VARIABLE, "1")  # the user's choice stands
-    assert sweep.child_env()[threads.VARIABLE] == "1"
+    assert np.max(np.abs(u1 - u2)) <= 1e-12 * np.max(np.abs(u1))
+    assert np.max(np.abs(X1 - X2)) <= 1e-12

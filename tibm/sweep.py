@@ -66,7 +66,6 @@ import yaml
 
 from .config import SceneError, Scene, _set_path, load_scene, parse_yaml, scene_to_yaml, validate_scene
 from .checkpoint import CHECKPOINT_FILE
-from . import threads
 from .io import write_json_atomic
 
 SWEEP_KEYS = ("name", "base", "grid", "tiers", "tier")
@@ -219,23 +218,16 @@ _RUNNING_LOCK = threading.Lock()
 _STOPPING = threading.Event()  # set once the sweep stops its cases: whatever they exit with, no marker
 
 
-# the FFT threads of a case (TIBM_THREADS): the local pool's share of the cores, run_sweep
-# sets it; a dask worker runs one case of its own machine's cores at a time and keeps 1
-_case_threads = 1
-
-
 def child_env() -> dict[str, str]:
     """The environment of the case processes: this process's, with the folder that holds the
     imported tibm first on PYTHONPATH, so that a child imports the same package whatever its
     working directory holds (a folder named tibm there, e.g. a clone, would otherwise shadow an
-    installed package as a namespace package), and TIBM_THREADS (:func:`tibm.threads.fft_threads`)
-    at the cases' share of the cores."""
+    installed package as a namespace package)."""
     import tibm
 
     root = str(Path(tibm.__file__).resolve().parent.parent)
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
-    env.setdefault(threads.VARIABLE, str(_case_threads))  # unless the user chose
     return env
 
 
@@ -571,8 +563,6 @@ def run_sweep(sweep: Sweep, out, executor: Executor, workers: int, arch: str | N
           f"{len(todo)} to run on {workers} worker(s) -> {out}", file=log, flush=True)
     start = time.perf_counter()
     persistent = isinstance(executor, ThreadPoolExecutor)  # the local pool: one case worker a thread
-    global _case_threads
-    _case_threads = max(1, threads.available_cores() // workers) if persistent else 1
     futures = {executor.submit(run_case, str(d), arch, persistent): d for d in todo}
     pending, done_now, failed, walls = set(futures), 0, 0, []
     try:
