@@ -780,7 +780,10 @@ def bench_stability(nx, ny, cases, steps, arch) -> list[dict]:
 
 
 def machine() -> str:
-    return f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
+    from . import threads
+
+    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, {platform.system()} "
+            f"{platform.release()}, {threads.fft_threads()} FFT thread(s)")
 
 
 def _loglog(path: Path, series, xlabel: str, ylabel: str, title: str = "") -> None:

@@ -1,4 +1,5 @@
-"""Time-step limits of the active terms, and ``time.dt: auto``.
+"""Time-step limits of the active terms, ``time.dt: auto``, and the stability estimates a fixed
+dt is checked against before a run (:func:`dt_warnings`).
 
 Estimates (forward-Euler structure forces, 2-D line mobility
 1/(4 mu |k|), cut off at k = pi/h by the delta kernel):
@@ -12,6 +13,10 @@ limits do not apply (:mod:`tibm.coupling`); the advective limit remains, and so 
 displacement limit: a point should not cross more than a fraction of a cell per step, or the
 interpolated velocity no longer belongs to the path it follows. u_max is the largest speed
 at t = 0 (wall speeds for shear flow, the amplitude for the Taylor-Green vortex).
+
+``dt: auto`` takes the CFL limit above, an accuracy choice. The warnings take the step's own
+advective stability limit instead (:func:`advection_stability_limit`), far above it at the
+paper's viscosity: the shipped scenes run at 1.3 times the CFL limit and are stable.
 """
 
 from __future__ import annotations
