@@ -155,7 +155,7 @@ def test_schemes_are_chosen_by_name(scenes_dir, coupling, name, order):
 
 def test_preconditioner_renewal_counts_only_the_solves_beyond_the_typical_ones():
     """The rent-or-buy count: alternating counts add nothing; a count that grows adds its excess."""
-    from tibm.coupling import ImplicitMidpoint, _Excess
+    from tibm.coupling.implicit import ImplicitMidpoint, _Excess
 
     steady = _Excess()
     assert max(steady.add(k) for k in [1, 2] * 500) == 0.5  # 1, 2, 1, 2 against a typical 1.5
@@ -193,7 +193,7 @@ def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_di
     where the stage is not self-adjoint (T there is 8 % asymmetric at 64x32), and for a
     filament across the periodic boundary and with periodic y (the split solver); for the
     4-point kernel and for the Gaussian (width 0.125: sigma = 1 cell, an 8-node stencil)."""
-    from tibm.coupling import GridResponses
+    from tibm.coupling.implicit import GridResponses
 
     sets = ["domain.nx=64", "domain.ny=32", "filaments.0.points=12", "filaments.1.points=12"]
     sets += ["ib.delta=peskin4", "ib.width=null"] if kernel == "peskin4" else ["ib.width=0.125"]

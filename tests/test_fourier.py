@@ -67,7 +67,7 @@ def test_zero_mean_pressure_increment():
     rng = np.random.default_rng(1)
     u, v = np.zeros(g.u_shape), np.zeros(g.v_shape)
     fused.solve(rng.standard_normal(g.u_shape), rng.standard_normal(g.v_shape), 1e-2, 1.0, u, v)
-    assert abs(fused.state[P, 0, : g.ny].mean()) < 1e-12 * np.max(np.abs(fused.state[P]))
+    assert abs(fused.slots[P, 0, : g.ny].mean()) < 1e-12 * np.max(np.abs(fused.slots[P]))
 
 
 def test_run_with_filaments_equals_the_split_solves():

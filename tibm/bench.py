@@ -145,10 +145,10 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20, delta="peskin4", width
     rhs = t(lambda: s.ops.momentum_rhs(*rhs_args))
     rhs_no_adv = t(lambda: stokes.momentum_rhs(*rhs_args))
     fourier = s.fluid  # the default scene (walls, fft) runs the fused Fourier-space stage
-    S = fourier.state.copy()
+    S = fourier.slots.copy()
     scratch_u, scratch_v = s.u.copy(), s.v.copy()
     stages = 1.0 + solves  # stage 1 and the trial solves of stage 2
-    res = np.zeros_like(s.X)
+    res, U = np.zeros_like(s.X), np.empty_like(s.X)
     factor = t(lambda: coupling._factor(s, s.X))
     parts = {
         "advection": 2 * max(rhs - rhs_no_adv, 0.0),
@@ -157,8 +157,8 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20, delta="peskin4", width
                                       + t(lambda: fourier.inverse(S, scratch_u, scratch_v))),
         "viscous + pressure solve (Fourier space)": stages * t(lambda: fourier.solve_in_fourier(S, dt, 0.5)),
         "IB spread + interpolation": stages * t(lambda: s.ib.spread_add(s.X, s._F, s._ru, s._rv, 0.0))
-        + t(lambda: s.ib.interpolate(s.X, s.u, s.v, s._U))
-        + solves * t(lambda: s.ib.interpolate_mean(s.X, s._u_old, s._v_old, s.u, s.v, s._U)),
+        + t(lambda: s.interpolate(s.X, U))
+        + solves * t(lambda: s.ib.interpolate_mean(s.X, s._u_old, s._v_old, s.u, s.v, U)),
         "filament forces": stages * t(lambda: s.forces.forces(s.X, s._F)),
         "preconditioner: solves, factorisations, mobility (amortised)":
             max(solves - 1.0, 0.0) * t(lambda: coupling._precondition(res)) + factor_rate * factor
@@ -229,11 +229,11 @@ def bench_pressure(nx, ny, arch, precision) -> list[dict]:
         s = TwoStageIB(scene, arch=arch)
         s.u[...], s.v[...] = u0, v0
         t0 = time.perf_counter()
-        s.remove_divergence(s.u, s.v)
+        s.projection.remove_divergence(s.u, s.v)
         wall = time.perf_counter() - t0
         if name == "fft":  # a second, warm solve for the time
             s.u[...], s.v[...] = u0, v0
-            wall = median_time(lambda: (np.copyto(s.u, u0), np.copyto(s.v, v0), s.remove_divergence(s.u, s.v)), 20)
+            wall = median_time(lambda: (np.copyto(s.u, u0), np.copyto(s.v, v0), s.projection.remove_divergence(s.u, s.v)), 20)
         rel = s.max_divergence() / (s.max_speed() / s.grid.h)
         info = s.pressure_solver.info
         rows.append({"grid": f"{nx}x{ny}", "solver": name, "ms": 1e3 * wall, "relative_divergence": rel,

@@ -138,8 +138,8 @@ class Simulation:
             wall = "y = 0" if y[k] < ly / 2 else f"y = {ly:g}"
             raise WallContact(
                 f"stopped at step {s.step_count}, t = {s.t:.6g}: filaments.{f} came {near[k]:.4g} "
-                f"({near[k] / self.scene.domain.dy:.3f} cells) from the wall {wall}; the delta kernel reaches "
-                f"{margin / self.scene.domain.dy:g} cells "
+                f"({near[k] / self.stepper.grid.dy:.3f} cells) from the wall {wall}; the delta kernel reaches "
+                f"{margin / self.stepper.grid.dy:g} cells "
                 "and nearer it would miss the wall's nodes. Start the filament further from the wall or use a finer "
                 "grid; run.h5 holds every output up to there")
 
@@ -197,6 +197,11 @@ class Simulation:
     def run(self, out_dir: Path | None = None, progress: bool | None = None, renderer=None) -> RunResult:
         """Advance to t_end. With ``out_dir``, write the run folder as the run goes.
 
+        After every step the loop runs its callbacks (:meth:`callbacks`), each at its own
+        schedule: the wall guard, the outputs, summary.json with the checkpoint, the fields,
+        the renderer and the progress line. A callback raises to stop the run (Diverged,
+        WallContact, OutputError); a signal stops it after the step in progress.
+
         renderer: optional callable(stepper) with a close() method, called at the first step,
         every ``render.interval`` and at the last step, and closed however the run ends (the
         CLI passes :class:`tibm.render.live.LiveRenderer`; the core does not import rendering).
@@ -208,95 +213,189 @@ class Simulation:
         """
         s = self.stepper
         self._first_step = s.step_count
-        writer = None
-        if out_dir is not None:
-            n_pts = int(s.layout.count.max()) if s.has_filaments else 0
-            n_fil = s.layout.n_filaments if s.has_filaments else 0
-            if self._continued:
-                writer = RunWriter.continued(Path(out_dir), self.scene, n_fil, n_pts, s.grid, s.step_count, s.t)
-            else:
-                writer = RunWriter(Path(out_dir), self.scene, n_fil, n_pts, s.grid)
-        reporter = _Progress(self, progress)
+        writer = self._open_writer(out_dir)
         start = wallclock.perf_counter()
+        callbacks = self.callbacks(writer, renderer, progress, start)
         status, message = "finished", ""
-        # the kernel's reach, checked every step (config checks it at t = 0)
-        walls = s.has_filaments and self.scene.boundary.y == "walls"
-        d = self.scene.domain
-        wall_margin = s.kernel.reach(d.dx, d.dy) if walls else 0.0
         stop: list[int] = []  # signals received; the loop stops after the step in progress
         try:
             _catch_stop_signals(stop)
             if not self._continued:  # a continued run has these outputs from before
-                self.record(writer)
-                self._fields(writer)
-                if renderer is not None:
-                    renderer(s)
+                for callback in callbacks:
+                    callback.at_start(self)
             if writer:
                 writer.write_summary(self.summary("running", 0.0))
-            # summary.json is rewritten at an output once output.log_interval wall seconds have
-            # passed, not at every output: replacing a file by rename makes ext4 write it back at
-            # once, and at every output (each 0.03-0.4 s here) that slowed the steps by 10-30 %
-            # (the same runs with the folder on tmpfs did not slow down)
-            summary_every = self.scene.output.log_interval
-            last_summary = wallclock.perf_counter()
             while s.step_count < self.n_steps:
                 self._mid_step = True
                 s.step(self.dt)
                 self._mid_step = False
-                if wall_margin:
-                    self._check_walls(wall_margin)
                 n = s.step_count
                 last = n == self.n_steps
-                if n % self.output_every == 0 or last:
-                    self.record(writer)
-                    now = wallclock.perf_counter()
-                    if writer and now - last_summary >= summary_every:
-                        writer.write_summary(self.summary("running", now - start))
-                        self._checkpoint(writer.dir, now - start, renderer)
-                        last_summary = now
-                if self.field_every and (n % self.field_every == 0 or last):
-                    self._fields(writer)
-                if renderer is not None and (n % self.render_every == 0 or last):
-                    renderer(s)
-                reporter.update(n)
+                for callback in callbacks:
+                    if callback.due(n, last):
+                        callback(self)
                 if stop:
                     raise KeyboardInterrupt
-        except KeyboardInterrupt:
-            status = "interrupted"
-            message = f"interrupted at step {s.step_count}, t = {s.t:.6g}; run.h5 holds every output up to there"
-        except (Diverged, CouplingNotConverged) as exc:  # a step that cannot be taken counts as diverged
-            status, message = "diverged", str(exc)
-        except WallContact as exc:
-            status, message = "stopped", str(exc)
-        except OutputError as exc:  # a full disk, a file system gone read-only
-            kept = ("no output" if self._last_output_t is None
-                    else f"every output up to t = {self._last_output_t:.6g}")
-            status = "write-failed"
-            message = (f"stopped at step {s.step_count}, t = {s.t:.6g}: {exc}; run.h5 holds {kept}; free space "
-                       "and continue the run (python -m tibm continue) or run it again")
+        except (KeyboardInterrupt, Diverged, CouplingNotConverged, WallContact, OutputError) as exc:
+            status, message = self._stopped_by(exc)
         finally:
             _release_stop_signals()
             with _interrupts_deferred():  # a second Ctrl-C must not cut the clean-up short
-                reporter.close()
-                if renderer is not None:
-                    try:
-                        renderer.close()  # a run stopped early still leaves a playable movie
-                    except Exception as exc:  # never let the movie hide how the run ended
-                        print(f"[tibm] warning: closing the movie failed: {exc}", file=sys.stderr)
-                wall = wallclock.perf_counter() - start
-                summary = self.summary(status, wall, message)
-                if writer:
-                    try:
-                        if status in ("finished", "interrupted") and not self._mid_step:  # never a diverged state
-                            self._checkpoint(writer.dir, wall, renderer)
-                        writer.write_summary(summary)
-                        writer.close()
-                    except OutputError as exc:  # the end of a run on a full disk: say so, keep what is there
-                        if status != "write-failed":
-                            status, message = "write-failed", f"finishing the run folder failed: {exc}"
-                            summary = {**summary, "status": status, "message": message}
-                        print(f"[tibm] warning: {exc}; summary.json may be out of date", file=sys.stderr)
+                for callback in reversed(callbacks):  # the progress bar first, then the movie
+                    callback.close()
+                status, message, summary = self._close_run(writer, renderer, status, message,
+                                                           wallclock.perf_counter() - start)
         return RunResult(status, summary, message)
+
+    def _open_writer(self, out_dir: Path | None) -> RunWriter | None:
+        if out_dir is None:
+            return None
+        s = self.stepper
+        n_pts = int(s.layout.count.max()) if s.has_filaments else 0
+        n_fil = s.layout.n_filaments if s.has_filaments else 0
+        if self._continued:
+            return RunWriter.continued(Path(out_dir), self.scene, n_fil, n_pts, s.grid, s.step_count, s.t)
+        return RunWriter(Path(out_dir), self.scene, n_fil, n_pts, s.grid)
+
+    def callbacks(self, writer: RunWriter | None, renderer, progress: bool | None, start: float) -> list:
+        """What the loop does after a step, in this order, each at its schedule."""
+        s = self.stepper
+        out: list[_Callback] = []
+        if s.has_filaments and self.scene.boundary.y == "walls":  # config checks the reach at t = 0
+            out.append(_WallGuard(s.kernel.reach(s.grid.dx, s.grid.dy)))
+        out.append(_Outputs(self.output_every, writer))
+        if writer is not None:
+            out.append(_SummaryAndCheckpoint(self.output_every, writer, renderer, self.scene.output.log_interval, start))
+        out.append(_Fields(self.field_every, writer))
+        if renderer is not None:
+            out.append(_Render(self.render_every, renderer))
+        out.append(_Progress(self, progress))
+        return out
+
+    def _stopped_by(self, exc: BaseException) -> tuple[str, str]:
+        """The status and message of a run that an exception stopped."""
+        s = self.stepper
+        if isinstance(exc, KeyboardInterrupt):
+            return "interrupted", f"interrupted at step {s.step_count}, t = {s.t:.6g}; run.h5 holds every output up to there"
+        if isinstance(exc, (Diverged, CouplingNotConverged)):  # a step that cannot be taken counts as diverged
+            return "diverged", str(exc)
+        if isinstance(exc, WallContact):
+            return "stopped", str(exc)
+        # OutputError: a full disk, a file system gone read-only
+        kept = "no output" if self._last_output_t is None else f"every output up to t = {self._last_output_t:.6g}"
+        return "write-failed", (f"stopped at step {s.step_count}, t = {s.t:.6g}: {exc}; run.h5 holds {kept}; free "
+                                "space and continue the run (python -m tibm continue) or run it again")
+
+    def _close_run(self, writer, renderer, status: str, message: str, wall: float):
+        """The last checkpoint (never of a diverged state), summary.json and run.h5 closed."""
+        summary = self.summary(status, wall, message)
+        if writer:
+            try:
+                if status in ("finished", "interrupted") and not self._mid_step:
+                    self._checkpoint(writer.dir, wall, renderer)
+                writer.write_summary(summary)
+                writer.close()
+            except OutputError as exc:  # the end of a run on a full disk: say so, keep what is there
+                if status != "write-failed":
+                    status, message = "write-failed", f"finishing the run folder failed: {exc}"
+                    summary = {**summary, "status": status, "message": message}
+                print(f"[tibm] warning: {exc}; summary.json may be out of date", file=sys.stderr)
+        return status, message, summary
+
+
+# -- the loop's callbacks ----------------------------------------------------------------
+class _Callback:
+    """Something the loop does after the steps its schedule names: every ``every`` steps and
+    at the last step (every = 1: each step; 0: never), and at the start unless the run
+    continues a checkpoint."""
+
+    every = 1
+
+    def due(self, n: int, last: bool) -> bool:
+        return bool(self.every) and (n % self.every == 0 or last)
+
+    def at_start(self, sim: Simulation) -> None:
+        pass
+
+    def __call__(self, sim: Simulation) -> None:
+        raise NotImplementedError
+
+    def close(self) -> None:
+        pass
+
+
+class _WallGuard(_Callback):
+    def __init__(self, margin: float):
+        self.margin = margin
+
+    def due(self, n: int, last: bool) -> bool:
+        return True
+
+    def __call__(self, sim: Simulation) -> None:
+        sim._check_walls(self.margin)
+
+
+class _Outputs(_Callback):
+    """Diagnostics through the divergence guard, into run.h5 (:meth:`Simulation.record`)."""
+
+    def __init__(self, every: int, writer):
+        self.every, self.writer = every, writer
+
+    def at_start(self, sim: Simulation) -> None:
+        sim.record(self.writer)
+
+    def __call__(self, sim: Simulation) -> None:
+        sim.record(self.writer)
+
+
+class _SummaryAndCheckpoint(_Callback):
+    """summary.json and the checkpoint, at an output once ``output.log_interval`` wall seconds
+    have passed. Not at every output: replacing a file by rename makes ext4 write it back at
+    once, and at every output (each 0.03-0.4 s here) that slowed the steps by 10-30 % (the same
+    runs with the folder on tmpfs did not slow down)."""
+
+    def __init__(self, every: int, writer, renderer, interval_s: float, start: float):
+        self.every, self.writer, self.renderer = every, writer, renderer
+        self.interval_s, self.start = interval_s, start
+        self.last = wallclock.perf_counter()
+
+    def __call__(self, sim: Simulation) -> None:
+        now = wallclock.perf_counter()
+        if now - self.last >= self.interval_s:
+            self.writer.write_summary(sim.summary("running", now - self.start))
+            sim._checkpoint(self.writer.dir, now - self.start, self.renderer)
+            self.last = now
+
+
+class _Fields(_Callback):
+    def __init__(self, every: int, writer):
+        self.every, self.writer = every, writer
+
+    def at_start(self, sim: Simulation) -> None:
+        self(sim)
+
+    def __call__(self, sim: Simulation) -> None:
+        sim._fields(self.writer)
+
+
+class _Render(_Callback):
+    """The live renderer; closed however the run ends (a run stopped early still leaves a
+    playable movie), a failure to close only warned about (it must not hide how the run ended)."""
+
+    def __init__(self, every: int, renderer):
+        self.every, self.renderer = every, renderer
+
+    def at_start(self, sim: Simulation) -> None:
+        self.renderer(sim.stepper)
+
+    def __call__(self, sim: Simulation) -> None:
+        self.renderer(sim.stepper)
+
+    def close(self) -> None:
+        try:
+            self.renderer.close()
+        except Exception as exc:
+            print(f"[tibm] warning: closing the movie failed: {exc}", file=sys.stderr)
 
 
 _saved_handlers: dict = {}
@@ -341,7 +440,7 @@ def _interrupts_deferred():
         signal.signal(signal.SIGINT, previous)
 
 
-class _Progress:
+class _Progress(_Callback):
     """tqdm on a terminal; otherwise a plain log line every output.log_interval wall seconds.
     Rates and ETAs count this process's steps only (a continued run starts at its checkpoint's)."""
 
@@ -359,6 +458,9 @@ class _Progress:
 
             self.bar = tqdm(total=sim.n_steps, initial=self._first, unit="step", dynamic_ncols=True, file=sys.stderr)
         self._shown = self._first
+
+    def __call__(self, sim: Simulation) -> None:
+        self.update(sim.stepper.step_count)
 
     def update(self, n: int):
         if not self.enabled:

@@ -14,10 +14,11 @@ Stage 2, the full step tau = dt (Crank-Nicolson viscous term, the rest at n + 1/
 
 How the points move, which force F stage 1 spreads and at which points X' stage 2 spreads
 and interpolates is the coupling scheme's (``ib.coupling``, :mod:`tibm.coupling`), which
-composes a step from the parts here: :meth:`TwoStageIB.stage_one`,
-:meth:`TwoStageIB.stage_two_explicit_forces` (X' = X^{n+1/2} from stage 1),
-:meth:`TwoStageIB.stage_two_rhs` and :meth:`TwoStageIB.stage_two_trial` (X' = the midpoint of
-the implicit scheme's current iterate).
+composes a step from the public stage parts here: :meth:`TwoStageIB.stage_one`,
+:meth:`TwoStageIB.stage_two` (forces at given points, e.g. X^{n+1/2} from stage 1),
+:meth:`TwoStageIB.stage_two_rhs` with :meth:`TwoStageIB.stage_two_trial` and
+:meth:`TwoStageIB.commit_trial` (X' = the midpoint of an implicit scheme's current iterate),
+and :meth:`TwoStageIB.interpolate`. The scheme owns its work arrays.
 
 This is the scheme of Lai & Peskin (2000, J. Comput. Phys. 160, 705), which the paper's
 Eqs. 12-23 follow. Where we depart from the paper's text, and why:
@@ -34,7 +35,8 @@ factors serves both stages. In the channel with the direct pressure solve (the d
 stage's Helmholtz solves and projection run fused in Fourier space
 (:class:`tibm.fluid.fourier.FourierChannelSolver`: two forward and two inverse FFTs and one
 kernel); otherwise they run one after the other (:class:`SplitFluid`, with the same interface:
-solve, solve_trial / commit_trial, response, pressure, add_pressure, grad_p_in_rhs), which is
+solve, solve_trial / commit_trial, response, pressure, add_pressure, grad_p_in_rhs, state /
+restore), which is
 also the reference the fused stage is tested against. The IB force is spread straight into the
 momentum right-hand side.
 """
@@ -56,6 +58,21 @@ from .ib.support import Kernel
 from .validation import taylor_green
 
 
+class Projection:
+    """u <- u - G psi with D G psi = D u, by the scene's pressure solver (``solver.pressure``)."""
+
+    def __init__(self, ops, pressure_solver, grid: Grid, dtype):
+        self.ops, self.solver, self.dtype = ops, pressure_solver, dtype
+        self._div = np.zeros(grid.p_shape, dtype=dtype)
+
+    def remove_divergence(self, u, v) -> np.ndarray:
+        """In place; returns psi."""
+        self.ops.divergence(u, v, self._div)
+        psi = self.solver.solve(self._div).astype(self.dtype, copy=False)
+        self.ops.subtract_gradient(u, v, psi)
+        return psi
+
+
 class SplitFluid:
     """The stage's solves one after the other in physical space: Helmholtz, then projection.
 
@@ -66,31 +83,37 @@ class SplitFluid:
 
     grad_p_in_rhs = True  # momentum_rhs takes -G p / rho from self.p
 
-    def __init__(self, stepper: "TwoStageIB"):
-        self.s = stepper
-        self.p = np.zeros(stepper.grid.p_shape, dtype=stepper.dtype)
+    def __init__(self, grid: Grid, nu: float, rho: float, spectral: SpectralSolver, projection: Projection, dtype):
+        self.nu, self.rho, self.spectral, self.projection = nu, rho, spectral, projection
+        self.p = np.zeros(grid.p_shape, dtype=dtype)
 
     def solve(self, ru, rv, tau: float, theta: float, u, v):
         self.solve_trial(ru, rv, tau, theta, u, v)
         self.commit_trial()
 
     def solve_trial(self, ru, rv, tau: float, theta: float, u, v):
-        s = self.s
-        s.spectral.helmholtz(ru, rv, tau * theta * s.nu, u, v)
-        self._pending = (s.rho / tau) * s.remove_divergence(u, v)
+        self.spectral.helmholtz(ru, rv, tau * theta * self.nu, u, v)
+        self._pending = (self.rho / tau) * self.projection.remove_divergence(u, v)
 
     def commit_trial(self):
         self.p += self._pending
 
     def response(self, ru, rv, tau: float, u, v, theta: float = 1.0):
-        self.s.spectral.helmholtz(ru, rv, tau * theta * self.s.nu, u, v)
-        self.s.remove_divergence(u, v)
+        self.spectral.helmholtz(ru, rv, tau * theta * self.nu, u, v)
+        self.projection.remove_divergence(u, v)
 
     def pressure(self) -> np.ndarray:
         return self.p
 
     def add_pressure(self, dp: np.ndarray):
         self.p += dp
+
+    def state(self) -> dict:
+        """What the next stage depends on: the pressure."""
+        return {"p": self.p}
+
+    def restore(self, state: dict) -> None:
+        self.p[...] = state["p"]
 
 
 class TwoStageIB:
@@ -117,7 +140,9 @@ class TwoStageIB:
         if fused and not can_fuse:
             raise ValueError("the fused Fourier-space stage needs walls in y and solver.pressure: fft")
         fused = can_fuse if fused is None else fused
-        self.fluid = FourierChannelSolver(g, self.nu, self.rho) if fused else SplitFluid(self)
+        self.projection = Projection(self.ops, self.pressure_solver, g, self.dtype)
+        self.fluid = (FourierChannelSolver(g, self.nu, self.rho) if fused
+                      else SplitFluid(g, self.nu, self.rho, self.spectral, self.projection, self.dtype))
 
         z = lambda shape: np.zeros(shape, dtype=self.dtype)  # noqa: E731
         self.u, self.v = z(g.u_shape), z(g.v_shape)
@@ -125,7 +150,7 @@ class TwoStageIB:
         self._ru, self._rv = z(g.u_shape), z(g.v_shape)
         self._div = z(g.p_shape)
         # the pressure momentum_rhs reads: the split solver's; unread with the fused one
-        self._p_rhs = self.fluid.p if isinstance(self.fluid, SplitFluid) else self._div
+        self._p_rhs = self.fluid.p if self.fluid.grad_p_in_rhs else self._div
         self.t, self.step_count = 0.0, 0
         self._init_flow()
 
@@ -134,13 +159,8 @@ class TwoStageIB:
             self.forces = filament.build(self.layout)
             self.kernel = Kernel.from_ib(scene.ib)
             self.ib = transfer.build(g, self.kernel)
-            self._X_half = np.empty_like(self.X)
-            self._F = np.empty_like(self.X)
-            self._U = np.empty_like(self.X)
-            self._dX = np.empty_like(self.X)
-            self._X_mid = np.empty_like(self.X)
-            self._ru0, self._rv0 = z(g.u_shape), z(g.v_shape)
-            self.coupling = coupling.build(scene)
+            self._F = np.empty_like(self.X)  # the force a stage spreads (unless given one)
+            self.coupling = coupling.build(scene, self)
         else:
             self.layout = None
 
@@ -182,14 +202,7 @@ class TwoStageIB:
 
     def project(self, tau: float):
         """u <- u - G psi with D G psi = D u; p <- p + rho psi / tau (the scene's pressure solver)."""
-        self.fluid.add_pressure((self.rho / tau) * self.remove_divergence(self.u, self.v))
-
-    def remove_divergence(self, u, v) -> np.ndarray:
-        """u <- u - G psi with D G psi = D u, in place, by the scene's pressure solver; returns psi."""
-        self.ops.divergence(u, v, self._div)
-        psi = self.pressure_solver.solve(self._div).astype(self.dtype, copy=False)
-        self.ops.subtract_gradient(u, v, psi)
-        return psi
+        self.fluid.add_pressure((self.rho / tau) * self.projection.remove_divergence(self.u, self.v))
 
     def local_mobility(self, dt: float) -> float:
         """The fluid's one-step response to a coherent force on a short piece of filament.
@@ -224,6 +237,10 @@ class TwoStageIB:
         return best
 
     # -- the stages (composed into a step by the coupling scheme, tibm.coupling) ---------
+    def interpolate(self, X: np.ndarray, U: np.ndarray) -> None:
+        """U <- J(X) u, the grid's current velocity at the points X."""
+        self.ib.interpolate(X, self.u, self.v, U)
+
     def stage_one(self, dt: float, F=None) -> None:
         """u^n moves to the old-velocity arrays; u <- u^{n+1/2} (force F, by default F(X^n), spread from X^n)."""
         # a swap, not a copy: every stage writes all of self.u, self.v (their wall rows of v
@@ -232,34 +249,37 @@ class TwoStageIB:
         self.v, self._v_old = self._v_old, self.v
         self._fluid_stage(self._u_old, self._v_old, self.X if self.has_filaments else None, 0.5 * dt, 1.0, F)
 
-    def stage_two_explicit_forces(self, dt: float) -> None:
-        """u <- u^{n+1} with F(X^{n+1/2}) spread from self._X_half; self._U <- J(X^{n+1/2}) (u^n + u^{n+1}) / 2."""
-        self._fluid_stage(self.u, self.v, self._X_half, dt, 0.5)
-        self.ib.interpolate_mean(self._X_half, self._u_old, self._v_old, self.u, self.v, self._U)
+    def stage_two(self, dt: float, X: np.ndarray, U: np.ndarray) -> None:
+        """u <- u^{n+1} with F(X) spread from X; U <- J(X) (u^n + u^{n+1}) / 2."""
+        self._fluid_stage(self.u, self.v, X, dt, 0.5)
+        self.ib.interpolate_mean(X, self._u_old, self._v_old, self.u, self.v, U)
 
-    def stage_two_rhs(self, dt: float) -> None:
-        """self._ru0, self._rv0 <- stage 2's momentum right-hand side without the IB force."""
+    def stage_two_rhs(self, dt: float, ru: np.ndarray, rv: np.ndarray) -> None:
+        """ru, rv <- stage 2's momentum right-hand side without the IB force (for :meth:`stage_two_trial`)."""
         self.ops.momentum_rhs(
-            self.u, self.v, self._u_old, self._v_old, self._p_rhs, self._ru0, self._rv0,
+            self.u, self.v, self._u_old, self._v_old, self._p_rhs, ru, rv,
             dt, 0.5, self.u_bottom, self.u_top, self.fluid.grad_p_in_rhs,
         )
 
-    def stage_two_trial(self, dX: np.ndarray, dt: float) -> np.ndarray:
-        """Stage 2 with the force at X^m = X^n + dX/2 spread from X^m, its pressure held back.
+    def stage_two_trial(self, dt: float, ru: np.ndarray, rv: np.ndarray, X: np.ndarray, F: np.ndarray,
+                        U: np.ndarray) -> np.ndarray:
+        """Stage 2 with the force F <- F(X) spread from X onto the right-hand side ru, rv of
+        :meth:`stage_two_rhs` (left as it is), its pressure held back until :meth:`commit_trial`.
 
-        u <- u^{n+1}; returns dt J(X^m) (u^n + u^{n+1}) / 2 (self._U scaled in place); X^m is
-        left in self._X_mid.
+        u <- u^{n+1}; returns U <- dt J(X) (u^n + u^{n+1}) / 2.
         """
-        np.multiply(dX, 0.5, out=self._X_mid)
-        self._X_mid += self.X
-        self.forces.forces(self._X_mid, self._F)
-        np.copyto(self._ru, self._ru0)
-        np.copyto(self._rv, self._rv0)
-        self.ib.spread_add(self._X_mid, self._F, self._ru, self._rv, dt / self.rho)
+        self.forces.forces(X, F)
+        np.copyto(self._ru, ru)
+        np.copyto(self._rv, rv)
+        self.ib.spread_add(X, F, self._ru, self._rv, dt / self.rho)
         self.fluid.solve_trial(self._ru, self._rv, dt, 0.5, self.u, self.v)
-        self.ib.interpolate_mean(self._X_mid, self._u_old, self._v_old, self.u, self.v, self._U)
-        self._U *= dt
-        return self._U
+        self.ib.interpolate_mean(X, self._u_old, self._v_old, self.u, self.v, U)
+        U *= dt
+        return U
+
+    def commit_trial(self) -> None:
+        """Keep the pressure of the last :meth:`stage_two_trial`."""
+        self.fluid.commit_trial()
 
     # -- the step -----------------------------------------------------------------------
     def step(self, dt: float):
@@ -277,11 +297,7 @@ class TwoStageIB:
         flat; the coupling's are prefixed ``coupling/``): u^n, v^n, the pressure as the fluid
         solver holds it (in Fourier space for the fused stage), X^n, t, the step count and the
         coupling scheme's own memory. :meth:`restore` puts it back bit for bit."""
-        out = {"t": self.t, "step_count": self.step_count, "u": self.u, "v": self.v}
-        if isinstance(self.fluid, SplitFluid):
-            out["p"] = self.fluid.p
-        else:
-            out["fourier_state"] = self.fluid.state
+        out = {"t": self.t, "step_count": self.step_count, "u": self.u, "v": self.v, **self.fluid.state()}
         if self.has_filaments:
             out["X"] = self.X
             out.update({f"coupling/{k}": v for k, v in self.coupling.state().items()})
@@ -292,10 +308,7 @@ class TwoStageIB:
         self.t, self.step_count = float(state["t"]), int(state["step_count"])
         self.u[...] = state["u"]
         self.v[...] = state["v"]
-        if isinstance(self.fluid, SplitFluid):
-            self.fluid.p[...] = state["p"]
-        else:
-            self.fluid.state[...] = state["fourier_state"]
+        self.fluid.restore(state)
         if self.has_filaments:
             self.X[...] = state["X"]
             prefix = "coupling/"

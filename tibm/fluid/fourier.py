@@ -93,7 +93,7 @@ class FourierChannelSolver:
     """The fused viscous solve and projection of one stage, for the wall-bounded channel.
 
     The stepper's fluid for walls + ``solver.pressure: fft`` (same interface as
-    :class:`tibm.timestep.SplitFluid`); p is held in Fourier space.
+    :class:`tibm.timestep.SplitFluid`); p is held in Fourier space, in ``slots``.
     """
 
     grad_p_in_rhs = False  # the solver adds -G p / rho itself: momentum_rhs leaves it out
@@ -112,8 +112,8 @@ class FourierChannelSolver:
         self.modes = np.ascontiguousarray(
             np.stack([self.lam_x, (np.cos(theta) - 1.0) / grid.dx, np.sin(theta) / grid.dx], axis=1)
         )
-        self.state = np.zeros((N_SLOTS, self.n_padded, ny + 1), dtype=np.complex128)
-        self._rest = np.zeros_like(self.state)  # for responses from rest (local mobility)
+        self.slots = np.zeros((N_SLOTS, self.n_padded, ny + 1), dtype=np.complex128)
+        self._rest = np.zeros_like(self.slots)  # for responses from rest (local mobility)
         self._trial = None  # a stage solved without committing its pressure (implicit coupling only)
         self._factors: dict[float, np.ndarray] = {}
         self._kernel = _build(nx, ny)
@@ -142,13 +142,13 @@ class FourierChannelSolver:
 
     # -- the stage -------------------------------------------------------------------
     def solve(self, ru: np.ndarray, rv: np.ndarray, tau: float, theta: float, u: np.ndarray, v: np.ndarray,
-              state: np.ndarray | None = None) -> None:
+              slots: np.ndarray | None = None) -> None:
         """u, v <- the projected solution of (I - tau theta nu L) u* = ru - tau G p / rho.
 
         ``ru``, ``rv``: the right-hand side without the pressure gradient (v's wall rows are
-        ignored). The pressure in ``state`` (the solver's own by default) is updated.
+        ignored). The pressure in ``slots`` (the solver's own by default) is updated.
         """
-        S = self.state if state is None else state
+        S = self.slots if slots is None else slots
         self.forward(ru, rv, S)
         self.solve_in_fourier(S, tau, theta)
         self.inverse(S, u, v)
@@ -180,31 +180,40 @@ class FourierChannelSolver:
         """As :meth:`solve`, but the updated pressure is held back until :meth:`commit_trial`
         (an implicit coupling solves the stage several times with trial forces)."""
         if self._trial is None:
-            self._trial = np.zeros_like(self.state)
-        self._trial[P] = self.state[P]
-        self.solve(ru, rv, tau, theta, u, v, state=self._trial)
+            self._trial = np.zeros_like(self.slots)
+        self._trial[P] = self.slots[P]
+        self.solve(ru, rv, tau, theta, u, v, slots=self._trial)
 
     def commit_trial(self) -> None:
-        """Keep the pressure of the last :meth:`solve_trial` (the trial state becomes the state)."""
-        self.state, self._trial = self._trial, self.state
+        """Keep the pressure of the last :meth:`solve_trial` (the trial slots become the slots)."""
+        self.slots, self._trial = self._trial, self.slots
 
     def response(self, ru: np.ndarray, rv: np.ndarray, tau: float, u: np.ndarray, v: np.ndarray,
                  theta: float = 1.0) -> None:
         """One stage from rest with zero pressure (the local mobility)."""
         self._rest[...] = 0.0
-        self.solve(ru, rv, tau, theta, u, v, state=self._rest)
+        self.solve(ru, rv, tau, theta, u, v, slots=self._rest)
 
     # -- the pressure ----------------------------------------------------------------
     def pressure(self) -> np.ndarray:
         """p at the cell centres (physical space)."""
         p = np.empty(self.grid.p_shape)
-        irfft_x(self.state[P, : self.n_modes, : self.grid.ny], self.grid.nx, p)
+        irfft_x(self.slots[P, : self.n_modes, : self.grid.ny], self.grid.nx, p)
         return p
 
     def add_pressure(self, dp: np.ndarray) -> None:
         dp_hat = np.empty((self.n_modes, self.grid.ny), dtype=np.complex128)
         rfft_x(dp, dp_hat)
-        self.state[P, : self.n_modes, : self.grid.ny] += dp_hat
+        self.slots[P, : self.n_modes, : self.grid.ny] += dp_hat
+
+    # -- checkpoints -----------------------------------------------------------------
+    def state(self) -> dict:
+        """What the next stage depends on: the pressure, held in Fourier space (all slots, so
+        that a restored run is bit for bit the run in one go)."""
+        return {"fourier_state": self.slots}
+
+    def restore(self, state: dict) -> None:
+        self.slots[...] = state["fourier_state"]
 
 
 @backend.kernel_cache

@@ -1,45 +1,29 @@
-"""Fluid-filament coupling schemes: how one time step moves the points (``ib.coupling``).
+"""``ib.coupling: implicit`` (the default): the implicit midpoint rule for the points, with
+the fluid inside the implicit solve.
 
-Each scheme is an object with a ``name``, the ``order`` in time measured for it on the coupled
-two-filament problem (tests/test_coupling.py), and ``step(stepper, dt)``, composed from the parts
-of :class:`tibm.timestep.TwoStageIB`. Notation as there: S(X) spreads, J(X) interpolates,
-F(X) = -dE/dX, K = -dF/dX (:mod:`tibm.ib.implicit`), A_tau the fluid stage (momentum equation
-with viscous terms implicit, then the projection), u^n the velocity on the grid.
+Notation as in :mod:`tibm.timestep`: S(X) spreads, J(X) interpolates, F(X) = -dE/dX,
+K = -dF/dX (:mod:`tibm.ib.implicit`), A_tau the fluid stage (momentum equation with viscous
+terms implicit, then the projection), u^n the velocity on the grid.
 
-All three start with stage 1, a half step (tau = dt/2, backward-Euler viscous term) with a
-force spread from X^n, which gives u^{n+1/2} for stage 2's advection term and the pressure
-p^{n+1/2}. They differ in that force, in stage 2 (tau = dt, Crank-Nicolson viscous term) and
-in how the points move:
+The implicit midpoint rule (Newren, Fogelson, Guy & Kirby, J. Comput. Phys. 222 (2007) 702:
+spreading and interpolation at the same frozen points, unconditionally stable for linear
+forces in unsteady Stokes flow). With X^m = X^n + dX / 2,
 
-``implicit`` (the default): the implicit midpoint rule for the points, with the fluid inside
-    the implicit solve (Newren, Fogelson, Guy & Kirby, J. Comput. Phys. 222 (2007) 702:
-    spreading and interpolation at the same frozen points, unconditionally stable for linear
-    forces in unsteady Stokes flow). With X^m = X^n + dX / 2,
+    u^{n+1} = A_dt[ r^{n+1/2} + dt S(X^m) F(X^m) / rho ],
+    dX = dt J(X^m) (u^n + u^{n+1}) / 2,
 
-        u^{n+1} = A_dt[ r^{n+1/2} + dt S(X^m) F(X^m) / rho ],
-        dX = dt J(X^m) (u^n + u^{n+1}) / 2,
-
-    a nonlinear system in dX (2 x points unknowns) whose every evaluation is one fluid stage.
-    It is solved by Anderson acceleration (Walker & Ni, SIAM J. Numer. Anal. 49 (2011) 1715;
-    for a linear problem it is GMRES) of the fixed-point map preconditioned by the Jacobian
-    model (I + T K / 2): K = -dF/dX at X^m (:mod:`tibm.ib.implicit`, the compressive term
-    included) and T the stage's measured mobility, turned with the points' tangent frames
-    (:meth:`ImplicitMidpoint._measure_mobility`). The secant pairs of the iteration are kept
-    across steps. The points are moved by the velocity of the last fluid solve and the
-    pressure of that solve is kept, so the fluid and the points always agree; the iteration
-    stops when that displacement changes by less than ``ib.tolerance`` times dt max|u|.
-    Stage 1 spreads the previous step's midpoint force F(X^{m, n-1/2}) (F(X^n) at the first
-    step). Measured order 2.0-2.2 (tests/test_coupling.py; ``python -m tibm bench --only
-    coupling``).
-``damped``: stage 1 spreads F(X^n); stage 2 spreads F(X^{n+1/2}) from the stage-1 points and moves the points by the
-    linearly implicit update (I + tau c K) dX = tau U (both stages). Stable at large dt, but a
-    mode of stiffness k moves tau c k times slower than the fluid moves it, an O(1) change of
-    the stiff modes' dynamics at the study's time steps: observed order 0.3-0.8.
-``explicit``: Lai & Peskin (J. Comput. Phys. 160 (2000) 705), the paper's scheme: F(X^n) in
-    stage 1, then the forces
-    at the stage-1 points X^{n+1/2} = X^n + (dt/2) J(X^n) u^{n+1/2}, then
-    X^{n+1} = X^n + dt J(X^{n+1/2}) (u^n + u^{n+1}) / 2. Second order, stable only for dt below
-    about 8 mu h^3 / (pi^3 Kb) and 8 mu h / (pi Ks) (:mod:`tibm.stability`).
+a nonlinear system in dX (2 x points unknowns) whose every evaluation is one fluid stage.
+It is solved by Anderson acceleration (Walker & Ni, SIAM J. Numer. Anal. 49 (2011) 1715;
+for a linear problem it is GMRES) of the fixed-point map preconditioned by the Jacobian
+model (I + T K / 2): K = -dF/dX at X^m (:mod:`tibm.ib.implicit`, the compressive term
+included) and T the stage's measured mobility, turned with the points' tangent frames
+(:meth:`ImplicitMidpoint._measure_mobility`). The secant pairs of the iteration are kept
+across steps. The points are moved by the velocity of the last fluid solve and the
+pressure of that solve is kept, so the fluid and the points always agree; the iteration
+stops when that displacement changes by less than ``ib.tolerance`` times dt max|u|.
+Stage 1 spreads the previous step's midpoint force F(X^{m, n-1/2}) (F(X^n) at the first
+step). Measured order 2.0-2.2 (tests/test_coupling.py; ``python -m tibm bench --only
+coupling``).
 """
 
 from __future__ import annotations
@@ -50,73 +34,15 @@ import numpy as np
 import scipy.linalg
 import threadpoolctl
 
-from .ib import implicit
+from ..ib import implicit
+from .base import CouplingNotConverged, CouplingScheme, register
 
 
 _BLAS = threadpoolctl.ThreadpoolController()
 
 
-class CouplingNotConverged(RuntimeError):
-    """The implicit coupling's iteration did not reach its tolerance."""
-
-
-class Explicit:
-    name = "explicit"
-    order = 2
-
-    def step(self, s, dt: float) -> None:
-        s.stage_one(dt)
-        s.ib.interpolate(s.X, s.u, s.v, s._U)
-        np.multiply(s._U, 0.5 * dt, out=s._dX)
-        np.add(s.X, s._dX, out=s._X_half)
-        s.stage_two_explicit_forces(dt)
-        np.multiply(s._U, dt, out=s._dX)
-        s.X += s._dX
-
-    def state(self) -> dict:
-        """What the next step depends on beyond the stepper's fields and points (a checkpoint)."""
-        return {}
-
-    def diagnostics(self) -> dict:
-        """What a step cost, for summary.json: two fluid stages, always."""
-        return {"scheme": self.name, "fluid_solves_per_step": 2.0}
-
-    def restore(self, s, state: dict) -> None:
-        pass
-
-
-class Damped:
-    name = "damped"
-    order = 0.5  # measured 0.3-0.8, depending on the case (see the module docstring)
-
-    def __init__(self):
-        self._update, self._dt = None, None
-
-    def step(self, s, dt: float) -> None:
-        if self._update is None or self._dt != dt:
-            self._update = implicit.ImplicitUpdate(s.layout, s.scene.ib.mobility_factor * s.local_mobility(dt))
-            self._dt = dt
-        s.stage_one(dt)
-        s.ib.interpolate(s.X, s.u, s.v, s._U)
-        self._update.displacement(s.X, s._U, 0.5 * dt, s._dX)
-        np.add(s.X, s._dX, out=s._X_half)
-        s.stage_two_explicit_forces(dt)
-        self._update.displacement(s._X_half, s._U, dt, s._dX)
-        s.X += s._dX
-
-    diagnostics = Explicit.diagnostics
-
-    def state(self) -> dict:
-        """The measured mobility and its dt (measured at the first step's points, so kept, not remeasured)."""
-        return {} if self._update is None else {"dt": self._dt, "c": self._update.c}
-
-    def restore(self, s, state: dict) -> None:
-        if "c" in state:
-            self._dt = float(state["dt"])
-            self._update = implicit.ImplicitUpdate(s.layout, float(state["c"]))
-
-
-class ImplicitMidpoint:
+@register
+class ImplicitMidpoint(CouplingScheme):
     name = "implicit"
     order = 2
     # The preconditioner is renewed when what it costs to keep it exceeds what renewing costs
@@ -127,11 +53,19 @@ class ImplicitMidpoint:
     # iterates do not depend on the machine's load.
     FACTORISATION_COST = 4  # a 2N x 2N LU with its assembly, in fluid solves (N = 200: 10 ms)
 
-    def __init__(self, tolerance: float, max_iterations: int, memory: int = 20):
-        self.tolerance, self.max_iterations = tolerance, max_iterations
+    MEMORY = 20  # secant pairs kept
+
+    def __init__(self, ib, stepper):
+        self.tolerance, self.max_iterations = ib.tolerance, ib.max_iterations
+        memory = self.MEMORY
         self._dt, self._stiffness = None, None
-        self._last_dX = self._prev_dX = None
-        self._F_mid = None
+        self._last_dX = self._prev_dX = None  # the last two steps' displacements
+        self._F_mid = None  # the last step's midpoint force, spread by the next stage 1
+        # work arrays of the stage-2 trials: the right-hand side without the IB force, the
+        # midpoint, its force, the displacement the fluid gives
+        g = stepper.grid
+        self._ru0, self._rv0 = np.zeros(g.u_shape, stepper.dtype), np.zeros(g.v_shape, stepper.dtype)
+        self._X_mid, self._F, self._U = (np.empty_like(stepper.X) for _ in range(3))
         self._responses = None  # the fluid's responses to unit sources, for T (GridResponses)
         # secant pairs (change of x, change of the unpreconditioned residual), kept across
         # steps: the Jacobian changes little from one step to the next, so they carry what the
@@ -154,17 +88,13 @@ class ImplicitMidpoint:
         out = {"dt": self._dt, "T_local": self._T_local, "lu": self._lu[0], "piv": self._lu[1],
                "factorisations": self.factorisations, "measurements": self.measurements,
                "refactor": self._refactor, "remeasure": self._remeasure}
-        for name in ("last_dX", "prev_dX", "F_mid"):
-            value = getattr(self, f"_{name}")
-            if value is not None:
-                out[name] = value
-        for name in ("dx", "dres", "pdres"):
-            columns = getattr(self, f"_{name}")
-            out[name] = np.stack(columns) if columns else np.zeros((0, 0))
-        for name in ("since_factor", "since_measure"):
-            excess = getattr(self, f"_{name}")
-            out[f"{name}_first"] = np.array(excess.first, dtype=np.int64)
-            out[f"{name}_total"] = excess.total
+        arrays = {"last_dX": self._last_dX, "prev_dX": self._prev_dX, "F_mid": self._F_mid}
+        out.update({k: v for k, v in arrays.items() if v is not None})
+        for key, pairs in (("dx", self._dx), ("dres", self._dres), ("pdres", self._pdres)):
+            out[key] = np.stack(pairs) if pairs else np.zeros((0, 0))
+        for key, excess in (("since_factor", self._since_factor), ("since_measure", self._since_measure)):
+            out[f"{key}_first"] = np.array(excess.first, dtype=np.int64)
+            out[f"{key}_total"] = excess.total
         return out
 
     def restore(self, s, state: dict) -> None:
@@ -176,17 +106,13 @@ class ImplicitMidpoint:
         self._lu = (np.array(state["lu"]), np.array(state["piv"]))
         self.factorisations, self.measurements = int(state["factorisations"]), int(state["measurements"])
         self._refactor, self._remeasure = bool(state["refactor"]), bool(state["remeasure"])
-        for name in ("last_dX", "prev_dX", "F_mid"):
-            setattr(self, f"_{name}", np.array(state[name]) if name in state else None)
-        for name in ("dx", "dres", "pdres"):
-            deque = getattr(self, f"_{name}")
-            deque.clear()
-            deque.extend(np.array(column) for column in state[name])
-        for name in ("since_factor", "since_measure"):
-            excess = _Excess()
-            excess.first = [int(k) for k in state[f"{name}_first"]]
-            excess.total = float(state[f"{name}_total"])
-            setattr(self, f"_{name}", excess)
+        array = lambda key: np.array(state[key]) if key in state else None  # noqa: E731
+        self._last_dX, self._prev_dX, self._F_mid = array("last_dX"), array("prev_dX"), array("F_mid")
+        for key, pairs in (("dx", self._dx), ("dres", self._dres), ("pdres", self._pdres)):
+            pairs.clear()
+            pairs.extend(np.array(column) for column in state[key])
+        self._since_factor = _Excess.restored(state["since_factor_first"], state["since_factor_total"])
+        self._since_measure = _Excess.restored(state["since_measure_first"], state["since_measure_total"])
 
     def diagnostics(self) -> dict:
         """What a step cost, for summary.json: over this process's steps (a continued run counts
@@ -269,16 +195,19 @@ class ImplicitMidpoint:
         scale = dt * max(s.max_speed(), 1e-300)
         limit = max(self.tolerance * scale, 8.0 * np.finfo(s.X.dtype).eps * float(np.max(np.abs(s.X))))
         if self._last_dX is None:  # the first step: the points carried by u^n
-            s.ib.interpolate(s.X, s.u, s.v, s._U)
-            self._last_dX = dt * s._U
+            s.interpolate(s.X, self._U)
+            self._last_dX = dt * self._U
         s.stage_one(dt, self._F_mid)
-        s.stage_two_rhs(dt)  # r^{n+1/2} into s._ru0, s._rv0; s.u is free from here on
+        s.stage_two_rhs(dt, self._ru0, self._rv0)  # r^{n+1/2}; s.u is free from here on
 
         # initial guess: extrapolated from the last two steps' displacements
         x = self._last_dX.copy() if self._prev_dX is None else 2.0 * self._last_dX - self._prev_dX
         x_prev = res_prev = None
         for k in range(1, self.max_iterations + 1):
-            g = s.stage_two_trial(x, dt)  # the displacement the fluid gives for forces at X^n + x/2
+            np.multiply(x, 0.5, out=self._X_mid)
+            self._X_mid += s.X
+            # the displacement the fluid gives for forces at X^m = X^n + x/2
+            g = s.stage_two_trial(dt, self._ru0, self._rv0, self._X_mid, self._F, self._U)
             res = g - x
             if k == 1 and self._refactor:
                 self._factor(s, s.X)  # at X^n: the first iterate's midpoint may be far off
@@ -302,10 +231,10 @@ class ImplicitMidpoint:
                 f"{self.max_iterations} iteration{'' if self.max_iterations == 1 else 's'} (residual "
                 f"{np.max(np.abs(res)) / scale:.2e} of dt max|u|, ib.tolerance {self.tolerance:g}); try a smaller "
                 "time.dt or raise ib.max_iterations")
-        s.fluid.commit_trial()
+        s.commit_trial()
         if self._F_mid is None:
-            self._F_mid = np.empty_like(s._F)
-        self._F_mid[...] = s._F
+            self._F_mid = np.empty_like(self._F)
+        self._F_mid[...] = self._F
         s.X += g
         self._prev_dX = self._last_dX.copy()
         self._last_dX[...] = g
@@ -401,6 +330,12 @@ class _Excess:
         self.first: list[int] = []
         self.total = 0.0
 
+    @classmethod
+    def restored(cls, first, total) -> "_Excess":
+        excess = cls()
+        excess.first, excess.total = [int(k) for k in first], float(total)
+        return excess
+
     def add(self, k: int) -> float:
         if len(self.first) < self.BASELINE_STEPS:
             self.first.append(k)
@@ -440,11 +375,3 @@ def _times_banded(T: np.ndarray, K: np.ndarray) -> np.ndarray:
     return out
 
 
-def build(scene):
-    """The coupling scheme the scene names (``ib.coupling``)."""
-    ib = scene.ib
-    if ib.coupling == "implicit":
-        return ImplicitMidpoint(ib.tolerance, ib.max_iterations)
-    if ib.coupling == "damped":
-        return Damped()
-    return Explicit()
