@@ -11,6 +11,8 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+
+from tibm.grid import Grid
 import pytest
 
 import tibm
@@ -49,7 +51,7 @@ def test_every_shipped_scene_runs(path, tmp_path):
         else:
             assert cost["fluid_solves_per_step"] == 2.0
     u_max = max(abs(s) for s in scene.wall_speeds) or scene.flow.amplitude
-    assert summary["max_divergence"] <= (1e-5 if f32 else 1e-10) * u_max / min(scene.domain.dx, scene.domain.dy)
+    assert summary["max_divergence"] <= (1e-5 if f32 else 1e-10) * u_max / Grid.from_scene(scene).h
 
 
 def test_run_folder_layout_and_load_run(tmp_path, scenes_dir):
@@ -171,7 +173,7 @@ def test_f32_precision_tracks_f64(tmp_path, scenes_dir):
     a, b = tibm.load_run(tmp_path / "f32"), tibm.load_run(tmp_path / "f64")
     assert a.summary["precision"] == "f32" and b.summary["precision"] == "f64"
     assert np.max(np.abs(a.points[-1] - b.points[-1])) < 1e-5
-    u_over_h = 4.0 / a.scene.domain.dy
+    u_over_h = 4.0 / Grid.from_scene(a.scene).dy
     assert a.summary["max_divergence"] < 1e-5 * u_over_h
 
 

@@ -5,7 +5,7 @@ import re
 
 import numpy as np
 
-from tibm.analysis.archive import ARCHIVED_SERIES, read_archive, write_archive
+from tibm.analysis.dataset import ARCHIVED_SERIES, read_archive, write_archive
 from tibm.analysis.run import analyze_filament, filament_series
 from tibm.cli import main
 
@@ -126,8 +126,10 @@ def test_study_of_a_folder_without_a_dataset_exits_2(tmp_path, capsys):
 
 
 def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
-    from tibm.study import _read_rows, neighbour_pairs, neighbour_section
-    from tibm.analysis.archive import read_archive
+    from tibm.study.data import neighbour_pairs, read_rows
+    from tibm.study.figures import neighbour_map
+    from tibm.study.markdown import neighbour_section
+    from tibm.analysis.dataset import read_archive
 
     pair, alone = tmp_path / "pair", tmp_path / "alone"
     pair.mkdir()
@@ -146,20 +148,21 @@ def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    finished = [r for r in _read_rows(pair) if r["status"] == "finished"]
-    alone_rows = _read_rows(alone)
+    finished = [r for r in read_rows(pair) if r["status"] == "finished"]
+    alone_rows = read_rows(alone)
     pairs = neighbour_pairs(finished, read_archive(pair / "series.h5"), alone_rows, read_archive(alone / "series.h5"))
     assert len(pairs) == 14
     # the same rod in both: every time shift is zero where the event exists
     assert all(p["first_tumble_pair"] == p["first_tumble_alone"] for p in pairs if np.isfinite(p["first_tumble_pair"]))
-    text = neighbour_section(pairs, tmp_path, "F1 = F2", alone)
+    map_path = neighbour_map(pairs, tmp_path / "neighbour_map.png", "F1 = F2")
+    text = neighbour_section(pairs, map_path, tmp_path, "F1 = F2", alone)
     assert "changes the orbit class in 1 of 14 cases (7 %" in text and "and the tumble count in 2." in text
     assert "Of the tumble-count changes, 0 are by one tumble in an orbit complex both" in text and "; 2 are of another kind." in text
     # a complex orbit whose count moves by one is set apart as within the orbit's sensitivity
     nudged = [dict(p, class_pair="complex", class_alone="complex", tumbles_pair="4", tumbles_alone="5")
               if (p["L"], p["G"], p["Kb"]) == (0.1, 8, 0.1) else p for p in pairs]
     assert ("Of the tumble-count changes, 1 is by one tumble in an orbit complex both beside its neighbour and alone "
-            "(G = 8: 1)") in neighbour_section(nudged, tmp_path, "F1 = F2", alone)
+            "(G = 8: 1)") in neighbour_section(nudged, map_path, tmp_path, "F1 = F2", alone)
     assert "L = 0.2, G = 32, Kb = 0.05: rigid / complex" in text or "L = 0.2, G = 32, Kb = 0.05: c-shape / complex" in text
     assert "changes the class in 1 of 1 case of that block and in 0 of 13 elsewhere (100 % against 0 %)" in text
     paired_class = next(p["class_pair"] for p in pairs if (p["L"], p["G"], p["Kb"]) == (0.2, 32, 0.05))
@@ -171,7 +174,7 @@ def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
             "test p = 0.071: the block does not stand out.") in text
     assert "By length, the class changes in 0 of " in text and " at L = 0.1; 1 of " in text
     # the same cases four times over: 4 of 4 in the block against 0 of 52, p = 1 / C(56, 4)
-    assert "p = 2.7e-06: the block stands out, with more changes." in neighbour_section(pairs * 4, tmp_path, "F1 = F2", alone)
+    assert "p = 2.7e-06: the block stands out, with more changes." in neighbour_section(pairs * 4, map_path, tmp_path, "F1 = F2", alone)
     assert (tmp_path / "neighbour_map.png").stat().st_size > 5000
 
 
@@ -224,7 +227,7 @@ def test_interaction_report_of_an_arrangement_sweep(tmp_path, capsys):
 
 
 def test_accuracy_against_the_paper_counts_the_interval():
-    from tibm.study import _against_paper_best
+    from tibm.study.markdown import against_paper_best as _against_paper_best
 
     assert _against_paper_best(0.823, 0.75, 0.87).startswith("below the paper's best (0.889")
     assert _against_paper_best(0.889, 0.72, 0.96).startswith("level with")

@@ -14,8 +14,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from tibm.analysis.archive import ARCHIVE_FILE, read_archive
-from tibm.sweep import DATASET_COLUMNS, MARKER_FILE, SweepError, load_sweep, main
+from tibm.analysis.dataset import ARCHIVE_FILE, read_archive
+from tibm.analysis.dataset import DATASET_COLUMNS
+from tibm.sweep import MARKER_FILE, SweepError, load_sweep, main
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -58,10 +58,13 @@ import os
 import platform
 import statistics
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
+from .analysis.dataset import ARRANGEMENT_COLUMNS, read_rows
 from .ib.support import WIDTH_PER_SIGMA, Kernel
 
 GRIDS = ((256, 64), (512, 128), (1024, 256))
@@ -584,23 +587,19 @@ CHANGES = (
 )
 
 
-# dataset.csv's arrangement columns (empty with one filament): with them a case is told apart from
-# another of the same (L, G, Kb) in an arrangement sweep
-ARRANGEMENT_COLUMNS = ("D", "offset", "angle", "L_other", "Kb_other", "angle_other")
 
 
 def _finished_rows(paths, arrangement: bool = False) -> dict:
     """(L, G, Kb, filament) -> (orbit class, tumbles) of the finished cases in the dataset files;
     with ``arrangement``, (L, G, Kb, filament, *arrangement columns), every value but the filament
     F1's row's, so that F1 and F2 of a case differ in the filament alone."""
-    import csv
-
     out = {}
     for path in paths:
         if not Path(path).exists():
             continue
-        with open(path, newline="") as fh:
-            rows = [r for r in csv.DictReader(fh) if r["status"] == "finished"]
+        rows = read_rows(path, finished=True)
+        # the arrangement columns (empty with one filament) tell a case apart from another of
+        # the same (L, G, Kb) in an arrangement sweep
         columns = ARRANGEMENT_COLUMNS if arrangement else ()
         case = {r["case_id"]: (float(r["L"]), float(r["G"]), float(r["Kb"]),
                                *(float(r[c]) if r.get(c) else None for c in columns))
@@ -841,164 +840,333 @@ def _table(title: str, intro: str, columns: list[str], rows: list[str]) -> list[
             *rows, ""]
 
 
+# -------------------------------------------------------------------------- sections
+# Each section: how it runs (the record it returns goes into bench.json under its name, dated)
+# and how bench.md shows that record; the registry SECTIONS below ties them to a name.
+
+def _run_step(args) -> dict:
+    rows = []
+    for (nx, ny), (delta, width, points) in ((g, k) for g in args.grid_sizes for k in STEP_KERNELS):
+        if width is not None and not Kernel(delta, width / WIDTH_PER_SIGMA).resolved_by(2.0 / nx, 0.5 / ny):
+            continue  # a grid too coarse for the width (paper_pair's 2 x 0.5 channel)
+        r = bench_step(nx, ny, args.arch, args.precision, args.steps, delta=delta, width=width, points=points)
+        rows.append(r)
+        print(f"  step {r['grid']} {r['kernel']}: {r['ms_per_step']:.2f} ms (median of {args.steps}), "
+              f"{r['solves_per_step']:.2f} stage-2 fluid solves a step, "
+              f"{r['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
+    return {"steps": args.steps, "rows": rows}
+
+
+def _run_case(args) -> dict:
+    r = bench_case(args.arch, *args.case_choice, args.case_repeats, args.case_t_end)
+    for run in r["runs"]:
+        print(f"  case {r['case']} ({r['grid']}, {run['steps']} steps): {run['wall_s']:.1f} s, "
+              f"{run['ms_per_step']:.2f} ms a step, {run['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
+    return r
+
+
+def _run_pressure(args) -> dict:
+    rows = []
+    for nx, ny in [g for g in args.grid_sizes if g[0] <= 512]:
+        for r in bench_pressure(nx, ny, args.arch, args.precision):
+            rows.append(r)
+            print(f"  pressure {r['grid']} {r['solver']}: {r['ms']:.1f} ms, "
+                  f"rel. divergence {r['relative_divergence']:.1e}", flush=True)
+    return {"rows": rows}
+
+
+def _run_couette(args) -> dict:
+    rows = bench_couette(args.arch)
+    _plot_couette(rows, args.out / "couette_work_precision.png")
+    print("  couette work-precision done", flush=True)
+    return {"rows": rows}
+
+
+def _run_rigid(args) -> dict:
+    rows = bench_rigid(args.arch)
+    _plot_work_precision(rows, "n", args.out / "rigid_work_precision.png", "relative error of G t (80 -> 40 deg)",
+                         "Near-rigid filament, phi = 1 (grids n x n, dt 6e-4 ... 7.5e-5)")
+    print("  near-rigid work-precision done", flush=True)
+    return {"rows": rows}
+
+
+def _run_cshape(args) -> dict:
+    rows = bench_cshape(args.arch)
+    _plot_work_precision(rows, "grid", args.out / "cshape_work_precision.png", "max |X - X_finest| / L at t = 0.6",
+                         "C-shape case L = 0.3, G = 16, Kb = 0.01 (dt 2e-4 ... 5e-5)")
+    return {"rows": rows}
+
+
+def _run_space(args) -> dict:
+    return {"rows": bench_space(args.arch)}
+
+
+def _run_speed(args) -> dict:
+    return bench_speed(args.arch)
+
+
+def _run_coupling(args) -> dict:
+    rows = bench_coupling(args.arch)
+    _plot_coupling(rows, args.out / "coupling_work_precision.png")
+    return {"rows": rows, "ref_dt": WORK_PRECISION_REF_DT}
+
+
+def _run_render(args) -> dict:
+    return {"rows": bench_render(args.arch, args.out)}
+
+
+def _run_agreement(args) -> dict:
+    return {"rows": bench_agreement(), "changes": bench_changes()}
+
+
+def _run_hard(args) -> dict:
+    return {"rows": bench_hard(args.hard_dir, args.out)}
+
+
+def _run_stability(args) -> dict:
+    nx, ny = (int(n) for n in args.stability_grid.split("x"))
+    if args.stability_cases == "all":
+        cases = [(L, G, kb) for L in SWEEP_L for G in SWEEP_G for kb in SWEEP_KB]
+    else:
+        cases = [(L, G, kb) for G in SWEEP_G for L in (0.1, 0.3) for kb in (1e-4, 1.0)]
+    rows = bench_stability(nx, ny, cases, args.stability_steps, args.arch)
+    _plot_stability(rows, args.out / "stability_map.png", ny)
+    return {"grid": f"{nx}x{ny}", "steps": args.stability_steps, "rows": rows}
+
+
+def _markdown_step(sec: dict) -> list[str]:
+    md: list[str] = []
+    rows = sec["rows"]
+    names = list(rows[0]["parts_ms"])
+    md += [f"## Time per step ({sec['date']})\n",
+           f"The paper's C-shape pair, dt = 1e-4, median of {sec['steps']} steps; parts in ms per step. "
+           "Kernel: `peskin4` with 100 points a filament, or `gaussian` at the paper scenes' width with "
+           "points: auto.\n",
+           "| grid | kernel | points | ms / step | stage-2 fluid solves / step | NumPy Laplacian (ms) | "
+           "step / Laplacian | " + " | ".join(names) + " |",
+           "|---" * (7 + len(names)) + "|"]
+    for r in rows:
+        md.append(f"| {r['grid']} | {r.get('kernel', 'peskin4')} | {r.get('points', 100)} | {r['ms_per_step']:.2f} | "
+                  f"{r['solves_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
+                  f"{r['ratio_to_laplacian']:.0f} | " + " | ".join(f"{r['parts_ms'][k]:.2f}" for k in names) + " |")
+    md.append("")
+    return md
+
+
+def _markdown_case(sec: dict) -> list[str]:
+    md: list[str] = []
+    params = ", ".join(f"{k.split('.')[-1]} = {v:g}" for k, v in sec["params"].items())
+    md += _table(f"One case, whole ({sec['date']})",
+                 f"{sec['case']} ({params}; {sec['grid']}, dt = {sec['dt']:g}, t = {sec['t_end']:g}) run as "
+                 "`python -m tibm` runs it, run folder included; the NumPy Laplacian timed before and after "
+                 f"each run. Median wall time {sec['median_wall_s']:.1f} s.",
+                 ["run", "status", "steps", "wall (s)", "ms / step", "NumPy Laplacian before, after (ms)",
+                  "step / Laplacian"],
+                 [f"| {i + 1} | {r['status']} | {r['steps']} | {r['wall_s']:.1f} | {r['ms_per_step']:.2f} | "
+                  f"{r['numpy_laplacian_ms'][0]:.3f}, {r['numpy_laplacian_ms'][1]:.3f} | "
+                  f"{r['ratio_to_laplacian']:.0f} |" for i, r in enumerate(sec["runs"])])
+    return md
+
+
+def _markdown_pressure(sec: dict) -> list[str]:
+    md: list[str] = []
+    md += _table(f"Pressure solvers ({sec['date']})",
+                 "Random velocity, one projection; divergence left relative to max|u|/h (cg and jacobi capped "
+                 "at 5000 and 20000 iterations, tolerance 1e-10).",
+                 ["grid", "solver", "ms", "iterations", "converged", "max div / (max|u|/h)"],
+                 [f"| {r['grid']} | {r['solver']} | {r['ms']:.1f} | {r['iterations']} | {r['converged']} | "
+                  f"{r['relative_divergence']:.1e} |" for r in sec["rows"]])
+    return md
+
+
+def _markdown_couette(sec: dict) -> list[str]:
+    md: list[str] = []
+    md += _table(f"Work-precision: start-up Couette ({sec['date']})", "![](couette_work_precision.png)",
+                 ["ny", "dt", "steps", "wall (s)", "max error"],
+                 [f"| {r['ny']} | {r['dt']:g} | {r['steps']} | {r['wall_s']:.3f} | {r['max_error']:.2e} |"
+                  for r in sec["rows"]])
+    return md
+
+
+def _markdown_space(sec: dict) -> list[str]:
+    md: list[str] = []
+    md += _table(f"Spatial error at fixed width ({sec['date']})",
+                 "The C-shape case (L = 0.3, G = 16, Kb = 0.01) at t = 0.3, dt = 1e-4: F1's points against the "
+                 "finest grid of the same kernel (the last row of each), the observed order against the grid "
+                 "before, F1's total turning, and the wall time per simulated time unit. `gaussian`: the "
+                 "paper scenes' width on every grid; `peskin4`: a cell wide on each.",
+                 ["kernel", "width", "grid", "sigma / h", "points", "error / L", "order", "turning (deg)",
+                  "wall s per time unit"],
+                 [f"| {r['delta']} | {r['width'] if r['width'] is not None else '-'} | {r['grid']} | "
+                  + (f"{r['sigma_cells']:.2f}" if r["sigma_cells"] is not None else "-") + f" | {r['points']} | "
+                  f"{r['error']:.2e} | " + (f"{r['order']:.2f}" if r["order"] is not None else "-")
+                  + f" | {r['turning_deg']:.1f} | {r['wall_per_time_unit_s']:.1f} |" for r in sec["rows"]])
+    return md
+
+
+def _markdown_speed(sec: dict) -> list[str]:
+    md: list[str] = []
+    kernel = lambda r: r["delta"] + (f" {r['width']:g}" if r["width"] is not None else "")  # noqa: E731
+    md += _table(f"Speed at a stated error ({sec['date']})",
+                 f"The default (implicit) scheme: F1's points at t = {sec['t_end']:g} against dt = {sec['ref_dt']:g} "
+                 "on the same grid and kernel (the time error alone), the wall time per simulated time unit, "
+                 "and that time in NumPy Laplacian sweeps of the grid timed in the same run. At most "
+                 f"{sec['target']:g} L, the largest dt of the ladder:",
+                 ["case", "grid", "kernel", "dt", "error / L", "wall s per time unit", "Laplacian sweeps per time unit"],
+                 [f"| {r['case']} | {r['grid']} | {kernel(r)} | {r['dt']:g} | {r['error']:.2e} | "
+                  f"{r['wall_per_time_unit_s']:.1f} | {r['laplacian_sweeps_per_time_unit']:.2e} |" for r in sec["best"]])
+    md += _table("Speed at a stated error: every run", "Each dt of the ladder.",
+                 ["case", "grid", "kernel", "dt", "error / L", "wall s per time unit", "fluid solves / step",
+                  "Laplacian sweeps per time unit"],
+                 [f"| {r['case']} | {r['grid']} | {kernel(r)} | {r['dt']:g} | {r['error']:.2e} | "
+                  f"{r['wall_per_time_unit_s']:.1f} | {r['solves_per_step']:.2f} | "
+                  f"{r['laplacian_sweeps_per_time_unit']:.2e} |" for r in sec["rows"]])
+    return md
+
+
+def _markdown_coupling(sec: dict) -> list[str]:
+    md: list[str] = []
+    md += _table(f"Work-precision of the couplings ({sec['date']})",
+                 f"F1's points at t_end against the implicit scheme at dt = {sec['ref_dt']:g} on the same grid "
+                 "and kernel (the time error alone); wall time per simulated time unit.\n\n"
+                 "![](coupling_work_precision.png)",
+                 ["case", "grid", "kernel", "coupling", "dt", "status", "error / L", "wall s per time unit",
+                  "fluid solves / step (stage 2)"],
+                 [f"| {r['case']} | {r['grid']} | {r['delta']} | {r['coupling']} | {r['dt']:g} | {r['status']} | "
+                  + (f"{r['error']:.2e}" if r["error"] is not None else "-") + " | "
+                  + (f"{r['wall_per_time_unit_s']:.1f}" if r["wall_per_time_unit_s"] is not None else "-") + " | "
+                  + (f"{r['solves_per_step']:.2f}" if r["solves_per_step"] is not None else "-") + " |"
+                  for r in sec["rows"]])
+    return md
+
+
+def _markdown_render(sec: dict) -> list[str]:
+    md: list[str] = []
+    md += _table(f"Live rendering cost ({sec['date']})",
+                 "The paper's case to t = 0.4 (dt = 1e-4) with the default render section (960x320 vorticity "
+                 "frames with streamlines every 0.02, mp4) against the same run without frames.",
+                 ["grid", "frames", "wall without (s)", "wall with (s)", "overhead"],
+                 [f"| {r['grid']} | {r['frames']} | {r['wall_off_s']:.1f} | {r['wall_on_s']:.1f} | "
+                  f"{100 * r['overhead']:.1f} % |" for r in sec["rows"]])
+    return md
+
+
+def _markdown_hard(sec: dict) -> list[str]:
+    md: list[str] = []
+    md += _table(f"Hard cases, full runs ({sec['date']})",
+                 "Each scene of `scenes/hard/` run to its t_end in its own process (`python -m tibm SCENE`).",
+                 ["scene", "status", "steps", "t", "max length change", "wall (s)"],
+                 [f"| {r['scene']} | {r['status']} | {r['steps']} | {r['final_time']:.3g} | "
+                  f"{100 * r['max_length_change']:.3g} % | {r['wall_s']:.0f} |" for r in sec["rows"]])
+    return md
+
+
+def _markdown_agreement(sec: dict) -> list[str]:
+    md: list[str] = []
+    md += _table(f"Accuracy of the sweep tiers ({sec['date']})",
+                 "Orbit class and tumble count of F1 (F2 is the same in every case of the paper's arrangement; "
+                 "both where they differ) against finer runs of the same cases (t = 3), from the sweeps' dataset.csv.",
+                 ["comparison", "cases", "class agrees", "tumbles agree",
+                  "cases that differ (L, G, Kb[, the arrangement, filament]: fast / fine)"],
+                 [f"| {r['comparison']} | {r['cases']} | {r['class_agree']} | {r['tumbles_agree']} | "
+                  + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}"
+                               + ("".join(f", {c} {v:g}" for c, v in d["arrangement"].items())
+                                  + f", {d['filament']}" if "arrangement" in d else "")
+                               + f": {d['fast'][0]} {d['fast'][1]} / {d['fine'][0]} {d['fine'][1]}"
+                               for d in r["differ"]) or "none") + " |"
+                  for r in sec["rows"]])
+    split = [r for r in sec["rows"] if "pairs" in r]
+    if split:
+        md += _table("Whether F1 and F2 differ, across tiers",
+                     "Pairs in which F1 and F2 differ in class or tumble count, with the fast and the fine "
+                     "settings, and the pairs of which both give the same verdict.",
+                     ["comparison", "pairs", "differ (fast)", "differ (fine)", "same verdict"],
+                     [f"| {r['comparison']} | {r['pairs']} | {r['split_fast']} | {r['split_fine']} | "
+                      f"{r['split_agree']} |" for r in split])
+    if sec.get("changes"):
+        from .analysis.orbits import CLASSES
+
+        md += _table("What the converged step changed",
+                     "F1's class and tumble count with the defaults (implicit coupling, peskin4) against the "
+                     "same cases made with `ib.coupling: damped` and `ib.delta: cosine4`; classes counted "
+                     "before -> after.",
+                     ["tier", "cases", "class changed", "tumbles changed",
+                      *CLASSES, "changed cases (L, G, Kb: before / after)"],
+                     [f"| {r['tier']} | {r['cases']} | {r['class_changed']} | {r['tumbles_changed']} | "
+                      + " | ".join(f"{r['before'][c]} -> {r['after'][c]}" for c in CLASSES) + " | "
+                      + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}: {d['before'][0]} {d['before'][1]} / "
+                                   f"{d['after'][0]} {d['after'][1]}" for d in r["changed"]) or "none") + " |"
+                      for r in sec["changes"]])
+    return md
+
+
+def _markdown_stability(sec: dict) -> list[str]:
+    md: list[str] = []
+    md += [f"## Stability map at {sec['grid']} ({sec['date']})\n",
+           f"Largest dt of the ladder {', '.join(f'{d:g}' for d in DT_LADDER)} (below CFL 1; found by "
+           f"bisection, stability taken to hold below a threshold) that runs {sec['steps']} steps from points perturbed by 1e-3 h without tripping the divergence guard.\n",
+           "![](stability_map.png)\n",
+           "| L | G | Kb | phi | implicit (default) | explicit |", "|---|---|---|---|---|---|"]
+    md += [f"| {r['L']} | {r['G']:g} | {r['Kb']:g} | {r['phi']:.3g} | {r['implicit']:g} | {r['explicit']:g} |"
+           for r in sec["rows"]]
+    md.append("")
+    return md
+
+
+def _markdown_work_precision(name: str, key: str, label: str, what: str):
+    """The markdown of a work-precision section (rigid, cshape): error against wall time."""
+    def markdown(sec: dict) -> list[str]:
+        return _table(f"Work-precision: {label} ({sec['date']})",
+                      f"Error: {what}, against the finest run (the last row).\n\n![]({name}_work_precision.png)",
+                      [key, "dt", "wall (s)", "error"],
+                      [f"| {r[key]} | {r['dt']:g} | {r['wall_s']:.2f} | {r['error']:.2e} |" for r in sec["rows"]])
+    return markdown
+
+
+@dataclass(frozen=True)
+class Section:
+    """One section of the benchmark: a line for --help, its run (args -> the record kept in
+    bench.json), its markdown (the record -> bench.md's lines) and whether it is in the default set."""
+
+    help: str
+    run: Callable[[argparse.Namespace], dict]
+    markdown: Callable[[dict], list[str]]
+    default: bool = True
+
+
+SECTIONS = {  # in bench.md's order; the module docstring has the details
+    "step": Section("time per step and its breakdown at each of --grids", _run_step, _markdown_step),
+    "case": Section("one sweep case run whole, as the CLI runs it (--case)", _run_case, _markdown_case),
+    "pressure": Section("the pressure solvers on one random field", _run_pressure, _markdown_pressure),
+    "couette": Section("work-precision of start-up Couette flow", _run_couette, _markdown_couette),
+    "rigid": Section("work-precision of a near-rigid filament's turning", _run_rigid,
+                     _markdown_work_precision("rigid", "n", "near-rigid filament",
+                                              "relative error of G t to turn 80 -> 40 deg")),
+    "cshape": Section("work-precision of the paper's C-shape case", _run_cshape,
+                      _markdown_work_precision("cshape", "grid", "C-shape case",
+                                               "max distance of F1's points at t = 0.6, over L")),
+    "space": Section("spatial error at fixed filament width against the finest grid (long: 2048x512)",
+                     _run_space, _markdown_space, default=False),
+    "speed": Section("wall time per simulated unit at a stated time error, per grid (long)", _run_speed,
+                     _markdown_speed, default=False),
+    "coupling": Section("work-precision of the coupling schemes and kernels (long)", _run_coupling,
+                        _markdown_coupling, default=False),
+    "render": Section("live rendering's share of the wall time", _run_render, _markdown_render),
+    "hard": Section("every scene of --hard-dir to its t_end", _run_hard, _markdown_hard),
+    "agreement": Section("each sweep tier's classes and tumbles against dt / 4 and the other tier (reads the "
+                         "committed sweeps)", _run_agreement, _markdown_agreement, default=False),
+    "stability": Section("the largest stable dt of each sweep case (--stability-cases)", _run_stability,
+                         _markdown_stability),
+}
+
+
 def render_markdown(report: dict) -> str:
     """bench.md from the report (every section present in it)."""
     md = [f"# tibm benchmark\n\nMachine: {report['machine']}; backend {report['arch']}, {report['precision']}; "
           "Taichi CPU loops serialised. Sections may come from separate runs (see each one's date).\n"]
-    if "step" in report:
-        sec = report["step"]
-        rows = sec["rows"]
-        names = list(rows[0]["parts_ms"])
-        md += [f"## Time per step ({sec['date']})\n",
-               f"The paper's C-shape pair, dt = 1e-4, median of {sec['steps']} steps; parts in ms per step. "
-               "Kernel: `peskin4` with 100 points a filament, or `gaussian` at the paper scenes' width with "
-               "points: auto.\n",
-               "| grid | kernel | points | ms / step | stage-2 fluid solves / step | NumPy Laplacian (ms) | "
-               "step / Laplacian | " + " | ".join(names) + " |",
-               "|---" * (7 + len(names)) + "|"]
-        for r in rows:
-            md.append(f"| {r['grid']} | {r.get('kernel', 'peskin4')} | {r.get('points', 100)} | {r['ms_per_step']:.2f} | "
-                      f"{r['solves_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
-                      f"{r['ratio_to_laplacian']:.0f} | " + " | ".join(f"{r['parts_ms'][k]:.2f}" for k in names) + " |")
-        md.append("")
-    if "case" in report:
-        sec = report["case"]
-        params = ", ".join(f"{k.split('.')[-1]} = {v:g}" for k, v in sec["params"].items())
-        md += _table(f"One case, whole ({sec['date']})",
-                     f"{sec['case']} ({params}; {sec['grid']}, dt = {sec['dt']:g}, t = {sec['t_end']:g}) run as "
-                     "`python -m tibm` runs it, run folder included; the NumPy Laplacian timed before and after "
-                     f"each run. Median wall time {sec['median_wall_s']:.1f} s.",
-                     ["run", "status", "steps", "wall (s)", "ms / step", "NumPy Laplacian before, after (ms)",
-                      "step / Laplacian"],
-                     [f"| {i + 1} | {r['status']} | {r['steps']} | {r['wall_s']:.1f} | {r['ms_per_step']:.2f} | "
-                      f"{r['numpy_laplacian_ms'][0]:.3f}, {r['numpy_laplacian_ms'][1]:.3f} | "
-                      f"{r['ratio_to_laplacian']:.0f} |" for i, r in enumerate(sec["runs"])])
-    if "pressure" in report:
-        sec = report["pressure"]
-        md += _table(f"Pressure solvers ({sec['date']})",
-                     "Random velocity, one projection; divergence left relative to max|u|/h (cg and jacobi capped "
-                     "at 5000 and 20000 iterations, tolerance 1e-10).",
-                     ["grid", "solver", "ms", "iterations", "converged", "max div / (max|u|/h)"],
-                     [f"| {r['grid']} | {r['solver']} | {r['ms']:.1f} | {r['iterations']} | {r['converged']} | "
-                      f"{r['relative_divergence']:.1e} |" for r in sec["rows"]])
-    if "couette" in report:
-        sec = report["couette"]
-        md += _table(f"Work-precision: start-up Couette ({sec['date']})", "![](couette_work_precision.png)",
-                     ["ny", "dt", "steps", "wall (s)", "max error"],
-                     [f"| {r['ny']} | {r['dt']:g} | {r['steps']} | {r['wall_s']:.3f} | {r['max_error']:.2e} |"
-                      for r in sec["rows"]])
-    for name, key, label, what in (("rigid", "n", "near-rigid filament", "relative error of G t to turn 80 -> 40 deg"),
-                                   ("cshape", "grid", "C-shape case", "max distance of F1's points at t = 0.6, over L")):
+    for name, section in SECTIONS.items():
         if name in report:
-            sec = report[name]
-            md += _table(f"Work-precision: {label} ({sec['date']})",
-                         f"Error: {what}, against the finest run (the last row).\n\n![]({name}_work_precision.png)",
-                         [key, "dt", "wall (s)", "error"],
-                         [f"| {r[key]} | {r['dt']:g} | {r['wall_s']:.2f} | {r['error']:.2e} |" for r in sec["rows"]])
-    if "space" in report:
-        sec = report["space"]
-        md += _table(f"Spatial error at fixed width ({sec['date']})",
-                     "The C-shape case (L = 0.3, G = 16, Kb = 0.01) at t = 0.3, dt = 1e-4: F1's points against the "
-                     "finest grid of the same kernel (the last row of each), the observed order against the grid "
-                     "before, F1's total turning, and the wall time per simulated time unit. `gaussian`: the "
-                     "paper scenes' width on every grid; `peskin4`: a cell wide on each.",
-                     ["kernel", "width", "grid", "sigma / h", "points", "error / L", "order", "turning (deg)",
-                      "wall s per time unit"],
-                     [f"| {r['delta']} | {r['width'] if r['width'] is not None else '-'} | {r['grid']} | "
-                      + (f"{r['sigma_cells']:.2f}" if r["sigma_cells"] is not None else "-") + f" | {r['points']} | "
-                      f"{r['error']:.2e} | " + (f"{r['order']:.2f}" if r["order"] is not None else "-")
-                      + f" | {r['turning_deg']:.1f} | {r['wall_per_time_unit_s']:.1f} |" for r in sec["rows"]])
-    if "speed" in report:
-        sec = report["speed"]
-        kernel = lambda r: r["delta"] + (f" {r['width']:g}" if r["width"] is not None else "")  # noqa: E731
-        md += _table(f"Speed at a stated error ({sec['date']})",
-                     f"The default (implicit) scheme: F1's points at t = {sec['t_end']:g} against dt = {sec['ref_dt']:g} "
-                     "on the same grid and kernel (the time error alone), the wall time per simulated time unit, "
-                     "and that time in NumPy Laplacian sweeps of the grid timed in the same run. At most "
-                     f"{sec['target']:g} L, the largest dt of the ladder:",
-                     ["case", "grid", "kernel", "dt", "error / L", "wall s per time unit", "Laplacian sweeps per time unit"],
-                     [f"| {r['case']} | {r['grid']} | {kernel(r)} | {r['dt']:g} | {r['error']:.2e} | "
-                      f"{r['wall_per_time_unit_s']:.1f} | {r['laplacian_sweeps_per_time_unit']:.2e} |" for r in sec["best"]])
-        md += _table("Speed at a stated error: every run", "Each dt of the ladder.",
-                     ["case", "grid", "kernel", "dt", "error / L", "wall s per time unit", "fluid solves / step",
-                      "Laplacian sweeps per time unit"],
-                     [f"| {r['case']} | {r['grid']} | {kernel(r)} | {r['dt']:g} | {r['error']:.2e} | "
-                      f"{r['wall_per_time_unit_s']:.1f} | {r['solves_per_step']:.2f} | "
-                      f"{r['laplacian_sweeps_per_time_unit']:.2e} |" for r in sec["rows"]])
-    if "coupling" in report:
-        sec = report["coupling"]
-        md += _table(f"Work-precision of the couplings ({sec['date']})",
-                     f"F1's points at t_end against the implicit scheme at dt = {sec['ref_dt']:g} on the same grid "
-                     "and kernel (the time error alone); wall time per simulated time unit.\n\n"
-                     "![](coupling_work_precision.png)",
-                     ["case", "grid", "kernel", "coupling", "dt", "status", "error / L", "wall s per time unit",
-                      "fluid solves / step (stage 2)"],
-                     [f"| {r['case']} | {r['grid']} | {r['delta']} | {r['coupling']} | {r['dt']:g} | {r['status']} | "
-                      + (f"{r['error']:.2e}" if r["error"] is not None else "-") + " | "
-                      + (f"{r['wall_per_time_unit_s']:.1f}" if r["wall_per_time_unit_s"] is not None else "-") + " | "
-                      + (f"{r['solves_per_step']:.2f}" if r["solves_per_step"] is not None else "-") + " |"
-                      for r in sec["rows"]])
-    if "render" in report:
-        sec = report["render"]
-        md += _table(f"Live rendering cost ({sec['date']})",
-                     "The paper's case to t = 0.4 (dt = 1e-4) with the default render section (960x320 vorticity "
-                     "frames with streamlines every 0.02, mp4) against the same run without frames.",
-                     ["grid", "frames", "wall without (s)", "wall with (s)", "overhead"],
-                     [f"| {r['grid']} | {r['frames']} | {r['wall_off_s']:.1f} | {r['wall_on_s']:.1f} | "
-                      f"{100 * r['overhead']:.1f} % |" for r in sec["rows"]])
-    if "hard" in report:
-        sec = report["hard"]
-        md += _table(f"Hard cases, full runs ({sec['date']})",
-                     "Each scene of `scenes/hard/` run to its t_end in its own process (`python -m tibm SCENE`).",
-                     ["scene", "status", "steps", "t", "max length change", "wall (s)"],
-                     [f"| {r['scene']} | {r['status']} | {r['steps']} | {r['final_time']:.3g} | "
-                      f"{100 * r['max_length_change']:.3g} % | {r['wall_s']:.0f} |" for r in sec["rows"]])
-    if "agreement" in report:
-        sec = report["agreement"]
-        md += _table(f"Accuracy of the sweep tiers ({sec['date']})",
-                     "Orbit class and tumble count of F1 (F2 is the same in every case of the paper's arrangement; "
-                     "both where they differ) against finer runs of the same cases (t = 3), from the sweeps' dataset.csv.",
-                     ["comparison", "cases", "class agrees", "tumbles agree",
-                      "cases that differ (L, G, Kb[, the arrangement, filament]: fast / fine)"],
-                     [f"| {r['comparison']} | {r['cases']} | {r['class_agree']} | {r['tumbles_agree']} | "
-                      + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}"
-                                   + ("".join(f", {c} {v:g}" for c, v in d["arrangement"].items())
-                                      + f", {d['filament']}" if "arrangement" in d else "")
-                                   + f": {d['fast'][0]} {d['fast'][1]} / {d['fine'][0]} {d['fine'][1]}"
-                                   for d in r["differ"]) or "none") + " |"
-                      for r in sec["rows"]])
-        split = [r for r in sec["rows"] if "pairs" in r]
-        if split:
-            md += _table("Whether F1 and F2 differ, across tiers",
-                         "Pairs in which F1 and F2 differ in class or tumble count, with the fast and the fine "
-                         "settings, and the pairs of which both give the same verdict.",
-                         ["comparison", "pairs", "differ (fast)", "differ (fine)", "same verdict"],
-                         [f"| {r['comparison']} | {r['pairs']} | {r['split_fast']} | {r['split_fine']} | "
-                          f"{r['split_agree']} |" for r in split])
-        if sec.get("changes"):
-            from .analysis.orbits import CLASSES
-
-            md += _table("What the converged step changed",
-                         "F1's class and tumble count with the defaults (implicit coupling, peskin4) against the "
-                         "same cases made with `ib.coupling: damped` and `ib.delta: cosine4`; classes counted "
-                         "before -> after.",
-                         ["tier", "cases", "class changed", "tumbles changed",
-                          *CLASSES, "changed cases (L, G, Kb: before / after)"],
-                         [f"| {r['tier']} | {r['cases']} | {r['class_changed']} | {r['tumbles_changed']} | "
-                          + " | ".join(f"{r['before'][c]} -> {r['after'][c]}" for c in CLASSES) + " | "
-                          + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}: {d['before'][0]} {d['before'][1]} / "
-                                       f"{d['after'][0]} {d['after'][1]}" for d in r["changed"]) or "none") + " |"
-                          for r in sec["changes"]])
-    if "stability" in report:
-        sec = report["stability"]
-        md += [f"## Stability map at {sec['grid']} ({sec['date']})\n",
-               f"Largest dt of the ladder {', '.join(f'{d:g}' for d in DT_LADDER)} (below CFL 1; found by "
-               f"bisection, stability taken to hold below a threshold) that runs {sec['steps']} steps from points perturbed by 1e-3 h without tripping the divergence guard.\n",
-               "![](stability_map.png)\n",
-               "| L | G | Kb | phi | implicit (default) | explicit |", "|---|---|---|---|---|---|"]
-        md += [f"| {r['L']} | {r['G']:g} | {r['Kb']:g} | {r['phi']:.3g} | {r['implicit']:g} | {r['explicit']:g} |"
-               for r in sec["rows"]]
-        md.append("")
+            md += section.markdown(report[name])
     return "\n".join(md)
 
 
@@ -1020,27 +1188,10 @@ def _case_argument(parser, value: str):
     return f"{path.name} tier {tier} case {index}", cases[index]
 
 
-BENCH_SECTIONS = {  # name: one line for --help (the module docstring has the details)
-    "step": "time per step and its breakdown at each of --grids",
-    "case": "one sweep case run whole, as the CLI runs it (--case)",
-    "pressure": "the pressure solvers on one random field",
-    "couette": "work-precision of start-up Couette flow",
-    "rigid": "work-precision of a near-rigid filament's turning",
-    "cshape": "work-precision of the paper's C-shape case",
-    "space": "spatial error at fixed filament width against the finest grid (long: 2048x512)",
-    "speed": "wall time per simulated unit at a stated time error, per grid (long: not in the default set)",
-    "coupling": "work-precision of the coupling schemes and kernels (not in the default set)",
-    "render": "live rendering's share of the wall time",
-    "agreement": "each sweep tier's classes and tumbles against dt / 4 and the other tier (not in the default set)",
-    "hard": "every scene of --hard-dir to its t_end",
-    "stability": "the largest stable dt of each sweep case (--stability-cases)",
-}
-
-
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m tibm bench", formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="sections:\n" + "".join(f"  {name:<10}  {line}\n" for name, line in BENCH_SECTIONS.items()),
+        epilog="sections:\n" + "".join(f"  {name:<10}  {section.help}\n" for name, section in SECTIONS.items()),
         description="Benchmarks: the step's cost and its breakdown, the pressure solvers, speed against error,\n"
                     "stability, the hard cases. Writes OUT/bench.md and bench.json (re-running a section keeps\n"
                     "the others), and PNGs for the couette, rigid, cshape, coupling and stability sections.")
@@ -1048,9 +1199,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--precision", default="f64", choices=("f64", "f32"))
     p.add_argument("--steps", type=int, default=100, help="timed steps per grid")
     p.add_argument("--grids", default="256x64,512x128,1024x256", help="comma-separated NXxNY")
-    p.add_argument("--only", default="step,case,pressure,couette,rigid,cshape,render,stability,hard",
-                   help="comma-separated sections, of: " + ", ".join(BENCH_SECTIONS)
-                        + " (default: all but space, speed, coupling and agreement)")
+    p.add_argument("--only", default=",".join(name for name, section in SECTIONS.items() if section.default),
+                   help="comma-separated sections, of: " + ", ".join(SECTIONS) + " (default: all but "
+                        + ", ".join(name for name, section in SECTIONS.items() if not section.default) + ")")
     p.add_argument("--case", default="scenes/paper_sweep.yaml:full:116",
                    help="the case section's SWEEP:TIER:INDEX (default: L = 0.3, G = 16, Kb = 2.5e-3 at 512x128, dt = 1e-4)")
     p.add_argument("--case-repeats", type=int, default=1)
@@ -1062,9 +1213,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--hard-dir", type=Path, default=Path("scenes/hard"), help="scenes for the hard section")
     p.add_argument("--out", type=Path, default=Path("renders/bench"))
     args = p.parse_args(argv)
-    unknown = sorted(set(args.only.split(",")) - set(BENCH_SECTIONS))
+    unknown = sorted(set(args.only.split(",")) - set(SECTIONS))
     if unknown:
-        p.error(f"--only: got {', '.join(unknown)}; sections are {', '.join(BENCH_SECTIONS)}")
+        p.error(f"--only: got {', '.join(unknown)}; sections are {', '.join(SECTIONS)}")
     case_arg = _case_argument(p, args.case) if "case" in args.only.split(",") else None
     if args.case_repeats < 1:
         p.error(f"--case-repeats: got {args.case_repeats}; at least 1 run is needed")
@@ -1081,70 +1232,10 @@ def main(argv: list[str] | None = None) -> int:
     date = time.strftime("%Y-%m-%d %H:%M")
     print(f"[tibm bench] {arch}/{args.precision} on {machine()}", flush=True)
 
-    if "step" in sections:
-        rows = []
-        for (nx, ny), (delta, width, points) in ((g, k) for g in grids for k in STEP_KERNELS):
-            if width is not None and not Kernel(delta, width / WIDTH_PER_SIGMA).resolved_by(2.0 / nx, 0.5 / ny):
-                continue  # a grid too coarse for the width (paper_pair's 2 x 0.5 channel)
-            r = bench_step(nx, ny, arch, args.precision, args.steps, delta=delta, width=width, points=points)
-            rows.append(r)
-            print(f"  step {r['grid']} {r['kernel']}: {r['ms_per_step']:.2f} ms (median of {args.steps}), "
-                  f"{r['solves_per_step']:.2f} stage-2 fluid solves a step, "
-                  f"{r['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
-        report["step"] = {"date": date, "steps": args.steps, "rows": rows}
-    if "case" in sections:
-        r = bench_case(arch, *case_arg, args.case_repeats, args.case_t_end)
-        for run in r["runs"]:
-            print(f"  case {r['case']} ({r['grid']}, {run['steps']} steps): {run['wall_s']:.1f} s, "
-                  f"{run['ms_per_step']:.2f} ms a step, {run['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
-        report["case"] = {"date": date, **r}
-    if "pressure" in sections:
-        rows = []
-        for nx, ny in [g for g in grids if g[0] <= 512]:
-            for r in bench_pressure(nx, ny, arch, args.precision):
-                rows.append(r)
-                print(f"  pressure {r['grid']} {r['solver']}: {r['ms']:.1f} ms, "
-                      f"rel. divergence {r['relative_divergence']:.1e}", flush=True)
-        report["pressure"] = {"date": date, "rows": rows}
-    if "couette" in sections:
-        rows = bench_couette(arch)
-        _plot_couette(rows, args.out / "couette_work_precision.png")
-        report["couette"] = {"date": date, "rows": rows}
-        print("  couette work-precision done", flush=True)
-    if "rigid" in sections:
-        rows = bench_rigid(arch)
-        _plot_work_precision(rows, "n", args.out / "rigid_work_precision.png", "relative error of G t (80 -> 40 deg)",
-                             "Near-rigid filament, phi = 1 (grids n x n, dt 6e-4 ... 7.5e-5)")
-        report["rigid"] = {"date": date, "rows": rows}
-        print("  near-rigid work-precision done", flush=True)
-    if "cshape" in sections:
-        rows = bench_cshape(arch)
-        _plot_work_precision(rows, "grid", args.out / "cshape_work_precision.png", "max |X - X_finest| / L at t = 0.6",
-                             "C-shape case L = 0.3, G = 16, Kb = 0.01 (dt 2e-4 ... 5e-5)")
-        report["cshape"] = {"date": date, "rows": rows}
-    if "space" in sections:
-        report["space"] = {"date": date, "rows": bench_space(arch)}
-    if "speed" in sections:
-        report["speed"] = {"date": date, **bench_speed(arch)}
-    if "coupling" in sections:
-        rows = bench_coupling(arch)
-        _plot_coupling(rows, args.out / "coupling_work_precision.png")
-        report["coupling"] = {"date": date, "rows": rows, "ref_dt": WORK_PRECISION_REF_DT}
-    if "render" in sections:
-        report["render"] = {"date": date, "rows": bench_render(arch, args.out)}
-    if "agreement" in sections:
-        report["agreement"] = {"date": date, "rows": bench_agreement(), "changes": bench_changes()}
-    if "hard" in sections:
-        report["hard"] = {"date": date, "rows": bench_hard(args.hard_dir, args.out)}
-    if "stability" in sections:
-        nx, ny = (int(n) for n in args.stability_grid.split("x"))
-        if args.stability_cases == "all":
-            cases = [(L, G, kb) for L in SWEEP_L for G in SWEEP_G for kb in SWEEP_KB]
-        else:
-            cases = [(L, G, kb) for G in SWEEP_G for L in (0.1, 0.3) for kb in (1e-4, 1.0)]
-        rows = bench_stability(nx, ny, cases, args.stability_steps, arch)
-        _plot_stability(rows, args.out / "stability_map.png", ny)
-        report["stability"] = {"date": date, "grid": f"{nx}x{ny}", "steps": args.stability_steps, "rows": rows}
+    args.arch, args.grid_sizes, args.case_choice = arch, grids, case_arg
+    for name, section in SECTIONS.items():
+        if name in sections:
+            report[name] = {"date": date, **section.run(args)}
 
     # merge into the file as it is now: another bench run may have written sections meanwhile
     latest = json.loads(path.read_text()) if path.exists() else {}

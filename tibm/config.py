@@ -21,6 +21,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from .grid import Grid
 from .ib.support import MIN_SIGMA_CELLS, WIDTH_PER_SIGMA, Kernel
 
 PRESSURE_SOLVERS = ("fft", "cg", "jacobi")
@@ -54,13 +55,6 @@ class Domain(_Section):
             raise ValueError(f"domain.ny: got {self.ny}; must be an integer >= 4")
         return self
 
-    @property
-    def dx(self) -> float:
-        return self.lx / self.nx
-
-    @property
-    def dy(self) -> float:
-        return self.ly / self.ny
 
 
 class Boundary(_Section):
@@ -243,6 +237,7 @@ class Scene(_Section):
     def _consistent(self):
         problems = []
         d = self.domain
+        g = Grid.from_scene(self)  # the spacings (grid.py owns the geometry)
         # stretching and points: auto -> numbers, so that everything downstream (and scene.yaml)
         # sees them; the shear comes from the walls only (a periodic y boundary has none)
         shear = self.flow.shear_rate if self.boundary.y == "walls" else 0.0
@@ -250,24 +245,24 @@ class Scene(_Section):
         if ib.delta == "gaussian" and ib.width is None and self.filaments:
             raise ValueError(
                 "ib.width: missing; the filaments' width (length units) is required with ib.delta: gaussian (the "
-                f"default): this grid resolves widths >= {WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * max(d.dx, d.dy):.4g} "
+                f"default): this grid resolves widths >= {WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * g.h_max:.4g} "
                 "(the paper scenes use 0.016 on 512x128); or set ib.delta: peskin4 for a kernel a grid cell wide")
         if ib.delta != "gaussian" and ib.width is not None:
             raise ValueError(f"ib.width: got {ib.width}; only ib.delta: gaussian has a width (the {ib.delta} "
                              "kernel's is about one grid cell); remove it (--set ib.width=null) or set ib.delta: gaussian")
         kernel = Kernel.from_ib(ib) if self.filaments else None  # a scene without filaments spreads nothing
-        if kernel is not None and not kernel.resolved_by(d.dx, d.dy):
+        if kernel is not None and not kernel.resolved_by(g.dx, g.dy):
             need = MIN_SIGMA_CELLS / kernel.sigma  # cells per unit length
             nx, ny = math.ceil(d.lx * need - 1e-9), math.ceil(d.ly * need - 1e-9)
             nx += nx % 2
             raise ValueError(
-                f"ib.width: got {ib.width} on a {d.nx}x{d.ny} grid (h = {max(d.dx, d.dy):.4g}); the Gaussian's sigma "
+                f"ib.width: got {ib.width} on a {d.nx}x{d.ny} grid (h = {g.h_max:.4g}); the Gaussian's sigma "
                 f"= width / {WIDTH_PER_SIGMA:g} = {kernel.sigma:.4g} must span at least {MIN_SIGMA_CELLS:g} cells: "
                 f"use domain.nx >= {nx} and domain.ny >= {ny}, or a width >= "
-                f"{WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * max(d.dx, d.dy):.4g}")
+                f"{WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * g.h_max:.4g}")
         resolved = [fil.model_copy(update={
             "stretching": auto_stretching(self.fluid.mu, shear, fil.length) if fil.stretching == "auto" else fil.stretching,
-            "points": auto_points(fil.length, max(d.dx, d.dy), kernel) if fil.points == "auto" else fil.points})
+            "points": auto_points(fil.length, g.h_max, kernel) if fil.points == "auto" else fil.points})
             for fil in self.filaments]
         object.__setattr__(self, "filaments", resolved)  # frozen model: set once, while validating
         for i, fil in enumerate(self.filaments):
@@ -280,11 +275,11 @@ class Scene(_Section):
                 )
             elif self.boundary.y == "walls":
                 ys = [p[1] for p in pts]
-                margin = kernel.reach(d.dx, d.dy)
+                margin = kernel.reach(g.dx, g.dy)
                 if min(ys) < margin or max(ys) > d.ly - margin:
                     problems.append(
                         f"filaments.{i}: spans y in [{min(ys):.4g}, {max(ys):.4g}]; every point must stay at "
-                        f"least the delta kernel's reach, {kernel.reach_cells(d.dx, d.dy):g} cells ({margin:.4g}), "
+                        f"least the delta kernel's reach, {kernel.reach_cells(g.dx, g.dy):g} cells ({margin:.4g}), "
                         f"from the walls y = 0 and y = {d.ly}"
                     )
         if self.flow.initial == "taylor-green" and self.boundary.y != "periodic":
@@ -344,7 +339,7 @@ def parse_yaml(text: str, source: str = "<string>") -> Any:
         raise SceneError([f"{source}: not valid YAML{where}: {problem}"]) from None
 
 
-def _set_path(data: dict, path: str, value: Any) -> None:
+def set_path(data: dict, path: str, value: Any) -> None:
     """Set data[a][b][0][c] = value for path 'a.b.0.c', creating mappings as needed.
 
     A ``*`` in place of a list index sets the key in every element: 'filaments.*.length'.
@@ -359,7 +354,7 @@ def _set_path(data: dict, path: str, value: Any) -> None:
             head = ".".join(keys[:star])
             raise SceneError([f"--set {path}: '{head}' is not a non-empty list, so '*' matches nothing"])
         for index in range(len(node)):
-            _set_path(data, ".".join(keys[:star] + [str(index)] + keys[star + 1:]), copy.deepcopy(value))
+            set_path(data, ".".join(keys[:star] + [str(index)] + keys[star + 1:]), copy.deepcopy(value))
         return
     node: Any = data
     walked = []
@@ -388,7 +383,7 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
             raise SceneError([f"--set {item}: expected key.path=value"])
         path, raw = item.split("=", 1)
         value = parse_yaml(raw, f"--set {path}") if raw.strip() else None
-        _set_path(data, path.strip(), value)
+        set_path(data, path.strip(), value)
     return data
 
 

@@ -50,6 +50,13 @@ class Grid:
         return min(self.dx, self.dy)
 
     @property
+    def h_max(self) -> float:
+        """The larger spacing: a filament's width and its point spacing must be resolved in both
+        directions, so the scene's checks and ``points: auto`` size them by it (h, the smaller,
+        sets the stability limits)."""
+        return max(self.dx, self.dy)
+
+    @property
     def u_shape(self) -> tuple[int, int]:
         return (self.nx, self.ny)
 

@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from .config import Scene
+from .grid import Grid
 
 AUTO_CFL = 0.5  # fraction of a cell a fluid parcel or filament point may cross per step
 EXPLICIT_SAFETY = 0.5  # fraction of the explicit filament estimates used by dt: auto
@@ -40,8 +41,7 @@ def u_max(scene: Scene) -> float:
 
 def limits(scene: Scene) -> dict[str, float]:
     """Each active term's step limit (seconds of simulated time); inf where none applies."""
-    d = scene.domain
-    h = min(d.dx, d.dy)
+    h = Grid.from_scene(scene).h
     mu = scene.fluid.mu
     out = {}
     um = u_max(scene)
@@ -112,8 +112,7 @@ def stability_estimates(scene: Scene) -> dict[str, float]:
     von Neumann limit at the largest speed (:func:`advection_stability_limit`), which at the
     paper's viscosity lies far above the CFL limit; with explicit forces, the filament
     estimates of the module docstring."""
-    d = scene.domain
-    h = min(d.dx, d.dy)
+    h = Grid.from_scene(scene).h
     out = {}
     um = u_max(scene)
     if scene.fluid.model == "navier-stokes" and um > 0:

@@ -28,7 +28,7 @@ and goes on from its checkpoint next time (``python -m tibm continue``; from the
 none, or one of another scene). A finished case's checkpoint is deleted: its dataset rows and
 series are the record.
 
-After the cases, ``OUT/dataset.csv`` has one row per case and filament (DATASET_COLUMNS),
+After the cases, ``OUT/dataset.csv`` has one row per case and filament (:data:`tibm.analysis.dataset.DATASET_COLUMNS`),
 ``OUT/series.h5`` the finished cases' series and analyses (:mod:`tibm.analysis.archive`: what the
 study's figures read, a few MB for the paper sweep, committed with the dataset) and
 ``OUT/sweep.json`` the cases, their parameters, statuses and wall times.
@@ -45,9 +45,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import csv
 import hashlib
-import io
 import itertools
 import json
 import os
@@ -64,16 +62,13 @@ from typing import Any
 
 import yaml
 
-from .config import SceneError, Scene, _set_path, load_scene, parse_yaml, scene_to_yaml, validate_scene
+from .config import SceneError, Scene, set_path, load_scene, parse_yaml, scene_to_yaml, validate_scene
 from .checkpoint import CHECKPOINT_FILE
+from .analysis import dataset
 from .io import write_json_atomic
 
 SWEEP_KEYS = ("name", "base", "grid", "tiers", "tier")
 CASE_FILE, MARKER_FILE, LOG_FILE = "case.yaml", "done.json", "log.txt"
-DATASET_COLUMNS = ("case_id", "status", "filament", "L", "Kb", "G", "mu", "phi", "Ks", "orbit_class", "tumbles",
-                   "peak_turning_deg", "link_spread",
-                   # the arrangement (two-filament cases; empty otherwise) and the least gap over the run
-                   "D", "offset", "angle", "L_other", "Kb_other", "angle_other", "min_gap")
 EXIT_INTERRUPTED = (130, -signal.SIGINT, -signal.SIGTERM, 143)
 
 
@@ -116,7 +111,7 @@ class Sweep:
 
 def _set(data: dict, key: str, value: Any, where: str) -> None:
     try:
-        _set_path(data, key, copy.deepcopy(value))
+        set_path(data, key, copy.deepcopy(value))
     except SceneError as exc:
         raise SweepError([f"{where}: {line.removeprefix('--set ')}" for line in exc.problems]) from None
 
@@ -635,14 +630,13 @@ def kept_rows(out: Path) -> dict[str, list[dict]]:
     keeps those rows: its folder was pruned or lost (run.h5 of a full-tier case is tens of MB),
     and the dataset is the record. Delete its rows to run it again.
     """
-    path = out / "dataset.csv"
+    path = out / dataset.DATASET_FILE
     if not path.exists():
         return {}
     by_case: dict[str, list[dict]] = {}
-    with open(path, newline="") as fh:
-        for r in csv.DictReader(fh):
-            if r.get("status") == "finished":
-                by_case.setdefault(r["case_id"], []).append(r)
+    for r in dataset.read_rows(path):
+        if r.get("status") == "finished":
+            by_case.setdefault(r["case_id"], []).append(r)
     return by_case
 
 
@@ -666,16 +660,8 @@ def write_outputs(sweep: Sweep, out: Path, dirs: list[Path]) -> dict:
                       "status": marker["status"] if marker else "not run",
                       "wall_s": marker.get("wall_s") if marker else None,
                       "message": marker.get("message", "") if marker else ""})
-    buf = io.StringIO()
-    # restval: kept rows from before a column was added have it empty
-    writer = csv.DictWriter(buf, fieldnames=DATASET_COLUMNS, lineterminator="\n", restval="", extrasaction="ignore")
-    writer.writeheader()
-    for r in rows:
-        writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    _write_text_atomic(out / "dataset.csv", buf.getvalue())
-    from .analysis.archive import update_archive
-
-    update_archive(out, {c["id"]: d for c, d in zip(cases, dirs) if c["status"] == "finished"})
+    dataset.write_rows(out / dataset.DATASET_FILE, rows)
+    dataset.update_archive(out, {c["id"]: d for c, d in zip(cases, dirs) if c["status"] == "finished"})
     counts = {s: sum(c["status"] == s for c in cases) for s in ("finished", "failed", "not run")}
     walls = [c["wall_s"] for c in cases if c["wall_s"] is not None]
     return {"name": sweep.name, "tier": sweep.tier, "grid_and_step": sweep.grid_and_step(), "cases": cases, "counts": counts,

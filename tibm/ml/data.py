@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.dataset import read_columns
 from ..analysis.orbits import CLASSES
 
 REQUIRED_COLUMNS = ("filament", "L", "Kb", "G", "orbit_class")
@@ -90,10 +91,7 @@ def load_dataset(path, min_per_class: int = MIN_PER_CLASS, drop_rare: bool = Fal
     """Read dataset.csv into one :class:`Dataset` per filament (F1, F2, ...)."""
     path = Path(path)
     try:
-        with open(path, newline="") as f:
-            reader = csv.DictReader(f)
-            columns = reader.fieldnames or []
-            rows = list(reader)
+        columns, rows = read_columns(path)
     except FileNotFoundError:
         raise DatasetError(f"{path}: no such dataset file") from None
     except (OSError, UnicodeDecodeError, csv.Error) as exc:

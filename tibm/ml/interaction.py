@@ -22,7 +22,6 @@ scikit-learn only (no Taichi).
 
 from __future__ import annotations
 
-import csv
 import json
 import warnings
 from pathlib import Path
@@ -31,11 +30,11 @@ import numpy as np
 import joblib
 from scipy.stats import binomtest
 
+from ..analysis.dataset import ARRANGEMENT_COLUMNS, read_rows
 from ..analysis.orbits import CLASSES
 from .evaluate import evaluate_selected, nested_runs, one_blas_thread, selected_predictions, summarise_runs
 from .models import HONEST_MODELS, honest_search, ranking, refit
 
-ARRANGEMENT_COLUMNS = ("D", "offset", "angle", "L_other", "Kb_other", "angle_other")
 BASE_INPUTS = ("L", "Kb", "G")
 MODEL_FILE = "arrangement_model.joblib"
 
@@ -45,8 +44,7 @@ def arrangement_inputs(path: Path) -> dict[str, dict]:
     inputs, the labels (codes into CLASSES) and what the other arrangement columns were fixed
     to (``fixed``: column -> ``{"value": v}`` or ``{"equals": input}``). Empty if no
     arrangement column varies."""
-    with open(path, newline="") as fh:
-        rows = [r for r in csv.DictReader(fh) if r.get("status", "finished") == "finished"]
+    rows = read_rows(path, finished=True)
     if not rows or any(k not in rows[0] for k in ("filament", "orbit_class", *BASE_INPUTS)):
         return {}  # not a dataset this comparison can read (load_dataset says why)
     out = {}

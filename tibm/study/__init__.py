@@ -1,0 +1,65 @@
+"""``python -m tibm study SWEEP_DIR``: the paper's results regenerated from a sweep, as one report.
+
+Reads the sweep folder's dataset.csv and series.h5 (``python -m tibm sweep`` wrote them; both are
+committed for the shipped sweeps, so no case folder is needed) and writes ``SWEEP_DIR/report/``
+(or --out): ``report.md`` with
+
+* orbit-class maps for F1 and F2 over G, L and Kb (Figs. 3-4);
+* time at each inclination for near-rigid and complex filaments at G = 8, 16, 32 (Figs. 7-8);
+* inclination against time for G = 32, Kb = 0.05 and three lengths (Figs. 9-10) and for
+  L = 0.1, Kb = 0.025 and three shear rates (Figs. 11-12);
+* FFT and spectrograms at L = 0.3 over G (Figs. 13-14) and, per G, a c-shape beside a complex
+  case (Figs. 15-17);
+* the ML stage (:mod:`tibm.ml.report`): Table 2 and Figs. 19-21 beside the paper's numbers, and
+  the honest evaluation;
+* a short discussion whose numbers are computed from the data.
+
+Cases the paper's figures name but the sweep lacks are skipped with a note in the report. Where
+every case's filaments have identical results (a symmetric set-up) the report shows one filament
+and says so. With ``--alone ISOLATION_DIR`` (``scenes/isolation_sweep.yaml``'s folder) it adds the
+neighbour's effect: each case's filament against the same filament alone.
+
+A sweep whose arrangement columns vary (``scenes/arrangement_sweep.yaml``) gets the interaction
+report instead: F1 against F2 by arrangement (D, offset), with the least gap between them, and
+the honest protocol with and without the arrangement inputs (:mod:`tibm.ml.interaction`).
+
+The parts: :mod:`.data` reads the sweep folder, :mod:`.statistics` computes, :mod:`.figures`
+draws, :mod:`.markdown` writes each section's text and :mod:`.report` puts them together.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .report import build_interaction_report, build_report
+
+EXIT_BAD_INPUT = 2
+
+__all__ = ["build_report", "build_interaction_report", "main"]
+
+
+def main(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(prog="python -m tibm study", description="The paper's results from a sweep.")
+    p.add_argument("sweep_dir", type=Path)
+    p.add_argument("--out", type=Path, help="report folder (default: SWEEP_DIR/report)")
+    p.add_argument("--repeats", type=int, default=2, help="repeats of the nested CV (default 2)")
+    p.add_argument("--alone", type=Path, metavar="ISOLATION_DIR",
+                   help="an isolation sweep's folder (scenes/isolation_sweep.yaml): adds the neighbour's effect")
+    args = p.parse_args(argv)
+    from ..ml.interaction import arrangement_inputs
+
+    try:
+        out = args.out or args.sweep_dir / "report"
+        if (args.sweep_dir / "dataset.csv").exists() and arrangement_inputs(args.sweep_dir / "dataset.csv"):
+            if args.alone is not None:  # the isolation baseline is per (L, G, Kb) of the paper's arrangement
+                raise ValueError(f"--alone {args.alone}: {args.sweep_dir} is a sweep over arrangements; the neighbour's "
+                                 "effect is measured on a sweep of the paper's arrangement (scenes/paper_sweep.yaml)")
+            build_interaction_report(args.sweep_dir, out, args.repeats)  # a sweep over arrangements
+        else:
+            build_report(args.sweep_dir, out, args.repeats, args.alone)
+    except ValueError as exc:
+        print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return 0

@@ -1,0 +1,184 @@
+"""The study's data: a sweep folder's rows and series, read, matched and looked up.
+
+Everything here reads the sweep folder's dataset.csv and series.h5 (:mod:`tibm.analysis.dataset`)
+and returns plain rows and dicts; nothing here computes a statistic, draws or writes markdown.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import dataset
+from .statistics import buckling_time
+
+
+def read_rows(sweep_dir: Path) -> list[dict]:
+    path = sweep_dir / dataset.DATASET_FILE
+    if not path.exists():
+        raise ValueError(f"{sweep_dir}: no dataset.csv (run python -m tibm sweep first)")
+    return dataset.read_rows(path, numeric=("L", "Kb", "G", "phi"))
+
+
+def sweep_tier(sweep_dir: Path) -> tuple[str | None, dict]:
+    """The tier the sweep folder was run at and its cases' grid sizes and time steps (its
+    sweep.json, Sweep.grid_and_step); None and {} where that is not recorded."""
+    try:
+        record = json.loads((sweep_dir / "sweep.json").read_text())
+        return record.get("tier"), record.get("grid_and_step") or {}
+    except (OSError, ValueError, AttributeError):
+        return None, {}
+
+
+def check_same_tier(sweep_dir: Path, alone: Path) -> None:
+    """Refuse an isolation sweep run on another grid or time step than the sweep (by what both
+    sweep.json record, else by the tier's name)."""
+    (tier, settings), (alone_tier, alone_settings) = sweep_tier(sweep_dir), sweep_tier(alone)
+    differ = {k: (settings[k], alone_settings[k]) for k in settings.keys() & alone_settings.keys()
+              if settings[k] != alone_settings[k]}
+    if differ:
+        raise ValueError(f"--alone {alone}: " + "; ".join(f"its {k} is {b} and this sweep's {a}" for k, (a, b) in differ.items())
+                         + "; the neighbour's effect compares runs on the same grid and time step (run the isolation "
+                         "sweep on that grid and time step)")
+    if not (settings and alone_settings) and None not in (tier, alone_tier) and tier != alone_tier:
+        raise ValueError(f"--alone {alone}: its tier is {alone_tier!r} and this sweep's {tier!r}; the neighbour's "
+                         "effect compares runs on the same grid and time step (run the isolation sweep at that tier)")
+
+
+def case_id(rows, L, G, Kb):
+    for r in rows:
+        if np.isclose(r["L"], L) and np.isclose(r["G"], G) and np.isclose(r["Kb"], Kb) and r["status"] == "finished":
+            return r["case_id"]
+    return None
+
+
+def read_sweep_archive(sweep_dir: Path, finished: list[dict]) -> dict:
+    """The sweep's series.h5, written first from the case folders if it is missing."""
+
+    path = sweep_dir / dataset.ARCHIVE_FILE
+    if not path.exists() and (sweep_dir / "cases").is_dir():
+        dataset.update_archive(sweep_dir, {r["case_id"]: sweep_dir / "cases" / r["case_id"] for r in finished})
+    return dataset.read_archive(path)
+
+
+def first_of_class(rows, L, G, label):
+    """Kb of the stiffest case at (L, G) whose F1 has ``label``."""
+    kbs = sorted((r["Kb"] for r in rows if r["filament"] == "F1" and np.isclose(r["L"], L) and np.isclose(r["G"], G)
+                  and r["orbit_class"] == label), reverse=True)
+    return kbs[0] if kbs else None
+
+
+PEAK_TURNING_RTOL, PEAK_TURNING_ATOL_DEG = 0.02, 0.5  # "identical" filaments (identical_filaments)
+
+
+def identical_filaments(finished: list[dict]) -> bool:
+    """True if every case has more than one filament and all its filaments have the same class
+    and tumble count and a peak turning within PEAK_TURNING_RTOL (or PEAK_TURNING_ATOL_DEG): a
+    symmetric set-up, where one filament stands for all. (The implicit coupling's iteration stops
+    at a tolerance, not at round-off, so the images differ a little, most in chaotic orbits.)"""
+    by_case: dict[str, list[dict]] = {}
+    for r in finished:
+        by_case.setdefault(r["case_id"], []).append(r)
+
+    def turning_close(a, b):
+        try:
+            return bool(np.isclose(float(a), float(b), rtol=PEAK_TURNING_RTOL, atol=PEAK_TURNING_ATOL_DEG))
+        except ValueError:
+            return a == b
+
+    def agree(a, b):
+        return (a["orbit_class"] == b["orbit_class"] and str(a["tumbles"]) == str(b["tumbles"])
+                and turning_close(a.get("peak_turning_deg", ""), b.get("peak_turning_deg", "")))
+
+    return bool(by_case) and all(len(v) > 1 and all(agree(v[0], r) for r in v[1:]) for v in by_case.values())
+
+
+@dataclass
+class Study:
+    """A sweep folder read for the report: its rows, the finished ones, their series, which
+    filaments the report shows and how it names them (one, "F1 = F2", where they are images
+    of each other), and the isolation sweep's finished rows and series (``--alone``)."""
+
+    sweep_dir: Path
+    rows: list[dict]
+    finished: list[dict]
+    archive: dict
+    filaments: list[str]
+    symmetric: bool
+    shown: list[str]
+    name: dict
+    alone_dir: Path | None = None
+    alone_rows: list[dict] | None = None
+    alone_archive: dict | None = None
+
+    @property
+    def n_cases(self) -> int:
+        return len({r["case_id"] for r in self.rows})
+
+    @property
+    def n_finished(self) -> int:
+        return len({r["case_id"] for r in self.finished})
+
+
+def read_study(sweep_dir: Path, alone: Path | None = None, progress=lambda msg: None) -> Study:
+    """The sweep folder (and the isolation sweep's, checked first: a wrong folder is said before
+    anything is drawn)."""
+    rows = read_rows(sweep_dir)
+    alone_rows = [r for r in read_rows(Path(alone)) if r["status"] == "finished"] if alone is not None else None
+    if alone is not None:
+        check_same_tier(sweep_dir, Path(alone))
+    finished = [r for r in rows if r["status"] == "finished"]
+    progress(f"{sweep_dir}: reading dataset.csv and series.h5")
+    archive = read_sweep_archive(sweep_dir, finished)
+    fils = sorted({r["filament"] for r in finished})
+    symmetric = identical_filaments(finished)
+    shown = fils[:1] if symmetric else fils
+    name = {f: (" = ".join(fils) if symmetric else f) for f in shown}
+    alone_archive = read_sweep_archive(Path(alone), alone_rows) if alone is not None else None
+    return Study(sweep_dir, rows, finished, archive, fils, symmetric, shown, name,
+                 None if alone is None else Path(alone), alone_rows, alone_archive)
+
+
+def neighbour_pairs(finished: list[dict], archive: dict, alone: list[dict], alone_archive: dict,
+                    filament: str = "F1") -> list[dict]:
+    """Per (L, G, Kb) in both sweeps: ``filament`` beside its neighbour against the same filament
+    alone (the isolation sweep's F1): classes, tumbles, first tumble time, peak turning, buckling time."""
+    alone_by = {(r["L"], r["G"], r["Kb"]): r for r in alone if r["filament"] == "F1" and r["status"] == "finished"}
+    out = []
+    for r in finished:
+        if r["filament"] != filament:
+            continue
+        key = next((k for k in alone_by if np.allclose(k, (r["L"], r["G"], r["Kb"]))), None)
+        if key is None:
+            continue
+        a = alone_by[key]
+        item = {"L": r["L"], "G": r["G"], "Kb": r["Kb"], "phi": r["phi"],
+                "class_pair": r["orbit_class"], "class_alone": a["orbit_class"],
+                "tumbles_pair": str(r["tumbles"]), "tumbles_alone": str(a["tumbles"]),
+                "peak_pair": number(r.get("peak_turning_deg")), "peak_alone": number(a.get("peak_turning_deg"))}
+        for side, entry, name in (("pair", archive.get(r["case_id"]), filament),
+                                  ("alone", alone_archive.get(a["case_id"]), "F1")):
+            first = buckle = float("nan")
+            if entry is not None:
+                t, series, analysis = entry
+                j = next((i for i, f in enumerate(analysis["filaments"]) if f["name"] == name), 0)
+                times = analysis["filaments"][j]["tumbles"]["times"]
+                first = float(times[0]) if times else float("nan")
+                buckle = buckling_time(t, series[j]["total_turning_deg"])
+            item[f"first_tumble_{side}"], item[f"buckling_{side}"] = first, buckle
+        out.append(item)
+    return out
+
+
+def number(text) -> float:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def rounded(value) -> float:
+    return round(float(value), 9)

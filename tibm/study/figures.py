@@ -1,0 +1,81 @@
+"""The study's figures: parameter maps (classes, the neighbour's effect) and the combined
+figures of picked cases (:func:`tibm.analysis.figures.combined_figures`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+
+from ..analysis.orbits import CLASSES  # noqa: E402
+from .data import case_id  # noqa: E402
+
+CLASS_COLOURS = ("#4c72b0", "#55a868", "#dd8452", "#c44e52", "#8172b3")  # rigid ... complex
+
+
+NEIGHBOUR_COLOURS = ("#d9d9d9", "#f2b447", "#c44e52")  # same orbit, tumbles changed, class changed
+
+
+def parameter_map(codes: dict[tuple, int], colours, labels, title: str, path: Path) -> Path:
+    """A map over Kb (columns) and (G, L) (rows, G = 8 at the bottom) of ``codes`` ((L, G, Kb) ->
+    an index into ``colours`` and ``labels``), as the paper's Figs. 3-4 are laid out."""
+    Ls, Gs, Kbs = (sorted({k[j] for k in codes}) for j in range(3))
+    grid = np.full((len(Gs) * len(Ls), len(Kbs)), np.nan)
+    for (L, G, Kb), code in codes.items():
+        grid[Gs.index(G) * len(Ls) + Ls.index(L), Kbs.index(Kb)] = code
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    ax.imshow(grid, origin="lower", cmap=ListedColormap(colours), vmin=-0.5, vmax=len(colours) - 0.5, aspect="auto")
+    ax.set_xticks(range(len(Kbs)))
+    ax.set_xticklabels([f"{k:g}" for k in Kbs], rotation=60, fontsize=7)
+    ax.set_yticks(range(len(Gs) * len(Ls)))
+    ax.set_yticklabels([f"G={g:g}, L={L:g}" for g in Gs for L in Ls], fontsize=7)
+    for j in range(1, len(Gs)):
+        ax.axhline(j * len(Ls) - 0.5, color="white", linewidth=2)
+    ax.set_xlabel("Kb")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in colours]
+    ax.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def class_maps(rows: list[dict], out: Path, names: dict | None = None) -> list[Path]:
+    """Figs. 3-4: per filament, the class over Kb and (G, L) (:func:`parameter_map`); ``names``:
+    how the title names each filament (e.g. "F1 = F2")."""
+    paths = []
+    for fil in sorted({r["filament"] for r in rows}):
+        codes = {(r["L"], r["G"], r["Kb"]): CLASSES.index(r["orbit_class"]) for r in rows
+                 if r["filament"] == fil and r["orbit_class"] in CLASSES}
+        paths.append(parameter_map(codes, CLASS_COLOURS, CLASSES, f"orbit class of {(names or {}).get(fil, fil)}",
+                                   out / f"class_map_{fil}.png"))
+    return paths
+
+
+def neighbour_map(pairs: list[dict], path: Path, name: str) -> Path:
+    """Where the neighbour changes the orbit (:func:`parameter_map`): the same orbit, a changed
+    tumble count, or a changed class."""
+    codes = {(p["L"], p["G"], p["Kb"]): 2 if p["class_pair"] != p["class_alone"]
+             else 1 if p["tumbles_pair"] != p["tumbles_alone"] else 0 for p in pairs}
+    return parameter_map(codes, NEIGHBOUR_COLOURS, ("same class and tumbles", "tumble count changed", "class changed"),
+                         f"{name} beside its neighbour, against alone", path)
+
+
+def figure_set(archive: dict, rows, picks: list[tuple[float, float, float]], out: Path) -> tuple[list, list]:
+    """combined figures for the cases (L, G, Kb) in the archive; returns (written, missing)."""
+    from ..analysis.figures import combined_figures
+
+    runs, missing = [], []
+    for L, G, Kb in picks:
+        cid = case_id(rows, L, G, Kb)
+        if cid is None or cid not in archive:
+            missing.append((L, G, Kb))
+            continue
+        runs.append(archive[cid])
+    return (combined_figures(runs, out) if runs else []), missing

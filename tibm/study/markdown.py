@@ -1,0 +1,295 @@
+"""The study's markdown: each section of report.md as text, from the data, statistics and the
+figures already drawn (paths in, text out)."""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import dataset
+from ..analysis.orbits import CLASSES
+from .data import number, rounded
+from .statistics import (BUCKLED, LINEAR_PHI_C, LINEAR_PHI_S, PAPER_FIG2, PAPER_ROTATIONS, PAPER_SPAN, block_test,
+                         differs, jeffery_aspect_ratio)
+
+
+def md_image(path: Path, base: Path, alt: str) -> str:
+    return f"![{alt}]({path.relative_to(base).as_posix()})\n"
+
+
+def plural(n: int, word: str) -> str:
+    return f"{n} {word}" + ("" if n == 1 else "s")
+
+
+def cases(keys) -> str:
+    """(L, G, Kb) triples as "(0.1, 16, 1), (0.1, 32, 1)"."""
+    return ", ".join(f"({a:g}, {b:g}, {c:g})" for a, b, c in keys)
+
+
+def fmt_r(r: float) -> str:
+    return "none (faster than any Jeffery orbit)" if np.isnan(r) else f"{r:.2f}"
+
+
+def against_paper_best(accuracy: float, low: float, high: float, best: float = 0.889) -> str:
+    """Our accuracy with its interval against the paper's best KNN accuracy (on its own data)."""
+    where = ("above" if low > best else "below" if high < best else
+             "not clearly above" if accuracy > best else "not clearly below" if accuracy < best else "level with")
+    return f"{where} the paper's best ({best:.3f}, on the paper's data) once its interval is counted"
+
+
+def median_shift(values) -> str:
+    v = [x for x in values if np.isfinite(x)]
+    return f"{np.median(v):+.3g} ({len(v)})" if v else "-"
+
+
+def neighbour_section(pairs: list[dict], map_path: Path | None, out: Path, name: str, alone_dir: Path) -> str:
+    """The report's section on what the neighbour changes, every number computed from ``pairs``
+    (:func:`tibm.study.data.neighbour_pairs`); ``map_path``: the neighbour map drawn from them."""
+    md = [f"\n## The neighbour's effect ({name} against the same filament alone)\n\n",
+          f"The isolation baseline `{Path(alone_dir).as_posix()}` runs each (L, G, Kb) case with one filament alone "
+          f"in the same channel, at F1's place, on the same grid and time step. Matched cases: {len(pairs)}.\n\n"]
+    if not pairs:
+        return "".join(md) + "No case of this sweep is in the isolation sweep.\n"
+    md.append(md_image(map_path, out, "neighbour map"))
+    md.append(_neighbour_changes(pairs))
+    table, blocks = _neighbour_blocks(pairs)
+    md.append(table)
+    md.append(_neighbour_classes(pairs))
+    md.append(_neighbour_by_length_and_claim(pairs, blocks))
+    return "".join(md)
+
+
+def _neighbour_changes(pairs: list[dict]) -> str:
+    """How often the neighbour changes the class and the tumble count, and of which kind."""
+    from ..ml.evaluate import wilson_interval
+
+    n = len(pairs)
+    changed = [p for p in pairs if p["class_pair"] != p["class_alone"]]
+    tumbles = [p for p in pairs if p["tumbles_pair"] != p["tumbles_alone"]]
+    lo, hi = wilson_interval(len(changed), n)
+    md = [f"\nThe neighbour changes the orbit class in {len(changed)} of {plural(n, 'case')} "
+          f"({100 * len(changed) / n:.0f} %, 95 % Wilson interval [{100 * lo:.0f}, {100 * hi:.0f}] %) and the "
+          f"tumble count in {len(tumbles)}."]
+    # a complex orbit's tumble count is the measure most sensitive to the initial data: a 1e-4 deg
+    # nudge of the initial angles moves some by one or two (docs/validation.md, "Accuracy of the
+    # sweep tiers"), so changes of that kind are counted apart from the others
+    by_one = [p for p in tumbles if p["class_pair"] == p["class_alone"] == "complex"
+              and abs(number(p["tumbles_pair"]) - number(p["tumbles_alone"])) == 1]
+    if tumbles:
+        per_G = ", ".join(f"G = {G:g}: {sum(p['G'] == G for p in by_one)}" for G in sorted({p["G"] for p in by_one}))
+        md.append(f" Of the tumble-count changes, {len(by_one)} {'is' if len(by_one) == 1 else 'are'} by one tumble "
+                  f"in an orbit complex both beside its neighbour and alone{f' ({per_G})' if by_one else ''}, the "
+                  "kind of change a nudge of the initial angles far below the discretisation error can also make; "
+                  f"{len(tumbles) - len(by_one)} {'is' if len(tumbles) - len(by_one) == 1 else 'are'} of another kind.")
+    return "".join(md)
+
+
+def _neighbour_blocks(pairs: list[dict]) -> tuple[str, dict]:
+    """The table by (G, L) block, and each block's (class changes, cases)."""
+    md = ["\n\n| G | L | cases | class changed | tumbles changed | median shift of the first tumble | "
+          "median shift of the buckling time | median change of the peak turning (deg) |\n"
+          "|---|---|---|---|---|---|---|---|\n"]
+    blocks = {}
+    for G in sorted({p["G"] for p in pairs}):
+        for L in sorted({p["L"] for p in pairs}):
+            sub = [p for p in pairs if p["G"] == G and p["L"] == L]
+            if not sub:
+                continue
+            k = sum(p["class_pair"] != p["class_alone"] for p in sub)
+            blocks[(G, L)] = (k, len(sub))
+            md.append(f"| {G:g} | {L:g} | {len(sub)} | {k} | {sum(p['tumbles_pair'] != p['tumbles_alone'] for p in sub)} | "
+                      f"{median_shift(p['first_tumble_pair'] - p['first_tumble_alone'] for p in sub)} | "
+                      f"{median_shift(p['buckling_pair'] - p['buckling_alone'] for p in sub)} | "
+                      f"{median_shift(p['peak_pair'] - p['peak_alone'] for p in sub)} |\n")
+    md.append("\nShifts are paired less alone (time in the flow's units), with the number of cases in which both "
+              "runs have the event in brackets; a negative shift: the neighbour brings it earlier.\n")
+    return "".join(md), blocks
+
+
+def _neighbour_classes(pairs: list[dict]) -> str:
+    """The classes beside the neighbour and alone, and the cases whose class it changes."""
+    changed = [p for p in pairs if p["class_pair"] != p["class_alone"]]
+    if not changed:
+        return ""
+    return ("\nClasses beside the neighbour / alone: " + ", ".join(
+        f"{c} {sum(p['class_pair'] == c for p in pairs)} / {sum(p['class_alone'] == c for p in pairs)}"
+        for c in CLASSES) + ". The changes, alone to beside the neighbour: " + ", ".join(
+        f"{a} to {b} {k}" for (a, b), k in Counter((p["class_alone"], p["class_pair"]) for p in changed)
+        .most_common()) + ".\n"
+        "\nCases whose class the neighbour changes (paired / alone): "
+        + "; ".join(f"L = {p['L']:g}, G = {p['G']:g}, Kb = {p['Kb']:g}: {p['class_pair']} / {p['class_alone']}"
+                    for p in changed) + ".\n")
+
+
+def _share(k: int, m: int) -> str:
+    """k of m with the share and its 95 % Wilson interval."""
+    from ..ml.evaluate import wilson_interval
+
+    lo, hi = wilson_interval(k, m)
+    return f"{k} of {m} ({100 * k / m:.0f} % [{100 * lo:.0f}, {100 * hi:.0f}])"
+
+
+def _neighbour_by_length_and_claim(pairs: list[dict], blocks: dict) -> str:
+    """The class changes by length, and the paper's claim about the L ~ 0.2, G ~ 32 block tested."""
+    md = []
+    n, changed = len(pairs), sum(p["class_pair"] != p["class_alone"] for p in pairs)
+    lengths = sorted({p["L"] for p in pairs})
+    if len(lengths) > 1:
+        md.append("\nBy length, the class changes in " + "; ".join(
+            f"{_share(sum(p['class_pair'] != p['class_alone'] for p in pairs if p['L'] == L), sum(p['L'] == L for p in pairs))} "
+            f"at L = {L:g}" for L in lengths) + " (95 % Wilson intervals).\n")
+    claim = next((v for k, v in blocks.items() if np.allclose(k, (32, 0.2))), None)
+    if claim:
+        k, m = claim
+        rest_k, rest_m = changed - k, n - m
+        md.append(f"\nThe paper concludes that F1 \"significantly impacts\" F2 at L ~ 0.2, G ~ 32. Here the neighbour "
+                  f"changes the class in {k} of {plural(m, 'case')} of that block and in {rest_k} of {rest_m} elsewhere"
+                  + (f" ({100 * k / m:.0f} % against {100 * rest_k / rest_m:.0f} %)" if rest_m else "") + ".")
+        if rest_m:
+            p_value = block_test(k, m, rest_k, rest_m)
+            verdict = ("the block does not stand out" if p_value >= 0.05 else
+                       f"the block stands out, with {'more' if k / m > rest_k / rest_m else 'fewer'} changes")
+            md.append(f" With intervals: {_share(k, m)} in the block, {_share(rest_k, rest_m)} elsewhere; "
+                      f"Fisher's exact test p = {p_value:.2g}: {verdict}.")
+        md.append("\n")
+    return "".join(md)
+
+
+def arrangement_section(finished: list[dict], archive: dict) -> str:
+    """F1 against F2 in each arrangement (the values of the arrangement columns that vary in the
+    sweep, as F1's rows give them): the cases where their classes or tumble counts differ, and
+    the least gap between them (near contacts flagged)."""
+    from ..ml.evaluate import wilson_interval
+
+    by_case: dict[str, dict] = {}
+    for r in finished:
+        by_case.setdefault(r["case_id"], {})[r["filament"]] = r
+    cases = [v for v in by_case.values() if "F1" in v and "F2" in v and v["F1"].get("D") not in (None, "")]
+    if not cases:
+        return "\n## F1 against F2, by arrangement\n\nNo finished two-filament case.\n"
+    def same_as_own(c):  # L_other equal to L in every case (equal filaments) says nothing
+        own = {"L_other": "L", "Kb_other": "Kb"}.get(c)
+        return own is not None and all(np.isclose(float(v["F1"][c]), float(v["F1"][own])) for v in cases)
+
+    cols = [c for c in dataset.ARRANGEMENT_COLUMNS if len({rounded(v["F1"][c]) for v in cases}) > 1 and not same_as_own(c)]
+    cols = cols or ["D"]
+    md = ["\n## F1 against F2, by arrangement\n\n",
+          "Arrangement columns as F1's rows give them (D and offset: F2's midpoint less F1's at t = 0, along and "
+          "across the flow; `_other`: F2's value). F1 and F2 differ where their classes or tumble counts do; the "
+          "least gap is over the run, in grid cells (a near contact: under 2 cells, where the two filaments' "
+          "delta stencils overlap).\n\n",
+          "| " + " | ".join(cols) + " | cases | class differs | tumbles differ | near contacts | median least gap (cells) |\n"
+          "|" + "---|" * (len(cols) + 5) + "\n"]
+    groups: dict[tuple, list] = {}
+    for v in cases:
+        groups.setdefault(tuple(rounded(v["F1"][c]) for c in cols), []).append(v)
+    for key, sub in sorted(groups.items()):
+        pairs = [archive.get(v["F1"]["case_id"], (None, None, {}))[2].get("pair") for v in sub]
+        gaps = [p["min_gap_cells"] for p in pairs if p]
+        near = sum(1 for p in pairs if p and p["near_contact"])
+        md.append("| " + " | ".join(f"{k:g}" for k in key) + f" | {len(sub)} | "
+                  f"{sum(v['F1']['orbit_class'] != v['F2']['orbit_class'] for v in sub)} | "
+                  f"{sum(str(v['F1']['tumbles']) != str(v['F2']['tumbles']) for v in sub)} | "
+                  + (f"{near} | {np.median(gaps):.3g} |\n" if gaps else "- | - |\n"))
+    for j, c in enumerate(cols):
+        md.append(f"\nBy {c} alone (the share of cases whose F1 and F2 differ in class or tumble count, with its 95 % "
+                  f"Wilson interval):\n\n| {c} | cases | differ | share |\n|---|---|---|---|\n")
+        for value in sorted({k[j] for k in groups}):
+            sub = [v for k, g in groups.items() if k[j] == value for v in g]
+            k = sum(differs(v) for v in sub)
+            lo, hi = wilson_interval(k, len(sub))
+            md.append(f"| {value:g} | {len(sub)} | {k} | {100 * k / len(sub):.0f} % [{100 * lo:.0f}, {100 * hi:.0f}] |\n")
+    differ = [v for v in cases if differs(v)]
+    if differ:
+        md.append("\nCases where F1 and F2 differ (class and tumbles, F1 / F2): "
+                  + "; ".join(f"L = {v['F1']['L']:g}, G = {v['F1']['G']:g}, Kb = {v['F1']['Kb']:g}, "
+                              + ", ".join(f"{c} = {rounded(v['F1'][c]):g}" for c in cols)
+                              + f": {v['F1']['orbit_class']} {v['F1']['tumbles']} / {v['F2']['orbit_class']} "
+                              f"{v['F2']['tumbles']}" for v in differ) + ".\n")
+    return "".join(md)
+
+
+def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name: dict) -> str:
+    """The paper's tumbling counts, buckling onset and class map against ours (markdown)."""
+    f0 = shown[0]
+    rows = {(r["L"], r["G"], r["Kb"]): r for r in finished if r["filament"] == f0}
+    md = ["\n## Against the paper\n\n",
+          f"Tumbling ({name[f0]}; Figs. 9-12). The paper counts rotations over t = {PAPER_SPAN:g} without saying "
+          "whether a rotation is a half turn (the filament's direction reversed, our tumble) or a full one. A rigid "
+          "rod's Jeffery orbit makes a half turn every pi (r_e + 1/r_e) / G; the last two columns give the aspect "
+          "ratio r_e a Jeffery orbit needs to make the paper's count either way, beside the r_e fitted to our run "
+          "(near-rigid classes only).\n\n",
+          f"| L | G | Kb | our class | our tumbles by t = {PAPER_SPAN:g} | over the run | our fitted r_e | paper's count "
+          "| r_e for the paper's count as half turns | as full turns |\n|---|---|---|---|---|---|---|---|---|---|\n"]
+    for (L, G, Kb), n in PAPER_ROTATIONS.items():
+        r = next((v for k, v in rows.items() if np.allclose(k, (L, G, Kb))), None)
+        if r is None:
+            md.append(f"| {L:g} | {G:g} | {Kb:g} | no finished case | | | | {n} | "
+                      f"{fmt_r(jeffery_aspect_ratio(G, n, PAPER_SPAN))} | {fmt_r(jeffery_aspect_ratio(G, 2 * n, PAPER_SPAN))} |\n")
+            continue
+        entry = archive.get(r["case_id"])
+        a = next((f for f in entry[2]["filaments"] if f["name"] == f0), None) if entry else None
+        by_span = sum(1 for t in a["tumbles"]["times"] if t <= PAPER_SPAN) if a else "not archived"
+        fit = f"{a['jeffery']['aspect_ratio']:.2f}" if a and a.get("jeffery") else "-"
+        md.append(f"| {L:g} | {G:g} | {Kb:g} | {r['orbit_class']} | {by_span} | {r['tumbles']} | {fit} | {n} | "
+                  f"{fmt_r(jeffery_aspect_ratio(G, n, PAPER_SPAN))} | {fmt_r(jeffery_aspect_ratio(G, 2 * n, PAPER_SPAN))} |\n")
+
+    md.append("\nBuckling onset: per (G, L), the largest phi = mu G L^3 / Kb whose filament stays unbuckled (rigid or "
+              "springy) and the smallest that buckles (c-shape, s-shape or complex). For comparison: the paper's "
+              "Fig. 2 cases, " + "; ".join(f"L = {L:g}, G = {G:g}, Kb = {Kb:g} (phi = {10 * G * L**3 / Kb:.3g}): {c}"
+                                           for (L, G, Kb), c in PAPER_FIG2.items())
+              + f"; and a linear estimate, the first shape mode of a straight line held at -45 deg in unbounded 2-D "
+              f"Stokes shear unstable above phi = {LINEAR_PHI_C:g} (C) and {LINEAR_PHI_S:g} (S).\n\n"
+              "| G | L | unbuckled up to phi | buckled from phi | buckled cases (of the Kb values) |\n|---|---|---|---|---|\n")
+    Gs, Ls = sorted({k[1] for k in rows}), sorted({k[0] for k in rows})
+    for G in Gs:
+        for L in Ls:
+            sub = [v for k, v in rows.items() if k[1] == G and k[0] == L]
+            flat = [v["phi"] for v in sub if v["orbit_class"] not in BUCKLED]
+            bent = [v["phi"] for v in sub if v["orbit_class"] in BUCKLED]
+            md.append(f"| {G:g} | {L:g} | {max(flat):.3g} | " if flat else f"| {G:g} | {L:g} | - | ")
+            md.append(f"{min(bent):.3g} | {len(bent)} of {len(sub)} |\n" if bent else f"- | 0 of {len(sub)} |\n")
+
+    md.append("\nClass map by the paper's sub-groups (its Figs. 3-4 are read in nine blocks of shear rate and length; "
+              "its text: the low-shear, short block is dominated by rigid orbits and the high-shear, long block by "
+              "complex ones). Ours, the classes of each block over its Kb values:\n\n"
+              "| G | L | " + " | ".join(CLASSES) + " | most common |\n|---|---|" + "---|" * (len(CLASSES) + 1) + "\n")
+    for G in Gs:
+        for L in Ls:
+            sub = [v["orbit_class"] for k, v in rows.items() if k[1] == G and k[0] == L]
+            counts = [sub.count(c) for c in CLASSES]
+            md.append(f"| {G:g} | {L:g} | " + " | ".join(str(c) for c in counts)
+                      + f" | {CLASSES[int(np.argmax(counts))]} |\n")
+    return "".join(md)
+
+
+def discussion(res: dict, name: dict, finished: list[dict], shown: list[str]) -> str:
+    lines = ["\n## Discussion\n\n"]
+    for f in sorted(res["saved_models"]):
+        knn = res["paper_protocol"][f]["rows"]["KNN"]
+        honest = [r for r in res["honest"] if r["filament"] == f]
+        sel = res["selected"][f]
+        raw_knn = next(r for r in honest if r["model"] == "KNN" and r["features"] == "raw")
+        top_choice = next(iter(sel["chosen"]))
+        lines.append(
+            f"* {name[f]}: the paper's protocol gives KNN ({knn['chosen']}) accuracy {knn['accuracy']:.3f} "
+            f"[{knn['accuracy_low']:.2f}, {knn['accuracy_high']:.2f}] and ROC area {knn['roc_area']:.3f} (paper, "
+            f"KNN on F2: 0.889 and 0.929). With k chosen inside the training folds KNN on the same inputs reaches "
+            f"{raw_knn['accuracy']:.3f} [{raw_knn['accuracy_low']:.2f}, {raw_knn['accuracy_high']:.2f}]. Choosing the "
+            f"model and inputs inside each training fold as well gives {sel['accuracy']:.3f} "
+            f"[{sel['accuracy_low']:.2f}, {sel['accuracy_high']:.2f}] (most often chosen: {top_choice}), "
+            + against_paper_best(sel["accuracy"], sel["accuracy_low"], sel["accuracy_high"]) + ".\n")
+        best = {kind: max((r["accuracy"] for r in honest if r["features"] == kind), default=float("nan"))
+                for kind in ("raw", "logphi", "raw+logphi")}
+        lines.append(f"* {name[f]}, best single configuration by inputs (optimistic, picked on the same folds): "
+                     f"raw (L, Kb, G) {best['raw']:.3f}, log phi alone {best['logphi']:.3f}, both {best['raw+logphi']:.3f}.\n")
+    for f in shown:
+        counts = [int(r["tumbles"]) for r in finished if r["filament"] == f and str(r["tumbles"]).isdigit()]
+        if counts:
+            values, n = np.unique(counts, return_counts=True)
+            lines.append(f"* Tumbles (half turns) of {name[f]} over the run: "
+                         + ", ".join(f"{plural(int(v), 'tumble')} in {plural(int(c), 'case')}" for v, c in zip(values, n))
+                         + ". The paper counts up to 4-6 rotations over t = 2 for L = 0.1 at G = 32.\n")
+    return "".join(lines)
