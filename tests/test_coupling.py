@@ -215,3 +215,42 @@ def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_di
     # reaches the wall rows (the Gaussian's, kept its wider reach away, does not)
     if kernel == "peskin4" and where in ("channel", "near the wall"):
         assert asymmetry > 0.03 if where == "near the wall" else asymmetry < 1e-5
+
+
+def test_a_scheme_registered_as_one_class_is_chosen_by_name_and_steps(scenes_dir):
+    """The contract: a class registered under a name is what ``ib.coupling: <name>`` builds, and
+    it steps through the stepper's public stage parts alone (here: explicit forces, spelled out
+    again; it must move the points exactly as the shipped explicit scheme does)."""
+    import numpy as np
+
+    from tibm import coupling
+
+    @coupling.register
+    class Spelled(coupling.CouplingScheme):
+        name, order = "explicit-spelled-out", 2
+
+        def __init__(self, ib, stepper):
+            self.U, self.X_half = np.empty_like(stepper.X), np.empty_like(stepper.X)
+
+        def step(self, s, dt):
+            s.stage_one(dt)
+            s.interpolate(s.X, self.U)
+            np.multiply(self.U, 0.5 * dt, out=self.X_half)
+            self.X_half += s.X
+            s.stage_two(dt, self.X_half, self.U)
+            s.X += dt * self.U
+
+    try:
+        sets = ["domain.nx=64", "domain.ny=16", "time.dt=2e-5"]
+        ours = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [*sets, "ib.coupling=explicit-spelled-out"]))
+        shipped = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [*sets, "ib.coupling=explicit"]))
+        assert isinstance(ours.coupling, Spelled)
+        start = ours.X.copy()
+        for _ in range(5):
+            ours.step(2e-5)
+            shipped.step(2e-5)
+        assert np.array_equal(ours.X, shipped.X) and np.max(np.abs(ours.X - start)) > 0
+        assert ours.coupling.diagnostics() == {"scheme": "explicit-spelled-out", "fluid_solves_per_step": 2.0}
+        assert ours.coupling.state() == {}
+    finally:
+        del coupling.SCHEMES["explicit-spelled-out"]

@@ -117,7 +117,9 @@ def test_registries_and_the_scene_choices_agree():
     from tibm.config import IB
     from tibm.ib import delta, support
 
-    assert set(coupling.SCHEMES) == set(get_args(IB.model_fields["coupling"].annotation))
+    assert list(coupling.SCHEMES)[0] == IB().coupling == "implicit"
+    for name in coupling.SCHEMES:
+        assert IB(coupling=name).coupling == name
     assert set(get_args(IB.model_fields["delta"].annotation)) == {*support.GRID_TIED, "gaussian"} == {*delta.DELTA_KERNELS, "gaussian"}
     for name, scheme in coupling.SCHEMES.items():
         assert scheme.name == name and issubclass(scheme, coupling.CouplingScheme) and scheme.order > 0
@@ -128,5 +130,5 @@ def test_an_unknown_coupling_lists_the_registered_ones():
 
     from tibm import coupling
 
-    with pytest.raises(ValueError, match="ib.coupling: got 'nope'; allowed are damped, explicit, implicit"):
+    with pytest.raises(ValueError, match="ib.coupling: got 'nope'; allowed are implicit, damped, explicit"):
         coupling.build(SimpleNamespace(ib=SimpleNamespace(coupling="nope")), None)

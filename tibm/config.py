@@ -21,6 +21,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from .coupling import SCHEMES
 from .grid import Grid
 from .ib.support import MIN_SIGMA_CELLS, WIDTH_PER_SIGMA, Kernel
 
@@ -163,11 +164,19 @@ class IB(_Section):
                           f"sigma is width / {WIDTH_PER_SIGMA:g} and the grid must resolve it "
                           f"(h <= {MIN_SIGMA_CELLS:g} sigma)"
     )
-    coupling: Literal["implicit", "damped", "explicit"] = Field(
+    coupling: str = Field(
         "implicit",
-        description="time stepping of the points (tibm.coupling): implicit (implicit midpoint, fluid "
-                    "inside the solve; order 2), damped (linearly implicit; order 0.3-0.8) or explicit forces",
+        description="time stepping of the points, a scheme of tibm.coupling.SCHEMES: implicit (implicit "
+                    "midpoint, fluid inside the solve; order 2), damped (linearly implicit; order 0.3-0.8) or "
+                    "explicit forces",
     )
+    @field_validator("coupling")
+    @classmethod
+    def _registered_coupling(cls, value: str) -> str:
+        if value not in SCHEMES:
+            raise ValueError(f"ib.coupling: got {value!r}; allowed are {', '.join(SCHEMES)}")
+        return value
+
     mobility_factor: float = Field(
         1.0, gt=0, description="damped: c = factor x the measured local one-step mobility"
     )

@@ -16,8 +16,12 @@ a :class:`CouplingScheme` subclass in its own module of this package, decorated 
 * carries ``order``, its order in time measured on the coupled two-filament problem, which
   tests/test_coupling.py asserts.
 
+The registry is what ``ib.coupling`` accepts (:mod:`tibm.config` reads it). So that the
+scene's schema needs no compiler, a scheme module imports its Taichi parts (:mod:`tibm.ib`)
+inside the methods that take a step, not at the top.
+
 Adding a scheme: a module here with the class, its import in ``tibm/coupling/__init__.py``,
-its name in the config's ``ib.coupling`` choices, and an order test.
+and an order test (tests/test_coupling.py).
 """
 
 from __future__ import annotations
@@ -69,5 +73,5 @@ def build(scene, stepper) -> CouplingScheme:
     """The coupling scheme the scene names (``ib.coupling``), sized for ``stepper``."""
     name = scene.ib.coupling
     if name not in SCHEMES:
-        raise ValueError(f"ib.coupling: got {name!r}; allowed are {', '.join(sorted(SCHEMES))}")
+        raise ValueError(f"ib.coupling: got {name!r}; allowed are {', '.join(SCHEMES)}")
     return SCHEMES[name](scene.ib, stepper)

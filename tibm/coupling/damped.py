@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..ib import implicit
 from .base import CouplingScheme, register
 
 
@@ -29,6 +28,8 @@ class Damped(CouplingScheme):
 
     def step(self, s, dt: float) -> None:
         if self._update is None or self._dt != dt:
+            from ..ib import implicit  # Taichi: imported when a step is taken (see tibm.coupling.base)
+
             self._update = implicit.ImplicitUpdate(s.layout, self.mobility_factor * s.local_mobility(dt))
             self._dt = dt
         s.stage_one(dt)
@@ -45,5 +46,7 @@ class Damped(CouplingScheme):
 
     def restore(self, s, state: dict) -> None:
         if "c" in state:
+            from ..ib import implicit
+
             self._dt = float(state["dt"])
             self._update = implicit.ImplicitUpdate(s.layout, float(state["c"]))

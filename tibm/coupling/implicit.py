@@ -34,7 +34,6 @@ import numpy as np
 import scipy.linalg
 import threadpoolctl
 
-from ..ib import implicit
 from .base import CouplingNotConverged, CouplingScheme, register
 
 
@@ -100,7 +99,7 @@ class ImplicitMidpoint(CouplingScheme):
     def restore(self, s, state: dict) -> None:
         if not state:
             return
-        self._stiffness = implicit.ImplicitUpdate(s.layout, 1.0, full_geometric=True)
+        self._stiffness = _stiffness(s.layout)
         self._dt = float(state["dt"])
         self._T_local = np.array(state["T_local"])
         self._lu = (np.array(state["lu"]), np.array(state["piv"]))
@@ -181,7 +180,7 @@ class ImplicitMidpoint(CouplingScheme):
         if self._dt != dt:
             self._measure_mobility(s, dt)
             if self._stiffness is None:
-                self._stiffness = implicit.ImplicitUpdate(s.layout, 1.0, full_geometric=True)
+                self._stiffness = _stiffness(s.layout)
             if self._last_dX is not None:
                 self._last_dX *= dt / self._dt
                 self._prev_dX = None
@@ -365,8 +364,18 @@ def _rotate(Q: np.ndarray, T: np.ndarray, inverse: bool = False) -> np.ndarray:
     return out.reshape(2 * n, 2 * n)
 
 
+def _stiffness(layout):
+    """The filaments' tangent stiffness K, the compressive term included (Taichi: imported when a
+    step is taken, see tibm.coupling.base)."""
+    from ..ib import implicit
+
+    return implicit.ImplicitUpdate(layout, 1.0, full_geometric=True)
+
+
 def _times_banded(T: np.ndarray, K: np.ndarray) -> np.ndarray:
     """T @ K for K with half-bandwidth implicit.BAND (column c of the product mixes 2 BAND + 1 columns of T)."""
+    from ..ib import implicit
+
     m = K.shape[0]
     out = np.zeros_like(T)
     for d in range(-implicit.BAND, implicit.BAND + 1):
