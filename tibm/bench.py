@@ -64,7 +64,7 @@ from typing import Callable
 
 import numpy as np
 
-from .analysis.dataset import ARRANGEMENT_COLUMNS, read_rows
+from .analysis.dataset import ARRANGEMENT_COLUMNS, DATASET_FILE, read_rows
 from .ib.support import WIDTH_PER_SIGMA, Kernel
 
 GRIDS = ((256, 64), (512, 128), (1024, 256))
@@ -549,44 +549,38 @@ def bench_render(arch, out: Path) -> list[dict]:
 # scenes/paper_sweep.yaml, check_sweep.yaml and isolation_sweep.yaml; cases are matched by
 # (L, G, Kb), so a check case the paper sweep has run at the same tier is read from there
 # (check_sweep.yaml's cases are the paper sweep's, on the same tiers)
+# The comparisons of the agreement section, by sweep folder under SWEEP_ROOT (the committed
+# sweeps): (label, the fast settings' folders, the finer settings' folders[, the filaments])
+SWEEP_ROOT = Path("renders/sweep")
 AGREEMENT = (
-    ("quick tier: dt = 2e-4 against dt / 4 (256x64)",
-     ("renders/sweep/check-quick/dataset.csv", "renders/sweep/paper-quick/dataset.csv"),
-     ("renders/sweep/check-quick_ref/dataset.csv",)),
+    ("quick tier: dt = 2e-4 against dt / 4 (256x64)", ("check-quick", "paper-quick"), ("check-quick_ref",)),
     ("quick tier: dt = 2e-4 against the same with both initial angles 1e-4 deg off (256x64)",
-     ("renders/sweep/check-quick/dataset.csv", "renders/sweep/paper-quick/dataset.csv"),
-     ("renders/sweep/check-quick_perturbed/dataset.csv",)),
-    ("the quick grid at dt = 4e-4 against dt / 4 (256x64)",
-     ("renders/sweep/check-quick_dt4e-4/dataset.csv",),
-     ("renders/sweep/check-quick_dt4e-4_ref/dataset.csv",)),
-    ("full tier: dt = 1e-4 against dt / 4 (512x128)",
-     ("renders/sweep/check-full/dataset.csv", "renders/sweep/paper-full/dataset.csv"),
-     ("renders/sweep/check-full_ref/dataset.csv",)),
-    ("quick tier against full tier", ("renders/sweep/paper-quick/dataset.csv",),
-     ("renders/sweep/paper-full/dataset.csv",)),
-    ("isolation sweep (one filament): quick tier against full tier",
-     ("renders/sweep/isolation-quick/dataset.csv",), ("renders/sweep/isolation-full/dataset.csv",)),
+     ("check-quick", "paper-quick"), ("check-quick_perturbed",)),
+    ("the quick grid at dt = 4e-4 against dt / 4 (256x64)", ("check-quick_dt4e-4",), ("check-quick_dt4e-4_ref",)),
+    ("full tier: dt = 1e-4 against dt / 4 (512x128)", ("check-full", "paper-full"), ("check-full_ref",)),
+    ("quick tier against full tier", ("paper-quick",), ("paper-full",)),
+    ("isolation sweep (one filament): quick tier against full tier", ("isolation-quick",), ("isolation-full",)),
     # in the arrangement and asymmetry sweeps F1 and F2 differ, so both are compared, matched by
     # their arrangement too (the pairs of scenes/offset_sweep.yaml, D = 0.3 and 0.6 with offsets
     # 0.02 and 0.05, are cases of scenes/arrangement_sweep.yaml)
     ("arrangement sweep, F1 and F2: the quick grid at dt = 4e-4 against 2e-4 (256x64)",
-     ("renders/sweep/arrangement-quick_dt4e-4/dataset.csv",), ("renders/sweep/arrangement-quick/dataset.csv",),
-     ("F1", "F2")),
+     ("arrangement-quick_dt4e-4",), ("arrangement-quick",), ("F1", "F2")),
     ("asymmetry sweep, F1 and F2: the quick grid at dt = 4e-4 against 2e-4 (256x64)",
-     ("renders/sweep/asymmetry-quick_dt4e-4/dataset.csv",), ("renders/sweep/asymmetry-quick/dataset.csv",),
-     ("F1", "F2")),
-    ("offset pairs, F1 and F2: quick tier against full tier", ("renders/sweep/arrangement-quick/dataset.csv",),
-     ("renders/sweep/offset-full/dataset.csv",), ("F1", "F2")),
+     ("asymmetry-quick_dt4e-4",), ("asymmetry-quick",), ("F1", "F2")),
+    ("offset pairs, F1 and F2: quick tier against full tier", ("arrangement-quick",), ("offset-full",), ("F1", "F2")),
 )
-# (label, the dataset before, the dataset after): what the converged step and the peskin4 kernel
+# (label, the folder before, the folder after): what the converged step and the peskin4 kernel
 # changed against the sweeps made with ib.coupling: damped and ib.delta: cosine4 (kept in the
 # *-damped folders)
 CHANGES = (
-    ("quick tier", "renders/sweep/paper-quick-damped/dataset.csv", "renders/sweep/paper-quick/dataset.csv"),
-    ("full tier", "renders/sweep/paper-full-damped/dataset.csv", "renders/sweep/paper-full/dataset.csv"),
+    ("quick tier", "paper-quick-damped", "paper-quick"),
+    ("full tier", "paper-full-damped", "paper-full"),
 )
 
 
+def _datasets(folders) -> tuple[Path, ...]:
+    """The dataset.csv of each sweep folder named (under SWEEP_ROOT)."""
+    return tuple(SWEEP_ROOT / name / DATASET_FILE for name in folders)
 
 
 def _finished_rows(paths, arrangement: bool = False) -> dict:
@@ -611,7 +605,7 @@ def _finished_rows(paths, arrangement: bool = False) -> dict:
     return out
 
 
-def bench_agreement(pairs=AGREEMENT) -> list[dict]:
+def bench_agreement(pairs) -> list[dict]:
     """Orbit class and tumble count of the fast settings against finer ones, case by case.
 
     A pair's optional fourth entry names the filaments compared (default F1 alone: in the paper's
@@ -660,7 +654,7 @@ def bench_agreement(pairs=AGREEMENT) -> list[dict]:
     return rows
 
 
-def bench_changes(pairs=CHANGES) -> list[dict]:
+def bench_changes(pairs) -> list[dict]:
     """Per tier, the cases (F1) whose class or tumble count changed between two datasets of the same
     cases, and the number of cases of each class before and after."""
     from .analysis.orbits import CLASSES
@@ -916,7 +910,9 @@ def _run_render(args) -> dict:
 
 
 def _run_agreement(args) -> dict:
-    return {"rows": bench_agreement(), "changes": bench_changes()}
+    agreement = [(label, _datasets(fast), _datasets(fine), *rest) for label, fast, fine, *rest in AGREEMENT]
+    changes = [(label, *_datasets((before, after))) for label, before, after in CHANGES]
+    return {"rows": bench_agreement(agreement), "changes": bench_changes(changes)}
 
 
 def _run_hard(args) -> dict:
