@@ -617,7 +617,7 @@ def arrangement(scene: Scene, i: int) -> dict:
     the other filament's L, Kb and angle. Empty for one filament or more than two."""
     fils = scene.filaments
     if len(fils) != 2:
-        return {k: "" for k in ("D", "offset", "angle", "L_other", "Kb_other", "angle_other")}
+        return {k: "" for k in dataset.ARRANGEMENT_COLUMNS}
     me, other = fils[i], fils[1 - i]
     return {"D": other.center[0] - me.center[0], "offset": other.center[1] - me.center[1], "angle": me.angle,
             "L_other": other.length, "Kb_other": other.bending, "angle_other": other.angle}
