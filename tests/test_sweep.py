@@ -299,3 +299,24 @@ def test_a_sweep_folder_in_use_is_refused_and_a_stale_claim_taken_over(tmp_path,
     (out / LOCK_FILE).write_text(json.dumps({"host": "elsewhere", "pid": 1, "started": "now"}))
     assert main([str(path), "--out", str(out)]) == EXIT_IN_USE  # another host's claim is kept
     assert f"if that sweep is gone, delete {out / LOCK_FILE}" in capsys.readouterr().err
+
+
+def test_dataset_rows_written_and_read_back_by_the_one_schema(tmp_path):
+    """dataset.csv through analysis.dataset: the columns in schema order, floats to 6 significant
+    digits, a column a row lacks left empty (rows kept from before it was added), the finished
+    rows on their own, the numeric columns typed on request."""
+    from tibm.analysis.dataset import ARRANGEMENT_COLUMNS, COLUMN_TYPES, read_rows, write_rows
+
+    path = tmp_path / "dataset.csv"
+    rows = [{"case_id": "a", "status": "finished", "filament": "F1", "L": 0.1, "Kb": 1.0 / 3.0, "G": 16.0,
+             "orbit_class": "rigid", "tumbles": 2, "D": 0.3},
+            {"case_id": "b", "status": "failed", "filament": "F1", "L": 0.2, "Kb": 0.5, "G": 8.0}]
+    write_rows(path, rows)
+    header = path.read_text().splitlines()[0].split(",")
+    assert header == list(DATASET_COLUMNS) and set(ARRANGEMENT_COLUMNS) < set(header)
+    back = read_rows(path)
+    assert back[0]["Kb"] == "0.333333" and back[0]["tumbles"] == "2" and back[0]["offset"] == "" and back[1]["D"] == ""
+    finished = read_rows(path, finished=True, numeric=("L", "Kb", "G"))
+    assert [r["case_id"] for r in finished] == ["a"] and finished[0]["Kb"] == 0.333333 and finished[0]["phi"] == ""
+    assert set(COLUMN_TYPES) == set(DATASET_COLUMNS) and COLUMN_TYPES["tumbles"] is int
+    assert not list(tmp_path.glob("*.tmp"))  # written to a temporary name, then renamed

@@ -11,7 +11,7 @@
   ``L_other``, ``Kb_other``, ``angle_other``; and the least gap over the run, ``min_gap``.
 
 Numbers are written with 6 significant digits (:func:`write_rows`); :func:`read_rows` gives
-strings, with the columns named in ``numeric`` as floats (:data:`COLUMN_TYPES` converts any).
+strings, with the columns named in ``numeric`` converted to their type (:data:`COLUMN_TYPES`).
 
 ``series.h5`` in a sweep folder holds, per finished case (group named by the case id):
 
@@ -49,15 +49,15 @@ ARCHIVED_SERIES = ("alpha_deg", "theta_deg", "total_turning_deg", "end_to_end")
 # -- dataset.csv ------------------------------------------------------------------------
 def read_rows(path: Path, finished: bool = False, numeric: tuple[str, ...] = ()) -> list[dict]:
     """The rows of a dataset.csv (a missing file: FileNotFoundError), as strings but for the
-    ``numeric`` columns (floats); with ``finished``, the finished rows only (a row without a
-    status counts as finished)."""
+    ``numeric`` columns (their COLUMN_TYPES); with ``finished``, the finished rows only (a row
+    without a status counts as finished)."""
     with open(path, newline="") as fh:
         rows = list(csv.DictReader(fh))
     if finished:
         rows = [r for r in rows if r.get("status", "finished") == "finished"]
     for r in rows:
         for k in numeric:
-            r[k] = float(r[k])
+            r[k] = COLUMN_TYPES[k](r[k])
     return rows
 
 
@@ -66,11 +66,6 @@ def read_columns(path: Path) -> tuple[list[str], list[dict]]:
     with open(path, newline="") as fh:
         reader = csv.DictReader(fh)
         return list(reader.fieldnames or []), list(reader)
-
-
-def typed(row: dict) -> dict:
-    """A row with each known, non-empty column converted to its type (COLUMN_TYPES)."""
-    return {k: (COLUMN_TYPES[k](v) if k in COLUMN_TYPES and v not in (None, "") else v) for k, v in row.items()}
 
 
 def write_rows(path: Path, rows: list[dict]) -> None:

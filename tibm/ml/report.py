@@ -209,7 +209,8 @@ def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
                                 for f, d in datasets.items()},
                "paper_protocol": paper, "honest": honest, "selected": selected, "repeats": repeats,
                "stands_for": same,
-               "saved_models": {f: {k: v for k, v in m.items() if k != "estimator"} for f, m in models.items()},
-               "wall_s": time.perf_counter() - start}
+               "saved_models": {f: {k: v for k, v in m.items() if k != "estimator"} for f, m in models.items()}}
+    # results.json holds what the data give, not the wall time, so that a report rebuilt from the
+    # same sweep is the same file
     (out / "results.json").write_text(json.dumps(results, indent=2, default=str) + "\n")
-    return results
+    return {**results, "wall_s": time.perf_counter() - start}
