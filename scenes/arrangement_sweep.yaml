@@ -37,4 +37,8 @@ tiers:
   quick_dt4e-4: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
                  output.field_interval: 0, render: off,
                  ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
+  # the paper's grid with the paper scenes' filament (Gaussian, 0.016 wide, points: auto) at their
+  # dt = 6.25e-4, as paper_sweep.yaml's tier study
+  study: {domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
+          output.field_interval: 0, render: off}
 tier: quick

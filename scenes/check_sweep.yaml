@@ -3,7 +3,8 @@
 # grid at its dt and at dt / 4 (the same scheme), and the quick tier against the paper's grid.
 #   python -m tibm sweep scenes/check_sweep.yaml --tier quick      (and quick_ref, quick_perturbed,
 #                                                       full, full_ref, quick_dt4e-4,
-#                                                       quick_dt4e-4_ref, quick_dt4e-4_perturbed)
+#                                                       quick_dt4e-4_ref, quick_dt4e-4_perturbed,
+#                                                       study_fine, study_ref, study_perturbed)
 #   python -m tibm bench --only agreement
 name: check
 base: paper_cshape.yaml
@@ -47,4 +48,14 @@ tiers:
   quick_dt4e-4_perturbed: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
                            output.field_interval: 0, render: off, filaments.*.angle: -5.0001,
                            ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
+  # the study tier (paper_sweep.yaml's: the Gaussian filament 0.016 wide, points: auto, 512x128,
+  # dt = 6.25e-4; its runs of these cases are those of renders/sweep/paper-study) checked against
+  # a grid twice as fine at the same width and dt, against its own dt / 4, and under a 1e-3 deg
+  # nudge of both initial angles (an outcome that changes under it is sensitive: an ensemble's)
+  study_fine: {domain.nx: 1024, domain.ny: 256, time.dt: 6.25e-4, output.interval: 0.01,
+               output.field_interval: 0, render: off}
+  study_ref: {domain.nx: 512, domain.ny: 128, time.dt: 1.5625e-4, output.interval: 0.01,
+              output.field_interval: 0, render: off}
+  study_perturbed: {domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
+                    output.field_interval: 0, render: off, filaments.*.angle: -5.001}
 tier: full
