@@ -234,3 +234,57 @@ def test_accuracy_against_the_paper_counts_the_interval():
     assert _against_paper_best(0.92, 0.85, 0.96).startswith("not clearly above")
     assert _against_paper_best(0.86, 0.80, 0.90).startswith("not clearly below")
     assert _against_paper_best(0.97, 0.93, 0.99).startswith("above")
+
+
+def test_continuous_measures_of_a_jeffery_rod_and_of_a_material_line():
+    """The measures beside the counts on orbits whose answers are known: a Jeffery rod of r_e = 5
+    (half period pi (r_e + 1/r_e) / G; three half turns in the run) and a material line from -5 deg
+    (the vertical at G t = cot 5 deg, then alignment: no period, the fit at its bound)."""
+    from tibm.analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
+    from tibm.study.statistics import continuous_measures
+    from tibm.validation import jeffery_angle
+
+    G, L, t = 16.0, 0.2, np.linspace(0.0, 3.0, 601)
+    s = np.linspace(-L / 2, L / 2, 20)
+    unwrap = lambda th: np.unwrap(2 * th) / 2  # noqa: E731
+    orbits = {"jeffery": unwrap(jeffery_angle(G * t, np.radians(-5.0), 5.0)),
+              "line": np.arctan2(1.0, 1.0 / np.tan(np.radians(-5.0)) + G * t)}
+    measures = {}
+    for name, theta in orbits.items():
+        X = np.stack([np.cos(theta)[:, None] * s, np.sin(theta)[:, None] * s], axis=-1)
+        a = analyze_filament(t, X, shear_rate=G, mu=10.0, length=L, bending=1.0)
+        entry = (t, [{k: v for k, v in filament_series(t, X).items() if k in ARCHIVED_SERIES}],
+                 {"filaments": [{"name": "F1", **a}]})
+        measures[name] = (a["orbit_class"], a["tumbles"]["count"], continuous_measures(entry, "F1", a["orbit_class"]))
+    cls, count, m = measures["jeffery"]
+    assert cls == "rigid" and count == 3
+    assert abs(m["half_period"] / (np.pi * (5.0 + 0.2) / G) - 1.0) < 0.01 and abs(m["aspect_ratio"] / 5.0 - 1.0) < 0.01
+    assert np.isnan(m["buckling"])
+    cls, count, m = measures["line"]
+    assert cls == "rigid" and count == 1
+    assert abs(G * m["first_tumble"] - 1.0 / np.tan(np.radians(5.0))) < G * 0.005  # to the output spacing
+    assert np.isnan(m["half_period"]) and m["aspect_ratio"] >= 0.99 * JEFFERY_MAX_ASPECT_RATIO
+
+
+def test_bench_compares_the_measures_beside_the_counts_case_by_case(tmp_path):
+    """bench's agreement section on two sweep folders: the same data agree in every measure; one
+    case's tumble times 5 % later is the one first tumble outside 3 %."""
+    import copy
+
+    from tibm.bench import bench_measures
+
+    fast, fine = tmp_path / "fast", tmp_path / "fine"
+    fast.mkdir()
+    fine.mkdir()
+    entries = symmetric_sweep(fast)
+    symmetric_sweep(fine)
+    moved = copy.deepcopy(entries)
+    t, series, analysis = moved["case03"]
+    f1 = analysis["filaments"][0]
+    f1["tumbles"] = {**f1["tumbles"], "times": [1.05 * x for x in f1["tumbles"]["times"]]}
+    write_archive(fine / "series.h5", moved)
+    row = bench_measures([("fast against fine", fast, fine)])[0]
+    n = row["cases"]
+    assert n == len(entries) and row["peak_turning"] == {"compared": n, "within": n, "max_rel": 0.0}
+    first = row["first_tumble"]
+    assert first["within"] == first["compared"] - 1 and abs(first["max_rel"] - 0.05 / 1.05) < 1e-9

@@ -64,7 +64,7 @@ from typing import Callable
 
 import numpy as np
 
-from .analysis.dataset import ARRANGEMENT_COLUMNS, DATASET_FILE, read_rows
+from .analysis.dataset import ARCHIVE_FILE, ARRANGEMENT_COLUMNS, DATASET_FILE, read_rows
 from .ib.support import WIDTH_PER_SIGMA, Kernel
 
 GRIDS = ((256, 64), (512, 128), (1024, 256))
@@ -568,7 +568,19 @@ AGREEMENT = (
     ("asymmetry sweep, F1 and F2: the quick grid at dt = 4e-4 against 2e-4 (256x64)",
      ("asymmetry-quick_dt4e-4",), ("asymmetry-quick",), ("F1", "F2")),
     ("offset pairs, F1 and F2: quick tier against full tier", ("arrangement-quick",), ("offset-full",), ("F1", "F2")),
+    # the study tier (the Gaussian filament 0.016 wide, 512x128, dt = 6.25e-4) on check_sweep.yaml's cases
+    ("study tier: 512x128 against 1024x256 (the same width and dt)", ("paper-study",), ("check-study_fine",)),
+    ("study tier: dt = 6.25e-4 against dt / 4 (512x128)", ("paper-study",), ("check-study_ref",)),
+    ("study tier: against both initial angles 1e-3 deg off", ("paper-study",), ("check-study_perturbed",)),
 )
+# the same comparisons in the measures beside the counts (F1; dataset.csv's peak turning and
+# series.h5's first tumble, Jeffery r_e and buckling time): (label, fast folder, fine folder)
+MEASURES = (
+    ("study tier: 512x128 against 1024x256", "paper-study", "check-study_fine"),
+    ("study tier: dt = 6.25e-4 against dt / 4", "paper-study", "check-study_ref"),
+    ("study tier: against both initial angles 1e-3 deg off", "paper-study", "check-study_perturbed"),
+)
+MEASURES_RTOL = 0.03
 # (label, the folder before, the folder after): what the converged step and the peskin4 kernel
 # changed against the sweeps made with ib.coupling: damped and ib.delta: cosine4 (kept in the
 # *-damped folders)
@@ -651,6 +663,47 @@ def bench_agreement(pairs) -> list[dict]:
         print(f"    {label}: {len(keys)} cases, class {row['class_agree']}, tumbles {row['tumbles_agree']}"
               + (f"; F1 and F2 differ in {row['split_fast']} / {row['split_fine']} of {row['pairs']} pairs, "
                  f"the same verdict in {row['split_agree']}" if both else ""), flush=True)
+    return rows
+
+
+def bench_measures(pairs, rtol: float = MEASURES_RTOL) -> list[dict]:
+    """F1's measures beside the counts, fast settings against fine, case by case (sweep folders:
+    dataset.csv and series.h5): for each measure, the cases where both have it, those within
+    ``rtol`` of each other and the largest relative difference. A Jeffery r_e at the fit's bound
+    in both agrees (a material line's orbit in both); at the bound in one only, it does not."""
+    from .analysis.dataset import read_archive
+    from .analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
+    from .study.statistics import continuous_measures
+
+    def measures(folder: Path) -> dict:
+        if not (folder / DATASET_FILE).exists():
+            return {}
+        archive = read_archive(folder / ARCHIVE_FILE)
+        return {(float(r["L"]), float(r["G"]), float(r["Kb"])):
+                {"peak_turning": float(r["peak_turning_deg"]),
+                 **continuous_measures(archive[r["case_id"]], "F1", r["orbit_class"])}
+                for r in read_rows(folder / DATASET_FILE, finished=True)
+                if r["filament"] == "F1" and r["case_id"] in archive}
+
+    rows = []
+    for label, fast_dir, fine_dir in pairs:
+        fast, fine = measures(Path(fast_dir)), measures(Path(fine_dir))
+        keys = sorted(k for k in fine if k in fast)
+        if not keys:
+            print(f"    {label}: no cases in both (run the sweeps first)", flush=True)
+            continue
+        row = {"comparison": label, "cases": len(keys), "rtol": rtol}
+        for name in ("peak_turning", "first_tumble", "aspect_ratio", "buckling"):
+            pairs_ = [(fast[k][name], fine[k][name]) for k in keys if np.isfinite(fast[k][name]) and np.isfinite(fine[k][name])]
+            if name == "aspect_ratio":
+                at_bound = lambda v: v >= 0.99 * JEFFERY_MAX_ASPECT_RATIO  # noqa: E731
+                rel = [0.0 if at_bound(a) and at_bound(b) else abs(a / b - 1.0) for a, b in pairs_]
+            else:
+                rel = [abs(a - b) / max(abs(b), 1e-12) for a, b in pairs_]
+            row[name] = {"compared": len(rel), "within": sum(r <= rtol for r in rel), "max_rel": max(rel, default=None)}
+        rows.append(row)
+        print(f"    {label}: " + ", ".join(f"{n} {row[n]['within']}/{row[n]['compared']}" for n in
+                                           ("peak_turning", "first_tumble", "aspect_ratio", "buckling")), flush=True)
     return rows
 
 
@@ -912,7 +965,8 @@ def _run_render(args) -> dict:
 def _run_agreement(args) -> dict:
     agreement = [(label, _datasets(fast), _datasets(fine), *rest) for label, fast, fine, *rest in AGREEMENT]
     changes = [(label, *_datasets((before, after))) for label, before, after in CHANGES]
-    return {"rows": bench_agreement(agreement), "changes": bench_changes(changes)}
+    measures = [(label, SWEEP_ROOT / fast, SWEEP_ROOT / fine) for label, fast, fine in MEASURES]
+    return {"rows": bench_agreement(agreement), "changes": bench_changes(changes), "measures": bench_measures(measures)}
 
 
 def _run_hard(args) -> dict:
@@ -1093,6 +1147,16 @@ def _markdown_agreement(sec: dict) -> list[str]:
                       + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}: {d['before'][0]} {d['before'][1]} / "
                                    f"{d['after'][0]} {d['after'][1]}" for d in r["changed"]) or "none") + " |"
                       for r in sec["changes"]])
+    if sec.get("measures"):
+        cell = lambda m: (f"{m['within']} of {m['compared']}" + (f" (max {100 * m['max_rel']:.2g} %)"  # noqa: E731
+                                                                if m["max_rel"] is not None else ""))
+        md += _table("The measures beside the counts",
+                     f"F1's peak turning, first tumble time, fitted Jeffery r_e (both at the fit's bound agree) and "
+                     f"buckling time, fast against fine: the cases within {100 * sec['measures'][0]['rtol']:g} % of each "
+                     "other, of those where both have the measure, and the largest difference.",
+                     ["comparison", "cases", "peak turning", "first tumble", "r_e", "buckling time"],
+                     [f"| {r['comparison']} | {r['cases']} | {cell(r['peak_turning'])} | {cell(r['first_tumble'])} | "
+                      f"{cell(r['aspect_ratio'])} | {cell(r['buckling'])} |" for r in sec["measures"]])
     return md
 
 

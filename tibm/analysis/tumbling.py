@@ -92,6 +92,9 @@ def tumbles(t, X) -> Tumbles:
     return count_tumbles(t, unwrapped_orientation(X))
 
 
+JEFFERY_MAX_ASPECT_RATIO = 1000.0  # the fit's bound: a fit there is a material line's orbit (one tumble, no period)
+
+
 def jeffery_fit(t, theta, shear_rate: float) -> dict:
     """Fit Jeffery's orbit (aspect ratio r_e, initial angle) to theta(t) (radians) in shear G.
 
@@ -109,7 +112,8 @@ def jeffery_fit(t, theta, shear_rate: float) -> dict:
     grid = np.log(np.geomspace(1.01, 500.0, 120))
     start = min(grid, key=lambda g: np.sum(residual((g, theta[0])) ** 2))
     best = least_squares(residual, (start, theta[0]),
-                         bounds=([np.log(1.0001), theta[0] - np.pi / 2], [np.log(1000.0), theta[0] + np.pi / 2]))
+                         bounds=([np.log(1.0001), theta[0] - np.pi / 2],
+                                 [np.log(JEFFERY_MAX_ASPECT_RATIO), theta[0] + np.pi / 2]))
     re = float(np.exp(best.x[0]))
     fine = np.linspace(t[0], t[-1], 20 * t.size)
     model = np.unwrap(2 * jeffery_angle(shear_rate * (fine - t[0]), best.x[1], re)) / 2

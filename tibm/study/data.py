@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import dataset
-from .statistics import buckling_time
+from .statistics import CONTINUOUS, continuous_measures
 
 
 def read_rows(sweep_dir: Path) -> list[dict]:
@@ -145,7 +145,8 @@ def read_study(sweep_dir: Path, alone: Path | None = None, progress=lambda msg: 
 def neighbour_pairs(finished: list[dict], archive: dict, alone: list[dict], alone_archive: dict,
                     filament: str = "F1") -> list[dict]:
     """Per (L, G, Kb) in both sweeps: ``filament`` beside its neighbour against the same filament
-    alone (the isolation sweep's F1): classes, tumbles, first tumble time, peak turning, buckling time."""
+    alone (the isolation sweep's F1): classes, tumbles, peak turning and the continuous measures
+    (:func:`tibm.study.statistics.continuous_measures`: first tumble, half period, r_e, buckling)."""
     alone_by = {(r["L"], r["G"], r["Kb"]): r for r in alone if r["filament"] == "F1" and r["status"] == "finished"}
     out = []
     for r in finished:
@@ -159,16 +160,11 @@ def neighbour_pairs(finished: list[dict], archive: dict, alone: list[dict], alon
                 "class_pair": r["orbit_class"], "class_alone": a["orbit_class"],
                 "tumbles_pair": str(r["tumbles"]), "tumbles_alone": str(a["tumbles"]),
                 "peak_pair": number(r.get("peak_turning_deg")), "peak_alone": number(a.get("peak_turning_deg"))}
-        for side, entry, name in (("pair", archive.get(r["case_id"]), filament),
-                                  ("alone", alone_archive.get(a["case_id"]), "F1")):
-            first = buckle = float("nan")
-            if entry is not None:
-                t, series, analysis = entry
-                j = next((i for i, f in enumerate(analysis["filaments"]) if f["name"] == name), 0)
-                times = analysis["filaments"][j]["tumbles"]["times"]
-                first = float(times[0]) if times else float("nan")
-                buckle = buckling_time(t, series[j]["total_turning_deg"])
-            item[f"first_tumble_{side}"], item[f"buckling_{side}"] = first, buckle
+        for side, row, entry, name in (("pair", r, archive.get(r["case_id"]), filament),
+                                       ("alone", a, alone_archive.get(a["case_id"]), "F1")):
+            measures = (continuous_measures(entry, name, row["orbit_class"]) if entry is not None
+                        else dict.fromkeys(CONTINUOUS, float("nan")))
+            item.update({f"{k}_{side}": v for k, v in measures.items()})
         out.append(item)
     return out
 
@@ -182,3 +178,15 @@ def number(text) -> float:
 
 def rounded(value) -> float:
     return round(float(value), 9)
+
+
+def measures_by_case(study: "Study", filament: str) -> dict[tuple, dict]:
+    """(L, G, Kb) -> the continuous measures of ``filament`` (statistics.continuous_measures) and
+    its class, for the finished cases with series in series.h5."""
+    out = {}
+    for r in study.finished:
+        entry = study.archive.get(r["case_id"])
+        if r["filament"] == filament and entry is not None:
+            out[(r["L"], r["G"], r["Kb"])] = {"class": r["orbit_class"],
+                                              **continuous_measures(entry, filament, r["orbit_class"])}
+    return out

@@ -79,3 +79,45 @@ def figure_set(archive: dict, rows, picks: list[tuple[float, float, float]], out
             continue
         runs.append(archive[cid])
     return (combined_figures(runs, out) if runs else []), missing
+
+
+def value_map(values: dict[tuple, float], title: str, label: str, path: Path, log: bool = False) -> Path:
+    """A continuous quantity ((L, G, Kb) -> value, nan where it does not apply: blank) over Kb
+    (columns) and (G, L) (rows), laid out as :func:`parameter_map`."""
+    from matplotlib.colors import LogNorm
+
+    Ls, Gs, Kbs = (sorted({k[j] for k in values}) for j in range(3))
+    grid = np.full((len(Gs) * len(Ls), len(Kbs)), np.nan)
+    for (L, G, Kb), v in values.items():
+        grid[Gs.index(G) * len(Ls) + Ls.index(L), Kbs.index(Kb)] = v
+    finite = grid[np.isfinite(grid)]
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    norm = LogNorm(finite.min(), finite.max()) if log and finite.size and finite.min() > 0 else None
+    im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", cmap="viridis", aspect="auto", norm=norm)
+    ax.set_xticks(range(len(Kbs)))
+    ax.set_xticklabels([f"{k:g}" for k in Kbs], rotation=60, fontsize=7)
+    ax.set_yticks(range(len(Gs) * len(Ls)))
+    ax.set_yticklabels([f"G={g:g}, L={L:g}" for g in Gs for L in Ls], fontsize=7)
+    for j in range(1, len(Gs)):
+        ax.axhline(j * len(Ls) - 0.5, color="white", linewidth=2)
+    ax.set_xlabel("Kb")
+    fig.colorbar(im, ax=ax, label=label)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def measure_maps(measures: dict[tuple, dict], name: str, out: Path) -> list[Path]:
+    """Maps of G times the first tumble's time, G times the half period and the buckling time
+    (blank where the filament does not tumble, has no half period or does not buckle)."""
+    def pick(k, scale=lambda key: 1.0):
+        return {key: scale(key) * m[k] for key, m in measures.items()}
+
+    return [value_map(pick("first_tumble", lambda key: key[1]), f"{name}: G x time of the first tumble", "G t",
+                      out / "first_tumble_map.png"),
+            value_map(pick("half_period", lambda key: key[1]), f"{name}: G x half period (Jeffery fit for rigid "
+                      "and springy orbits)", "G T/2", out / "half_period_map.png", log=True),
+            value_map(pick("buckling"), f"{name}: buckling time (bent past the springy limit)", "t",
+                      out / "buckling_map.png")]

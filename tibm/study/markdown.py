@@ -10,9 +10,10 @@ import numpy as np
 
 from ..analysis import dataset
 from ..analysis.orbits import CLASSES
+from ..analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
 from .data import number, rounded
-from .statistics import (BUCKLED, LINEAR_PHI_C, LINEAR_PHI_S, PAPER_FIG2, PAPER_ROTATIONS, PAPER_SPAN, block_test,
-                         differs, jeffery_aspect_ratio)
+from .statistics import (BUCKLED, LINEAR_PHI_C, LINEAR_PHI_S, NEAR_RIGID, PAPER_FIG2, PAPER_ROTATIONS, PAPER_SPAN,
+                         block_test, differs, jeffery_aspect_ratio, median_or_nan)
 
 
 def md_image(path: Path, base: Path, alt: str) -> str:
@@ -56,6 +57,7 @@ def neighbour_section(pairs: list[dict], map_path: Path | None, out: Path, name:
     md.append(_neighbour_changes(pairs))
     table, blocks = _neighbour_blocks(pairs)
     md.append(table)
+    md.append(_neighbour_rates(pairs))
     md.append(_neighbour_classes(pairs))
     md.append(_neighbour_by_length_and_claim(pairs, blocks))
     return "".join(md)
@@ -89,8 +91,8 @@ def _neighbour_changes(pairs: list[dict]) -> str:
 def _neighbour_blocks(pairs: list[dict]) -> tuple[str, dict]:
     """The table by (G, L) block, and each block's (class changes, cases)."""
     md = ["\n\n| G | L | cases | class changed | tumbles changed | median shift of the first tumble | "
-          "median shift of the buckling time | median change of the peak turning (deg) |\n"
-          "|---|---|---|---|---|---|---|---|\n"]
+          "median shift of the buckling time | median change of the peak turning (deg) | "
+          "median ratio of the half period |\n|---|---|---|---|---|---|---|---|---|\n"]
     blocks = {}
     for G in sorted({p["G"] for p in pairs}):
         for L in sorted({p["L"] for p in pairs}):
@@ -102,10 +104,63 @@ def _neighbour_blocks(pairs: list[dict]) -> tuple[str, dict]:
             md.append(f"| {G:g} | {L:g} | {len(sub)} | {k} | {sum(p['tumbles_pair'] != p['tumbles_alone'] for p in sub)} | "
                       f"{median_shift(p['first_tumble_pair'] - p['first_tumble_alone'] for p in sub)} | "
                       f"{median_shift(p['buckling_pair'] - p['buckling_alone'] for p in sub)} | "
-                      f"{median_shift(p['peak_pair'] - p['peak_alone'] for p in sub)} |\n")
+                      f"{median_shift(p['peak_pair'] - p['peak_alone'] for p in sub)} | "
+                      f"{_median_ratio(p['half_period_pair'] / p['half_period_alone'] for p in sub)} |\n")
     md.append("\nShifts are paired less alone (time in the flow's units), with the number of cases in which both "
-              "runs have the event in brackets; a negative shift: the neighbour brings it earlier.\n")
+              "runs have the event in brackets; a negative shift: the neighbour brings it earlier. The half period "
+              "(the time of a half turn; for rigid and springy orbits the Jeffery fit's) beside the neighbour over "
+              "that alone: above 1, the neighbour slows the rotation.\n")
     return "".join(md), blocks
+
+
+def _median_ratio(values) -> str:
+    v = [x for x in values if np.isfinite(x)]
+    return f"{np.median(v):.3g} ({len(v)})" if v else "-"
+
+
+def _neighbour_rates(pairs: list[dict]) -> str:
+    """By how much the neighbour slows or speeds the rotation where it changes a rigid or springy
+    orbit's tumble count but not its class: a count over a fixed time moves by one when a tumble
+    falls just past the end, so the half periods say what the counts cannot."""
+    moved = [p for p in pairs if p["class_pair"] == p["class_alone"] and p["class_pair"] in NEAR_RIGID
+             and p["tumbles_pair"] != p["tumbles_alone"] and np.isfinite(p["half_period_pair"] / p["half_period_alone"])]
+    if not moved:
+        return ""
+    ratios = np.array([p["half_period_pair"] / p["half_period_alone"] for p in moved])
+    return (f"\nIn the {plural(len(moved), 'rigid or springy case')} whose tumble count the neighbour changes (class "
+            f"unchanged) the half period beside the neighbour is {ratios.min():.3g} to {ratios.max():.3g} times that alone "
+            f"(median {np.median(ratios):.3g}): " + "; ".join(
+                f"L = {p['L']:g}, G = {p['G']:g}, Kb = {p['Kb']:g}: tumbles {p['tumbles_pair']} / {p['tumbles_alone']}, "
+                f"G T/2 {p['G'] * p['half_period_pair']:.3g} / {p['G'] * p['half_period_alone']:.3g}" for p in moved) + ".\n")
+
+
+def continuous_section(measures: dict[tuple, dict], maps: list[Path], out: Path, name: str) -> str:
+    """The measures beside the counts (statistics.continuous_measures), maps and a table by (G, L) block."""
+    md = [f"\n## Beside the counts: first tumble, half period, buckling ({name})\n\n",
+          "A count of tumbles over the run cannot tell a slower rotation from a tumble falling just past the end, "
+          "and a class from a shape at the edge of its class. Per case, from series.h5: the time of the first "
+          "tumble, shown as G t (a material line starting at -a passes the vertical at G t = cot a, 11.4 from "
+          "-5 deg); the half period T/2, the time of a half turn (for rigid and springy orbits the Jeffery fit's "
+          "pi (r_e + 1/r_e) / G, which one tumble already fixes; for the others the mean time between tumbles, "
+          "where there are two or more), shown as G T/2 (a Jeffery rod of aspect ratio r_e has "
+          "G T/2 = pi (r_e + 1/r_e); a fit at its bound, r_e = 1000, is a material line's orbit: one tumble, then "
+          "alignment, no period); the fitted r_e; and the buckling time, "
+          "the first output bent past the springy limit. Blank: the measure does not apply.\n\n"]
+    md.extend(md_image(p, out, p.stem.replace("_", " ")) for p in maps)
+    md.append("\n| G | L | cases | median G t of the first tumble | median G T/2 | median r_e (rigid, springy) | buckled "
+              "| median buckling time |\n|---|---|---|---|---|---|---|---|\n")
+    fmt = lambda v: "-" if not np.isfinite(v) else f"{v:.3g}"  # noqa: E731
+    bound = lambda v: f">= {JEFFERY_MAX_ASPECT_RATIO:g} (bound)" if v >= 0.99 * JEFFERY_MAX_ASPECT_RATIO else fmt(v)  # noqa: E731
+    for G in sorted({k[1] for k in measures}):
+        for L in sorted({k[0] for k in measures}):
+            sub = [m for k, m in measures.items() if k[1] == G and k[0] == L]
+            if not sub:
+                continue
+            bent = [m["buckling"] for m in sub if np.isfinite(m["buckling"])]
+            md.append(f"| {G:g} | {L:g} | {len(sub)} | {fmt(G * median_or_nan(m['first_tumble'] for m in sub))} | "
+                      f"{fmt(G * median_or_nan(m['half_period'] for m in sub))} | "
+                      f"{bound(median_or_nan(m['aspect_ratio'] for m in sub))} | {len(bent)} | {fmt(median_or_nan(bent))} |\n")
+    return "".join(md)
 
 
 def _neighbour_classes(pairs: list[dict]) -> str:

@@ -10,11 +10,11 @@ import numpy as np
 
 from ..analysis import dataset
 from ..analysis.orbits import CLASSES
-from .data import (PEAK_TURNING_ATOL_DEG, PEAK_TURNING_RTOL, Study, case_id, first_of_class, neighbour_pairs, read_rows, read_study,
-                   read_sweep_archive)
-from .figures import class_maps, figure_set, neighbour_map
-from .markdown import (arrangement_section, cases, discussion, md_image, neighbour_section, paper_comparison,
-                       plural)
+from .data import (PEAK_TURNING_ATOL_DEG, PEAK_TURNING_RTOL, Study, case_id, first_of_class, measures_by_case,
+                   neighbour_pairs, read_rows, read_study, read_sweep_archive)
+from .figures import class_maps, figure_set, measure_maps, neighbour_map
+from .markdown import (arrangement_section, cases, continuous_section, discussion, md_image, neighbour_section,
+                       paper_comparison, plural)
 
 
 def progress(msg: str) -> None:
@@ -30,13 +30,17 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
     md = [header(study)]
     progress("orbit-class maps")
     md.append(class_section(study, out))
+    name = study.name[study.shown[0]]
+    measures = measures_by_case(study, study.shown[0])
+    if measures:
+        progress("the measures beside the counts")
+        md.append(continuous_section(measures, measure_maps(measures, name, out), out, name))
     md.extend(figure_sections(study, out))
     progress("against the paper")
     md.append(paper_comparison(study.finished, study.archive, study.shown, study.name))
     if alone is not None:
         progress(f"the neighbour's effect, against {alone}")
         pairs = neighbour_pairs(study.finished, study.archive, study.alone_rows, study.alone_archive, study.shown[0])
-        name = study.name[study.shown[0]]
         map_path = neighbour_map(pairs, out / "neighbour_map.png", name) if pairs else None
         md.append(neighbour_section(pairs, map_path, out, name, Path(alone)))
     md.append(ml_section(study, out, repeats))

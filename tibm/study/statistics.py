@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis.orbits import SPRINGY_MAX_TURNING_DEG
+from ..analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
 
 
 # the paper's rotation counts over t = 2 (Figs. 9-12, F1): (L, G, Kb) -> count
@@ -52,3 +53,41 @@ def block_test(k: int, m: int, rest_k: int, rest_m: int) -> float:
     from scipy.stats import fisher_exact
 
     return float(fisher_exact([[k, m - k], [rest_k, rest_m - rest_k]]).pvalue)
+
+
+NEAR_RIGID = ("rigid", "springy")
+CONTINUOUS = ("first_tumble", "half_period", "aspect_ratio", "buckling")
+
+
+def continuous_measures(entry, name: str, orbit_class: str) -> dict[str, float]:
+    """The measures beside the counts, of filament ``name`` in a series.h5 entry (nan where a
+    measure does not apply):
+
+    * ``first_tumble``: the time of the first tumble (the first passage through the vertical);
+    * ``half_period``: the time of a half turn. For a rigid or springy orbit the Jeffery fit's
+      pi (r_e + 1/r_e) / G (:func:`tibm.analysis.jeffery_fit`), which one tumble already fixes,
+      so that a rotation slowed by a neighbour shows even where the count over the run does not
+      change, unless the fit sits at its bound (a material line's orbit: one tumble, then
+      alignment, no period); otherwise the mean time between tumbles (two or more);
+    * ``aspect_ratio``: the fitted Jeffery r_e of a rigid or springy orbit (at most
+      JEFFERY_MAX_ASPECT_RATIO);
+    * ``buckling``: the first output bent past the springy limit (:func:`buckling_time`).
+    """
+    t, series, analysis = entry
+    j = next((i for i, f in enumerate(analysis["filaments"]) if f["name"] == name), 0)
+    a = analysis["filaments"][j]
+    times = a["tumbles"]["times"]
+    jeffery = a.get("jeffery") or {}
+    near_rigid = orbit_class in NEAR_RIGID and bool(jeffery)
+    periodic = near_rigid and jeffery["aspect_ratio"] < 0.99 * JEFFERY_MAX_ASPECT_RATIO
+    half = jeffery["half_period"] if periodic else a["tumbles"].get("mean_period")
+    nan = float("nan")
+    return {"first_tumble": float(times[0]) if times else nan,
+            "half_period": float(half) if half is not None else nan,
+            "aspect_ratio": float(jeffery["aspect_ratio"]) if near_rigid else nan,
+            "buckling": buckling_time(t, series[j]["total_turning_deg"])}
+
+
+def median_or_nan(values) -> float:
+    v = [x for x in values if np.isfinite(x)]
+    return float(np.median(v)) if v else float("nan")
