@@ -4,6 +4,8 @@ the ml and predict commands, and bad datasets."""
 import csv
 import itertools
 import json
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -176,3 +178,46 @@ def test_predict_finds_the_shipped_model_from_any_directory(tmp_path, monkeypatc
     assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16"]) == 2
     err = capsys.readouterr().err
     assert f"looked for renders/ml/model.joblib and {tmp_path / 'gone.joblib'}" in err and "--model PATH" in err
+
+
+ROOT = Path(__file__).resolve().parents[1]
+PROBE = """
+import hashlib, sys, warnings
+if sys.argv[1] == "pin":
+    from tibm.reproducible import pin
+    assert pin(["ml"])
+import numpy as np
+from tibm.ml.data import load_dataset
+from tibm.ml.models import honest_search
+warnings.simplefilter("ignore")
+d = load_dataset("renders/sweep/paper-full/dataset.csv", drop_rare=True)["F1"]
+X = d.features("raw+logphi")
+m = honest_search("ANN", X.shape[1], len(np.unique(d.y))).fit(X, d.y)
+print(hashlib.sha256(m.predict_proba(X).tobytes()).hexdigest())
+"""
+
+
+def test_the_ml_commands_pin_the_kernels_their_network_depends_on():
+    """The honest protocol's network fitted on the paper sweep, in a fresh process: OpenBLAS's
+    Sandybridge kernels (what another CPU would pick) change its probabilities unpinned; pinned
+    (as ``python -m tibm ml | study | predict`` pin them), they are those of this machine's
+    default kernels, bit for bit."""
+    import platform
+    import subprocess
+    import sys
+
+    if platform.machine().lower() not in ("x86_64", "amd64"):  # the pin is for x86-64's kernels; elsewhere none
+        code = "import sys; from tibm.reproducible import pin; sys.exit(int(pin(['ml'])))"
+        assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0
+        return
+
+    def run(mode, coretype=None):
+        env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_CORETYPE"}
+        env.update({"OPENBLAS_CORETYPE": coretype} if coretype else {})
+        out = subprocess.run([sys.executable, "-c", PROBE, mode], capture_output=True, text=True, env=env, cwd=ROOT)
+        assert out.returncode == 0, out.stderr
+        return out.stdout.strip()
+
+    pinned = run("pin")
+    assert run("pin", "Sandybridge") == pinned
+    assert run("none", "Sandybridge") != pinned  # the sensitivity the pin removes

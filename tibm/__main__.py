@@ -12,6 +12,10 @@ if getattr(sys.modules.get("tibm"), "__file__", None) is None:
     del sys.modules["tibm"]
     import tibm  # noqa: F401
 
+from .reproducible import pin  # noqa: E402  (before NumPy loads: the ML stage's kernels)
+
+pin(sys.argv[1:])
+
 try:
     from .cli import main
 
