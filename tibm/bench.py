@@ -583,10 +583,12 @@ MEASURES = (
 MEASURES_RTOL = 0.03
 # (label, the folder before, the folder after): what the converged step and the peskin4 kernel
 # changed against the sweeps made with ib.coupling: damped and ib.delta: cosine4 (kept in the
-# *-damped folders)
+# *-damped folders), and what the filament of physical width changed
 CHANGES = (
     ("quick tier", "paper-quick-damped", "paper-quick"),
     ("full tier", "paper-full-damped", "paper-full"),
+    # the filament of physical width against the grid's: the study tier against the full tier
+    ("study tier against full tier", "paper-full", "paper-study"),
 )
 
 
