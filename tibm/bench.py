@@ -1138,10 +1138,11 @@ def _markdown_agreement(sec: dict) -> list[str]:
     if sec.get("changes"):
         from .analysis.orbits import CLASSES
 
-        md += _table("What the converged step changed",
-                     "F1's class and tumble count with the defaults (implicit coupling, peskin4) against the "
-                     "same cases made with `ib.coupling: damped` and `ib.delta: cosine4`; classes counted "
-                     "before -> after.",
+        md += _table("What the converged step and the physical width changed",
+                     "F1's class and tumble count, before -> after: on the quick and full tiers the defaults "
+                     "(implicit coupling, peskin4) against the same cases made with `ib.coupling: damped` and "
+                     "`ib.delta: cosine4`; on the study tier the filament 0.016 wide (Gaussian kernel, dt = "
+                     "6.25e-4) against the full tier's grid-set width (peskin4, dt = 1e-4).",
                      ["tier", "cases", "class changed", "tumbles changed",
                       *CLASSES, "changed cases (L, G, Kb: before / after)"],
                      [f"| {r['tier']} | {r['cases']} | {r['class_changed']} | {r['tumbles_changed']} | "
