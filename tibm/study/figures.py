@@ -21,15 +21,18 @@ CLASS_COLOURS = ("#4c72b0", "#55a868", "#dd8452", "#c44e52", "#8172b3")  # rigid
 NEIGHBOUR_COLOURS = ("#d9d9d9", "#f2b447", "#c44e52")  # same orbit, tumbles changed, class changed
 
 
-def parameter_map(codes: dict[tuple, int], colours, labels, title: str, path: Path) -> Path:
-    """A map over Kb (columns) and (G, L) (rows, G = 8 at the bottom) of ``codes`` ((L, G, Kb) ->
-    an index into ``colours`` and ``labels``), as the paper's Figs. 3-4 are laid out."""
-    Ls, Gs, Kbs = (sorted({k[j] for k in codes}) for j in range(3))
+def _over_the_parameters(values: dict[tuple, float]):
+    """The (G, L) x Kb array of ``values`` ((L, G, Kb) -> value; nan where a case is missing) and
+    the sorted L, G and Kb values."""
+    Ls, Gs, Kbs = (sorted({k[j] for k in values}) for j in range(3))
     grid = np.full((len(Gs) * len(Ls), len(Kbs)), np.nan)
-    for (L, G, Kb), code in codes.items():
-        grid[Gs.index(G) * len(Ls) + Ls.index(L), Kbs.index(Kb)] = code
-    fig, ax = plt.subplots(figsize=(8, 3.8))
-    ax.imshow(grid, origin="lower", cmap=ListedColormap(colours), vmin=-0.5, vmax=len(colours) - 0.5, aspect="auto")
+    for (L, G, Kb), v in values.items():
+        grid[Gs.index(G) * len(Ls) + Ls.index(L), Kbs.index(Kb)] = v
+    return grid, Ls, Gs, Kbs
+
+
+def _parameter_axes(ax, Ls, Gs, Kbs) -> None:
+    """Kb along x, (G, L) up y (G = 8 at the bottom), a white line between the shear rates."""
     ax.set_xticks(range(len(Kbs)))
     ax.set_xticklabels([f"{k:g}" for k in Kbs], rotation=60, fontsize=7)
     ax.set_yticks(range(len(Gs) * len(Ls)))
@@ -37,6 +40,15 @@ def parameter_map(codes: dict[tuple, int], colours, labels, title: str, path: Pa
     for j in range(1, len(Gs)):
         ax.axhline(j * len(Ls) - 0.5, color="white", linewidth=2)
     ax.set_xlabel("Kb")
+
+
+def parameter_map(codes: dict[tuple, int], colours, labels, title: str, path: Path) -> Path:
+    """A map over Kb (columns) and (G, L) (rows, G = 8 at the bottom) of ``codes`` ((L, G, Kb) ->
+    an index into ``colours`` and ``labels``), as the paper's Figs. 3-4 are laid out."""
+    grid, Ls, Gs, Kbs = _over_the_parameters(codes)
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    ax.imshow(grid, origin="lower", cmap=ListedColormap(colours), vmin=-0.5, vmax=len(colours) - 0.5, aspect="auto")
+    _parameter_axes(ax, Ls, Gs, Kbs)
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in colours]
     ax.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
     ax.set_title(title, fontsize=9)
@@ -86,21 +98,12 @@ def value_map(values: dict[tuple, float], title: str, label: str, path: Path, lo
     (columns) and (G, L) (rows), laid out as :func:`parameter_map`."""
     from matplotlib.colors import LogNorm
 
-    Ls, Gs, Kbs = (sorted({k[j] for k in values}) for j in range(3))
-    grid = np.full((len(Gs) * len(Ls), len(Kbs)), np.nan)
-    for (L, G, Kb), v in values.items():
-        grid[Gs.index(G) * len(Ls) + Ls.index(L), Kbs.index(Kb)] = v
+    grid, Ls, Gs, Kbs = _over_the_parameters(values)
     finite = grid[np.isfinite(grid)]
     fig, ax = plt.subplots(figsize=(8, 3.8))
     norm = LogNorm(finite.min(), finite.max()) if log and finite.size and finite.min() > 0 else None
     im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", cmap="viridis", aspect="auto", norm=norm)
-    ax.set_xticks(range(len(Kbs)))
-    ax.set_xticklabels([f"{k:g}" for k in Kbs], rotation=60, fontsize=7)
-    ax.set_yticks(range(len(Gs) * len(Ls)))
-    ax.set_yticklabels([f"G={g:g}, L={L:g}" for g in Gs for L in Ls], fontsize=7)
-    for j in range(1, len(Gs)):
-        ax.axhline(j * len(Ls) - 0.5, color="white", linewidth=2)
-    ax.set_xlabel("Kb")
+    _parameter_axes(ax, Ls, Gs, Kbs)
     fig.colorbar(im, ax=ax, label=label)
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
