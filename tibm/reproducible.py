@@ -3,8 +3,8 @@ same on another machine.
 
 The honest protocol's network (scikit-learn's MLPClassifier, L-BFGS) amplifies the last bits of
 its matrix products over its iterations, and OpenBLAS picks those products' kernels by the CPU.
-On the machine of docs/performance.md (AVX2, OpenBLAS's Haswell kernels) the paper sweep's
-nested-CV accuracy is 0.868; the same run with OpenBLAS's Sandybridge kernels
+On a 2-vCPU AMD EPYC (AVX2; OpenBLAS picks its Haswell kernels) the paper sweep's nested-CV
+accuracy is 0.868; the same run with OpenBLAS's Sandybridge kernels
 (``OPENBLAS_CORETYPE=Sandybridge``) gives 0.872 and other ANN rows, which is what a second
 machine gave. NumPy's own loops, which also dispatch on the CPU, do not matter here: with its
 AVX2 and FMA3 loops switched off (``NPY_DISABLE_CPU_FEATURES``) results.json is the same file.
