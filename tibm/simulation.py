@@ -325,11 +325,10 @@ class _Callback:
 
 
 class _WallGuard(_Callback):
+    """Every step (every = 1): a point nearer a wall than the kernel's reach stops the run."""
+
     def __init__(self, margin: float):
         self.margin = margin
-
-    def due(self, n: int, last: bool) -> bool:
-        return True
 
     def __call__(self, sim: Simulation) -> None:
         sim._check_walls(self.margin)
