@@ -46,6 +46,11 @@ class Dataset:
     mu: np.ndarray
     y: np.ndarray
     case_id: list[str]
+    class_probability: np.ndarray | None = None  # of each label: 1 for a single run, an ensemble's majority share
+
+    def __post_init__(self):
+        if self.class_probability is None:
+            self.class_probability = np.ones(self.y.size)
 
     @property
     def phi(self) -> np.ndarray:
@@ -87,8 +92,18 @@ def _float(path, line, column, text) -> float:
     return value
 
 
-def load_dataset(path, min_per_class: int = MIN_PER_CLASS, drop_rare: bool = False) -> dict[str, Dataset]:
-    """Read dataset.csv into one :class:`Dataset` per filament (F1, F2, ...)."""
+def _case_key(L: float, G: float, Kb: float) -> tuple[float, float, float]:
+    return (round(L, 9), round(G, 9), round(Kb, 9))
+
+
+def load_dataset(path, min_per_class: int = MIN_PER_CLASS, drop_rare: bool = False,
+                 labels: dict | None = None) -> dict[str, Dataset]:
+    """Read dataset.csv into one :class:`Dataset` per filament (F1, F2, ...).
+
+    ``labels``, ((L, G, Kb), filament) -> (class, probability), replaces the labels of those
+    rows: an ensemble's majority class and its share of the members (:mod:`tibm.study.ensemble`),
+    kept as the dataset's ``class_probability``; every other row's is 1."""
+    labels = labels or {}
     path = Path(path)
     try:
         columns, rows = read_columns(path)
@@ -108,14 +123,15 @@ def load_dataset(path, min_per_class: int = MIN_PER_CLASS, drop_rare: bool = Fal
         if label not in CLASSES:
             raise DatasetError(f"{path}, line {line}: orbit_class: got {label!r}; allowed: {', '.join(CLASSES)}")
         mu = _float(path, line, "mu", row["mu"]) if row.get("mu") not in (None, "") else DEFAULT_MU
+        L, Kb, G = (_float(path, line, c, row[c]) for c in ("L", "Kb", "G"))
+        label, probability = labels.get((_case_key(L, G, Kb), row["filament"]), (label, 1.0))
         by_filament.setdefault(row["filament"], []).append(
-            (_float(path, line, "L", row["L"]), _float(path, line, "Kb", row["Kb"]),
-             _float(path, line, "G", row["G"]), mu, CLASSES.index(label), row.get("case_id", str(line))))
+            (L, Kb, G, mu, CLASSES.index(label), row.get("case_id", str(line)), probability))
     if not by_filament:
         raise DatasetError(f"{path}: no finished rows")
     out = {}
     for name, items in sorted(by_filament.items()):
-        L, Kb, G, mu, y, ids = zip(*items)
+        L, Kb, G, mu, y, ids, probability = zip(*items)
         y = np.array(y)
         codes, counts = np.unique(y, return_counts=True)
         rare = {CLASSES[c]: int(n) for c, n in zip(codes, counts) if n < min_per_class}
@@ -128,5 +144,19 @@ def load_dataset(path, min_per_class: int = MIN_PER_CLASS, drop_rare: bool = Fal
             raise DatasetError(f"{path}: filament {name}: fewer than 2 classes with at least {min_per_class} "
                                f"samples; a classifier needs two")
         arr = lambda v: np.asarray(v, dtype=np.float64)[keep]  # noqa: E731
-        out[name] = Dataset(name, arr(L), arr(Kb), arr(G), arr(mu), y[keep], [i for i, k in zip(ids, keep) if k])
+        out[name] = Dataset(name, arr(L), arr(Kb), arr(G), arr(mu), y[keep], [i for i, k in zip(ids, keep) if k],
+                            arr(probability))
     return out
+
+
+def write_labels(datasets: dict[str, Dataset], path) -> Path:
+    """The labels the classifiers were given, one row per (case, filament): ``case_id, filament, L,
+    Kb, G, orbit_class, class_probability`` (6 significant digits)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lines = ["case_id,filament,L,Kb,G,orbit_class,class_probability"]
+    for name, d in sorted(datasets.items()):
+        lines.extend(f"{cid},{name},{L:.6g},{Kb:.6g},{G:.6g},{CLASSES[y]},{p:.6g}"
+                     for cid, L, Kb, G, y, p in zip(d.case_id, d.L, d.Kb, d.G, d.y, d.class_probability))
+    path.write_text("\n".join(lines) + "\n")
+    return path

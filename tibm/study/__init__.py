@@ -47,18 +47,27 @@ def main(argv: list[str]) -> int:
     p.add_argument("--repeats", type=int, default=2, help="repeats of the nested CV (default 2)")
     p.add_argument("--alone", type=Path, metavar="ISOLATION_DIR",
                    help="an isolation sweep's folder (scenes/isolation_sweep.yaml): adds the neighbour's effect")
+    p.add_argument("--screen", type=Path, action="append", default=[], metavar="SCREEN_DIR",
+                   help="the same cases under a nudge or a finer dt (paper_sweep.yaml's tiers study_perturbed, "
+                        "study_dt2); repeatable: adds the sensitive outcomes")
+    p.add_argument("--ensemble", type=Path, metavar="ENSEMBLE_DIR",
+                   help="the ensemble sweep's folder (scenes/ensemble_sweep.yaml): the sensitive cases' class "
+                        "probabilities; the ML stage trains on their majority class")
     args = p.parse_args(argv)
     from ..ml.interaction import arrangement_inputs
 
     try:
         out = args.out or args.sweep_dir / "report"
         if (args.sweep_dir / "dataset.csv").exists() and arrangement_inputs(args.sweep_dir / "dataset.csv"):
-            if args.alone is not None:  # the isolation baseline is per (L, G, Kb) of the paper's arrangement
-                raise ValueError(f"--alone {args.alone}: {args.sweep_dir} is a sweep over arrangements; the neighbour's "
-                                 "effect is measured on a sweep of the paper's arrangement (scenes/paper_sweep.yaml)")
+            given = [f"--{k} {v}" for k, v in (("alone", args.alone), ("screen", args.screen[0] if args.screen else None),
+                                               ("ensemble", args.ensemble)) if v is not None]
+            if given:  # the isolation baseline, screens and ensembles are per (L, G, Kb) of the paper's arrangement
+                raise ValueError(f"{given[0]}: {args.sweep_dir} is a sweep over arrangements; the neighbour's effect and "
+                                 "the sensitive outcomes are measured on a sweep of the paper's arrangement "
+                                 "(scenes/paper_sweep.yaml)")
             build_interaction_report(args.sweep_dir, out, args.repeats)  # a sweep over arrangements
         else:
-            build_report(args.sweep_dir, out, args.repeats, args.alone)
+            build_report(args.sweep_dir, out, args.repeats, args.alone, args.screen, args.ensemble)
     except ValueError as exc:
         print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT

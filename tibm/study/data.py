@@ -7,7 +7,7 @@ and returns plain rows and dicts; nothing here computes a statistic, draws or wr
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -113,6 +113,10 @@ class Study:
     alone_dir: Path | None = None
     alone_rows: list[dict] | None = None
     alone_archive: dict | None = None
+    screens: dict[str, list[dict]] = field(default_factory=dict)  # screen folder -> its finished rows
+    screen_settings: dict[str, str] = field(default_factory=dict)  # screen folder -> its tier, grid and dt
+    ensemble_dir: Path | None = None
+    ensemble_rows: list[dict] | None = None
 
     @property
     def n_cases(self) -> int:
@@ -123,13 +127,29 @@ class Study:
         return len({r["case_id"] for r in self.finished})
 
 
-def read_study(sweep_dir: Path, alone: Path | None = None, progress=lambda msg: None) -> Study:
-    """The sweep folder (and the isolation sweep's, checked first: a wrong folder is said before
-    anything is drawn)."""
+def settings(sweep_dir: Path) -> str:
+    """"tier T, NXxNY, dt DT" as the sweep folder's sweep.json records them."""
+    tier, grid = sweep_tier(sweep_dir)
+    parts = [f"tier {tier}"] if tier else []
+    if grid.get("domain.nx") and grid.get("domain.ny"):
+        parts.append(", ".join(f"{nx}x{ny}" for nx, ny in zip(grid["domain.nx"], grid["domain.ny"])))
+    if grid.get("time.dt"):
+        parts.append("dt " + ", ".join(f"{dt:g}" for dt in grid["time.dt"]))
+    return ", ".join(parts) or "settings not recorded"
+
+
+def read_study(sweep_dir: Path, alone: Path | None = None, progress=lambda msg: None, screens=(),
+               ensemble: Path | None = None) -> Study:
+    """The sweep folder (and the isolation sweep's, the screens' and the ensemble's, read first: a
+    wrong folder is said before anything is drawn)."""
     rows = read_rows(sweep_dir)
     alone_rows = [r for r in read_rows(Path(alone)) if r["status"] == "finished"] if alone is not None else None
     if alone is not None:
         check_same_tier(sweep_dir, Path(alone))
+    if ensemble is not None and not screens:
+        raise ValueError(f"--ensemble {ensemble}: give the screens that find the sensitive cases too (--screen)")
+    screen_rows = {Path(d).as_posix(): [r for r in read_rows(Path(d)) if r["status"] == "finished"] for d in screens}
+    ensemble_rows = [r for r in read_rows(Path(ensemble)) if r["status"] == "finished"] if ensemble is not None else None
     finished = [r for r in rows if r["status"] == "finished"]
     progress(f"{sweep_dir}: reading dataset.csv and series.h5")
     archive = read_sweep_archive(sweep_dir, finished)
@@ -139,7 +159,9 @@ def read_study(sweep_dir: Path, alone: Path | None = None, progress=lambda msg: 
     name = {f: (" = ".join(fils) if symmetric else f) for f in shown}
     alone_archive = read_sweep_archive(Path(alone), alone_rows) if alone is not None else None
     return Study(sweep_dir, rows, finished, archive, fils, symmetric, shown, name,
-                 None if alone is None else Path(alone), alone_rows, alone_archive)
+                 None if alone is None else Path(alone), alone_rows, alone_archive,
+                 screen_rows, {d: settings(Path(d)) for d in screen_rows},
+                 None if ensemble is None else Path(ensemble), ensemble_rows)
 
 
 def neighbour_pairs(finished: list[dict], archive: dict, alone: list[dict], alone_archive: dict,

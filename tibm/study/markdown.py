@@ -348,3 +348,49 @@ def discussion(res: dict, name: dict, finished: list[dict], shown: list[str]) ->
                          + ", ".join(f"{plural(int(v), 'tumble')} in {plural(int(c), 'case')}" for v, c in zip(values, n))
                          + ". The paper counts up to 4-6 rotations over t = 2 for L = 0.1 at G = 32.\n")
     return "".join(lines)
+
+
+def _outcome(o: tuple[str, int]) -> str:
+    return f"{o[0]}, {plural(o[1], 'tumble')}"
+
+
+def sensitivity_section(sensitive: dict, shared: dict[str, int], screens: dict[str, str], found: dict | None,
+                        ensemble_dir: Path | None, shown: list[str], name: dict) -> str:
+    """Which outcomes a screen changes (:func:`tibm.study.ensemble.sensitive_cases`) and, with an
+    ensemble, their class probabilities and tumble-count distributions."""
+    from .ensemble import MEMBERS, NUDGE_DEG, grid_yaml
+
+    md = ["\n## Sensitive outcomes\n\n",
+          "A class or tumble count that changes when the run is repeated under a change far below the discretisation "
+          "error is one draw of a distribution, not a property of the case. Screens, each compared case by case "
+          "(by L, G, Kb):\n\n"]
+    md.extend(f"- `{folder}` ({what}): {plural(shared[folder], 'case')} in both\n" for folder, what in screens.items())
+    if not sensitive:
+        md.append("\nNo class or tumble count changes under any screen: every outcome in this report is that of a "
+                  "single run, and the ML stage trains on it.\n")
+        return "".join(md)
+    md.append(f"\n{plural(len(sensitive), 'case')} change:\n\n| L | G | Kb | screen | filament | this sweep | screen |\n"
+              "|---|---|---|---|---|---|---|\n")
+    for (L, G, Kb), changes in sensitive.items():
+        md.extend(f"| {L:g} | {G:g} | {Kb:g} | `{c.screen}` | {c.filament} | {_outcome(c.before)} | {_outcome(c.after)} |\n"
+                  for c in changes)
+    if found is None:
+        md.append(f"\nNo ensemble was given (`--ensemble`). The ensemble sweep's grid for these cases ({MEMBERS} members, "
+                  f"initial angles within {NUDGE_DEG:g} deg), for scenes/ensemble_sweep.yaml:\n\n```yaml\n"
+                  + grid_yaml(sensitive) + "```\n")
+        return "".join(md)
+    md.append(f"\nThe ensemble, `{ensemble_dir.as_posix()}`: each sensitive case from {MEMBERS} pairs of initial angles "
+              f"(the unperturbed pair and {MEMBERS - 1} with each angle nudged by up to {NUDGE_DEG:g} deg). p: the share of the members "
+              "in each class; the ML stage trains on the majority class, with its share as the class probability.\n\n"
+              "| L | G | Kb | filament | members | class probabilities | tumbles (count: members) | majority | p |\n"
+              "|---|---|---|---|---|---|---|---|---|\n")
+    for key in sensitive:
+        for f in shown:
+            e = found.get((key, f))
+            if e is None:
+                continue
+            probs = ", ".join(f"{c} {p:.2f}" for c, p in e.class_probabilities().items())
+            tumbles = ", ".join(f"{t}: {n}" for t, n in sorted(e.tumbles.items()))
+            md.append(f"| {key[0]:g} | {key[1]:g} | {key[2]:g} | {name[f]} | {e.members} | {probs} | {tumbles} | "
+                      f"{e.majority} | {e.probability:.2f} |\n")
+    return "".join(md)

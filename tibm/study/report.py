@@ -13,23 +13,29 @@ from ..analysis.orbits import CLASSES
 from .data import (PEAK_TURNING_ATOL_DEG, PEAK_TURNING_RTOL, Study, case_id, first_of_class, measures_by_case,
                    neighbour_pairs, read_rows, read_study, read_sweep_archive)
 from .figures import class_maps, figure_set, measure_maps, neighbour_map
+from . import ensemble
 from .markdown import (arrangement_section, cases, continuous_section, discussion, md_image, neighbour_section,
-                       paper_comparison, plural)
+                       paper_comparison, plural, sensitivity_section)
 
 
 def progress(msg: str) -> None:
     print(f"[tibm study] {msg}", file=sys.stderr, flush=True)
 
 
-def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | None = None) -> Path:
+def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | None = None, screens=(),
+                 ensemble: Path | None = None) -> Path:
     """report.md (and its figures) in ``out`` from the sweep folder; with ``alone``, an isolation
-    sweep's folder, also the neighbour's effect."""
+    sweep's folder, also the neighbour's effect; with ``screens`` (sweep folders of the same
+    cases under a nudge or a finer dt), the sensitive outcomes, and with ``ensemble`` (the
+    ensemble sweep's folder) their distributions, whose majority classes the ML stage trains on."""
     sweep_dir, out = Path(sweep_dir), Path(out)
-    study = read_study(sweep_dir, alone, progress)
+    study = read_study(sweep_dir, alone, progress, screens, ensemble)
+    sensitive, labels = sensitivity(study) if study.screens else ("", None)  # an ensemble short of a case: said first
     out.mkdir(parents=True, exist_ok=True)
     md = [header(study)]
     progress("orbit-class maps")
     md.append(class_section(study, out))
+    md.append(sensitive)
     name = study.name[study.shown[0]]
     measures = measures_by_case(study, study.shown[0])
     if measures:
@@ -43,7 +49,7 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
         pairs = neighbour_pairs(study.finished, study.archive, study.alone_rows, study.alone_archive, study.shown[0])
         map_path = neighbour_map(pairs, out / "neighbour_map.png", name) if pairs else None
         md.append(neighbour_section(pairs, map_path, out, name, Path(alone)))
-    md.append(ml_section(study, out, repeats))
+    md.append(ml_section(study, out, repeats, labels))
     report = out / "report.md"
     report.write_text("".join(md))
     progress(f"wrote {report}")
@@ -151,15 +157,28 @@ def figure_sections(study: Study, out: Path) -> list[str]:
     return md
 
 
-def ml_section(study: Study, out: Path, repeats: int) -> str:
-    """Table 2 and Figs. 19-21: the paper's protocol and the honest evaluation (:mod:`tibm.ml.report`)."""
-    from ..ml.data import DatasetError, load_dataset
+def sensitivity(study: Study) -> tuple[str, dict | None]:
+    """The sensitive-outcomes section and the ML stage's labels of the sensitive cases (their
+    ensemble's majority class and its probability; None without an ensemble)."""
+    sensitive, shared = ensemble.sensitive_cases(study.finished, study.screens)
+    found = None
+    if study.ensemble_rows is not None:
+        found = {k: e for k, e in ensemble.ensembles(study.ensemble_rows).items() if k[0] in sensitive}
+        ensemble.check_covered(sensitive, found, study.ensemble_dir.as_posix())
+    text = sensitivity_section(sensitive, shared, study.screen_settings, found, study.ensemble_dir, study.shown, study.name)
+    return text, (ensemble.majority_labels(found) if found else None)
+
+
+def ml_section(study: Study, out: Path, repeats: int, labels: dict | None = None) -> str:
+    """Table 2 and Figs. 19-21: the paper's protocol and the honest evaluation (:mod:`tibm.ml.report`);
+    ``labels`` replace the single runs' classes of the sensitive cases (:func:`sensitivity`)."""
+    from ..ml.data import DatasetError, load_dataset, write_labels
     from ..ml.report import run_ml
 
     finished, fils, name = study.finished, study.filaments, study.name
     md = ["\n## Predicting the orbit class (Table 2, Figs. 19-21)\n\n"]
     try:
-        datasets = load_dataset(study.sweep_dir / dataset.DATASET_FILE, drop_rare=True)
+        datasets = load_dataset(study.sweep_dir / dataset.DATASET_FILE, drop_rare=True, labels=labels)
     except DatasetError as exc:
         md.append(f"The ML stage could not run on this dataset: {exc}\n")
         datasets = None
@@ -168,11 +187,21 @@ def ml_section(study: Study, out: Path, repeats: int) -> str:
     datasets = {f: d for f, d in datasets.items() if f in study.shown}
     progress(f"ML stage: the paper's protocol and the nested CV ({plural(repeats, 'repeat')}; the longest stage)")
     res = run_ml(datasets, out / "ml", repeats=repeats, same={f: fils if study.symmetric else [f] for f in datasets})
+    if labels:
+        relabelled = [(k, f, c, p) for (k, f), (c, p) in labels.items() if f in datasets]
+        md.append(f"Labels: {plural(len(relabelled), 'row')} of the sensitive cases take their ensemble's majority "
+                  "class (the others are single runs, class probability 1); their class probabilities, the "
+                  f"column `class_probability` of `ml/labels.csv`, range {min(p for *_, p in relabelled):.2f}-"
+                  f"{max(p for *_, p in relabelled):.2f}. The classifiers are fitted unweighted.\n\n")
+        write_labels(datasets, out / "ml" / "labels.csv")
     md.append("Samples per class (classes with fewer than 2 samples would be left out): "
               + "; ".join(f"{name[f]}: " + ", ".join(f"{c} {n}" for c, n in cc.items()) for f, cc in res["class_counts"].items())
               + ".\n\n")
+    def label(r):  # the class the ML stage was given
+        return (labels or {}).get((ensemble.case_key(r), r["filament"]), (r["orbit_class"],))[0]
+
     dropped = {f: [c for c in CLASSES if c not in res["class_counts"][f] and
-                   any(r["filament"] == f and r["orbit_class"] == c for r in finished)] for f in datasets}
+                   any(r["filament"] == f and label(r) == c for r in finished)] for f in datasets}
     if any(dropped.values()):
         md.append("Left out for having one sample: " + "; ".join(f"{name[f]}: {', '.join(cs)}" for f, cs in dropped.items() if cs)
                   + ".\n\n")
