@@ -27,7 +27,7 @@ tiers:
           output.field_interval: 0, render: off}
   # the study tier's two sensitivity screens: both initial angles 1e-3 deg further into the
   # compressional quadrant, and half its dt; a case whose class or tumble count changes under
-  # either is sensitive, and scenes/ensemble_sweep.yaml runs it as an ensemble (docs/sweeps.md)
+  # either is sensitive: the study report (--screen) gives the grid of its ensemble (docs/sweeps.md)
   study_perturbed: {domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
                     output.field_interval: 0, render: off, filaments.*.angle: -5.001}
   study_dt2: {domain.nx: 512, domain.ny: 128, time.dt: 3.125e-4, output.interval: 0.01,

@@ -745,7 +745,7 @@ def _run_claimed(args, sweep: Sweep, out: Path) -> int:
         except KeyboardInterrupt:  # dataset.csv, series.h5 and sweep.json of the cases finished so far
             record = write_outputs(sweep, Path(out), prepare(sweep, Path(out)))
             write_json_atomic(Path(out) / "sweep.json", {**record, "interrupted": True})
-            print(f"[tibm sweep] interrupted; finished cases keep their markers, rerun the same command to go on",
+            print("[tibm sweep] interrupted; finished cases keep their markers, rerun the same command to go on",
                   file=sys.stderr)
             return 130
         finally:

@@ -18,7 +18,7 @@ EXIT_BAD_INPUT = 2
 DEFAULT_OUT = Path("renders/ml")
 # the model of the committed study report (in the repository the package was installed from):
 # what predict uses until python -m tibm ml makes one, from whatever directory it is called
-STUDY_MODEL = Path(__file__).resolve().parents[2] / "renders/sweep/paper-full/report/ml/model.joblib"
+STUDY_MODEL = Path(__file__).resolve().parents[2] / "renders/sweep/paper-study/report/ml/model.joblib"
 
 
 def ml_main(argv: list[str]) -> int:

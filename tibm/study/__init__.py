@@ -17,7 +17,10 @@ committed for the shipped sweeps, so no case folder is needed) and writes ``SWEE
 Cases the paper's figures name but the sweep lacks are skipped with a note in the report. Where
 every case's filaments have identical results (a symmetric set-up) the report shows one filament
 and says so. With ``--alone ISOLATION_DIR`` (``scenes/isolation_sweep.yaml``'s folder) it adds the
-neighbour's effect: each case's filament against the same filament alone.
+neighbour's effect: each case's filament against the same filament alone. With ``--screen
+SCREEN_DIR`` (repeatable: the same cases under a 1e-3 deg nudge or half the dt) it adds the
+sensitive outcomes, and with ``--ensemble ENSEMBLE_DIR`` their class probabilities; the ML stage
+then trains on the ensembles' majority classes (:mod:`.ensemble`).
 
 A sweep whose arrangement columns vary (``scenes/arrangement_sweep.yaml``) gets the interaction
 report instead: F1 against F2 by arrangement (D, offset), with the least gap between them, and
@@ -51,7 +54,7 @@ def main(argv: list[str]) -> int:
                    help="the same cases under a nudge or a finer dt (paper_sweep.yaml's tiers study_perturbed, "
                         "study_dt2); repeatable: adds the sensitive outcomes")
     p.add_argument("--ensemble", type=Path, metavar="ENSEMBLE_DIR",
-                   help="the ensemble sweep's folder (scenes/ensemble_sweep.yaml): the sensitive cases' class "
+                   help="the ensemble sweep's folder (its grid: the report's section \"Sensitive outcomes\"): the sensitive cases' class "
                         "probabilities; the ML stage trains on their majority class")
     args = p.parse_args(argv)
     from ..ml.interaction import arrangement_inputs

@@ -4,9 +4,9 @@ A case's outcome is the orbit class and tumble count of each of its filaments. I
 *sensitive* when a screen changes it. A screen is the same cases run again under a change far
 below the discretisation error: both initial angles 1e-3 deg off (paper_sweep.yaml's tier
 ``study_perturbed``), or half the time step (``study_dt2``). A single run of a sensitive case
-is one draw from a distribution of outcomes. The ensemble (``scenes/ensemble_sweep.yaml``) runs
-each sensitive case again from :data:`MEMBERS` pairs of initial angles, the unperturbed pair and
-pairs within :data:`NUDGE_DEG` of it. The study then reports per case and filament
+is one draw from a distribution of outcomes. The ensemble, a sweep whose grid :func:`grid_yaml`
+writes, runs each sensitive case again from :data:`MEMBERS` pairs of initial angles, the
+unperturbed pair and pairs within :data:`NUDGE_DEG` of it. The study then reports per case and filament
 
 * the class probabilities, p(c) = (members of class c) / (members);
 * the tumble-count distribution;
@@ -114,7 +114,7 @@ def check_covered(sensitive: dict[Key, list[Change]], found: dict[tuple[Key, str
             shown = "(" + ", ".join(f"{v:g}" for v in key) + ")"
             raise ValueError(f"--ensemble {where}: the sensitive case (L, G, Kb) = {shown} has "
                              f"{min(members.values()) if members else 0} finished member(s), {MEMBERS} are needed "
-                             "(run the ensemble sweep, scenes/ensemble_sweep.yaml, with this case in its grid)")
+                             "(run the ensemble sweep whose grid the report's section \"Sensitive outcomes\" gives)")
 
 
 def majority_labels(found: dict[tuple[Key, str], Ensemble]) -> dict[tuple[Key, str], tuple[str, float]]:
@@ -126,7 +126,7 @@ def member_angles(base_deg: float = -5.0, members: int = MEMBERS, nudge_deg: flo
                   seed: int = NUDGE_SEED) -> list[list[float]]:
     """The members' initial angle pairs (F1, F2) in degrees: the unperturbed pair first, then
     pairs whose two angles are nudged independently, uniform in [-nudge_deg, nudge_deg], rounded
-    to 1e-7 deg (the values scenes/ensemble_sweep.yaml lists)."""
+    to 1e-7 deg (the values the ensemble sweep's grid lists)."""
     nudges = np.random.default_rng(seed).uniform(-nudge_deg, nudge_deg, size=(members - 1, 2))
     return [[base_deg, base_deg]] + [[round(base_deg + a, 7), round(base_deg + b, 7)] for a, b in nudges]
 
