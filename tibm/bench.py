@@ -572,6 +572,11 @@ AGREEMENT = (
     ("study tier: 512x128 against 1024x256 (the same width and dt)", ("paper-study",), ("check-study_fine",)),
     ("study tier: dt = 6.25e-4 against dt / 4 (512x128)", ("paper-study",), ("check-study_ref",)),
     ("study tier: against both initial angles 1e-3 deg off", ("paper-study",), ("check-study_perturbed",)),
+    # what the filament of physical width changes in the arrangement sweep: the grid-set width's
+    # quick tier and the full tier's offset pairs against the study tier
+    ("arrangement sweep, F1 and F2: quick tier against study tier", ("arrangement-quick",), ("arrangement-study",),
+     ("F1", "F2")),
+    ("offset pairs, F1 and F2: full tier against study tier", ("offset-full",), ("arrangement-study",), ("F1", "F2")),
 )
 # the same comparisons in the measures beside the counts (F1; dataset.csv's peak turning and
 # series.h5's first tumble, Jeffery r_e and buckling time): (label, fast folder, fine folder)
