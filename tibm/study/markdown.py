@@ -233,8 +233,8 @@ def arrangement_section(finished: list[dict], archive: dict) -> str:
     md = ["\n## F1 against F2, by arrangement\n\n",
           "Arrangement columns as F1's rows give them (D and offset: F2's midpoint less F1's at t = 0, along and "
           "across the flow; `_other`: F2's value). F1 and F2 differ where their classes or tumble counts do; the "
-          "least gap is over the run, in grid cells (a near contact: under 2 cells, where the two filaments' "
-          "delta stencils overlap).\n\n",
+          "least gap is over the run, in grid cells (a near contact: closer than the reach of the filaments' force "
+          "envelopes, 2 cells for a 4-point kernel, the filament's width for a kernel of physical width).\n\n",
           "| " + " | ".join(cols) + " | cases | class differs | tumbles differ | near contacts | median least gap (cells) |\n"
           "|" + "---|" * (len(cols) + 5) + "\n"]
     groups: dict[tuple, list] = {}
