@@ -288,3 +288,28 @@ def test_bench_compares_the_measures_beside_the_counts_case_by_case(tmp_path):
     assert n == len(entries) and row["peak_turning"] == {"compared": n, "within": n, "max_rel": 0.0}
     first = row["first_tumble"]
     assert first["within"] == first["compared"] - 1 and abs(first["max_rel"] - 0.05 / 1.05) < 1e-9
+
+
+def test_the_papers_claims_are_checked_one_by_one():
+    from tibm.study.markdown import paper_claims
+
+    def r(label):
+        return {"orbit_class": label}
+
+    rows = {(0.1, 8, kb): r("rigid") for kb in (0.1, 0.5, 1.0)} | {(0.1, 8, 1e-4): r("complex")}
+    rows |= {(0.3, 32, 1e-4): r("complex"), (0.3, 32, 0.5): r("c-shape"), (0.3, 32, 1.0): r("c-shape"),
+             (0.3, 8, 0.5): r("springy"), (0.3, 16, 0.5): r("springy"), (0.3, 16, 0.01): r("c-shape")}
+    # the paper's counts read as full turns (twice its count of our half turns), and one case missing
+    counts = {(0.1, 32, 0.05): 8, (0.2, 32, 0.05): 4, (0.3, 32, 0.05): 2, (0.1, 32, 0.025): 3, (0.1, 16, 0.025): 3}
+    table = paper_claims(rows, counts)
+    assert "| G = 8, L = 0.1 is mostly rigid (Figs. 3-4) | rigid most common, rigid 3 of 4 | yes |" in table
+    assert "| G = 32, L = 0.3 is mostly complex (Figs. 3-4) | c-shape most common, complex 1 of 3 | no |" in table
+    assert "at L = 0.1, 0.2, 0.3: 4, 2, 1 | our tumbles by t = 2: 8, 4, 2 | counts yes, order yes |" in table
+    assert "at G = 32, 16, 8: 4, 2, 1 | our tumbles by t = 2: 3, 3, - | counts no case, order no case |" in table
+    assert "| L = 0.3, G = 8, Kb = 0.5 is rigid (Fig. 2) | springy | no |" in table
+    assert "| L = 0.3, G = 16, Kb = 0.5 is springy (Fig. 2) | springy | yes |" in table
+    assert "| L = 0.3, G = 16, Kb = 0.01 is c-shape / s-shape / complex (Fig. 2) | c-shape | yes |" in table
+    counts[0.1, 8, 0.025] = 1  # all there, the order right, the counts not the paper's
+    assert "at G = 32, 16, 8: 4, 2, 1 | our tumbles by t = 2: 3, 3, 1 | counts no, order no |" in paper_claims(rows, counts)
+    counts[0.1, 32, 0.025] = 5
+    assert "at G = 32, 16, 8: 4, 2, 1 | our tumbles by t = 2: 5, 3, 1 | counts no, order yes |" in paper_claims(rows, counts)

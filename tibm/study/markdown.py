@@ -278,6 +278,7 @@ def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name
           "(near-rigid classes only).\n\n",
           f"| L | G | Kb | our class | our tumbles by t = {PAPER_SPAN:g} | over the run | our fitted r_e | paper's count "
           "| r_e for the paper's count as half turns | as full turns |\n|---|---|---|---|---|---|---|---|---|---|\n"]
+    counts = {}  # (L, G, Kb) -> our tumbles by t = PAPER_SPAN
     for (L, G, Kb), n in PAPER_ROTATIONS.items():
         r = next((v for k, v in rows.items() if np.allclose(k, (L, G, Kb))), None)
         if r is None:
@@ -290,6 +291,8 @@ def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name
         fit = f"{a['jeffery']['aspect_ratio']:.2f}" if a and a.get("jeffery") else "-"
         md.append(f"| {L:g} | {G:g} | {Kb:g} | {r['orbit_class']} | {by_span} | {r['tumbles']} | {fit} | {n} | "
                   f"{fmt_r(jeffery_aspect_ratio(G, n, PAPER_SPAN))} | {fmt_r(jeffery_aspect_ratio(G, 2 * n, PAPER_SPAN))} |\n")
+        if a:
+            counts[L, G, Kb] = by_span
 
     md.append("\nBuckling onset: per (G, L), the largest phi = mu G L^3 / Kb whose filament stays unbuckled (rigid or "
               "springy) and the smallest that buckles (c-shape, s-shape or complex). For comparison: the paper's "
@@ -314,9 +317,48 @@ def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name
     for G in Gs:
         for L in Ls:
             sub = [v["orbit_class"] for k, v in rows.items() if k[1] == G and k[0] == L]
-            counts = [sub.count(c) for c in CLASSES]
-            md.append(f"| {G:g} | {L:g} | " + " | ".join(str(c) for c in counts)
-                      + f" | {CLASSES[int(np.argmax(counts))]} |\n")
+            block = [sub.count(c) for c in CLASSES]
+            md.append(f"| {G:g} | {L:g} | " + " | ".join(str(c) for c in block)
+                      + f" | {CLASSES[int(np.argmax(block))]} |\n")
+    md.append(paper_claims(rows, counts))
+    return "".join(md)
+
+
+def _yes(holds: bool | None) -> str:
+    return "no case" if holds is None else "yes" if holds else "no"
+
+
+def paper_claims(rows: dict, counts: dict) -> str:
+    """The paper's claims one by one, against this sweep: (L, G, Kb) -> F1's row, and -> its
+    tumbles by t = PAPER_SPAN. A count holds if ours equals the paper's read as half turns or as
+    full turns (twice as many of ours); a trend holds if ours orders the cases the same way, strictly."""
+    def lookup(table, key):
+        return next((v for k, v in table.items() if np.allclose(k, key)), None)
+
+    md = ["\nThe paper's claims, one by one, on this sweep:\n\n| the paper | this sweep | holds |\n|---|---|---|\n"]
+    for G, L, label in ((8, 0.1, "rigid"), (32, 0.3, "complex")):
+        sub = [v["orbit_class"] for k, v in rows.items() if np.isclose(k[1], G) and np.isclose(k[0], L)]
+        top = max(CLASSES, key=lambda c: (sub.count(c), -CLASSES.index(c))) if sub else None
+        md.append(f"| G = {G:g}, L = {L:g} is mostly {label} (Figs. 3-4) | "
+                  + (f"{top} most common, {label} {sub.count(label)} of {len(sub)}" if sub else "-")
+                  + f" | {_yes(top == label if sub else None)} |\n")
+    for title, keys in (("rotations fall with length at G = 32, Kb = 0.05 (Figs. 9-10): at L = 0.1, 0.2, 0.3",
+                         [(L, 32, 0.05) for L in (0.1, 0.2, 0.3)]),
+                        ("rotations rise with shear rate at L = 0.1, Kb = 0.025 (Figs. 11-12): at G = 32, 16, 8",
+                         [(0.1, G, 0.025) for G in (32, 16, 8)])):
+        paper = [PAPER_ROTATIONS[k] for k in keys]
+        ours = [lookup(counts, k) for k in keys]
+        found = None not in ours
+        exact = found and (ours == paper or ours == [2 * n for n in paper])
+        trend = found and all(a > b for a, b in zip(ours, ours[1:]))
+        md.append(f"| {title}: {', '.join(map(str, paper))} | our tumbles by t = {PAPER_SPAN:g}: "
+                  f"{', '.join('-' if n is None else str(n) for n in ours)} | counts {_yes(exact if found else None)}, "
+                  f"order {_yes(trend if found else None)} |\n")
+    for (L, G, Kb), label in PAPER_FIG2.items():
+        r = lookup(rows, (L, G, Kb))
+        ours = r["orbit_class"] if r else None
+        holds = ours in BUCKLED if ours and "/" in label else ours == label
+        md.append(f"| L = {L:g}, G = {G:g}, Kb = {Kb:g} is {label} (Fig. 2) | {ours or '-'} | {_yes(holds if ours else None)} |\n")
     return "".join(md)
 
 
