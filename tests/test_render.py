@@ -125,34 +125,11 @@ def test_render_of_a_folder_that_is_not_a_run_exits_2(tmp_path, capsys):
     assert "error:" in err and "Traceback" not in err
 
 
-def test_vtk_export_holds_the_fields_and_filaments(tmp_path, scenes_dir):
-    import xml.etree.ElementTree as ET
-
-    run_dir = tmp_path / "run"
-    assert main([str(scenes_dir / "demo.yaml"), "--out", str(run_dir), "--quiet", "--set", "time.t_end=0.002",
-                 "--set", "output.field_interval=0.001", "--set", "render=off"]) == 0
-    assert main(["render", str(run_dir), "--formats", "png", "--vtk", "--quiet"]) == 0
-    run = tibm.load_run(run_dir)
-    pvd = ET.parse(run_dir / "vtk/fields.pvd").getroot()
-    files = [e.get("file") for e in pvd.iter("DataSet")]
-    assert len(files) == len(run.field_time) == 3
-    vti = ET.parse(run_dir / "vtk" / files[-1]).getroot()
-    nx, ny = run.scene.domain.nx, run.scene.domain.ny
-    assert vti.find("ImageData").get("WholeExtent") == f"0 {nx} 0 {ny} 0 0"
-    arrays = {a.get("Name"): np.array(a.text.split(), float) for a in vti.iter("DataArray")}
-    p = run.fields["p"][-1]
-    assert np.allclose(arrays["pressure"], p.T.ravel(), rtol=1e-8, atol=1e-12)
-    assert arrays["velocity"].size == 3 * nx * ny
-    vtp = ET.parse(run_dir / "vtk/filaments_00002.vtp").getroot()
-    pts = np.array(vtp.find(".//Points/DataArray").text.split(), float).reshape(-1, 3)
-    assert np.allclose(pts[:, :2], run.points[-1].reshape(-1, 2), rtol=1e-8)
-
-
 def test_rendering_analysis_and_io_do_not_import_taichi():
     import subprocess
     import sys
 
-    code = ("import sys, tibm, tibm.io, tibm.render.live, tibm.render.figures, tibm.render.vtk, "
+    code = ("import sys, tibm, tibm.io, tibm.render.live, tibm.render.figures, tibm.xdmf, "
             "tibm.analysis, tibm.analysis.cli, tibm.analysis.figures; "
             "tibm.load_run; print('taichi' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -59,7 +59,8 @@ def test_run_folder_layout_and_load_run(tmp_path, scenes_dir):
                  "--set", "time.t_end=0.004", "--set", "time.dt=5e-5", "--set", "output.interval=0.001",
                  "--set", "output.field_interval=0.002"])
     assert code == 0
-    assert {p.name for p in tmp_path.iterdir()} == {"scene.yaml", "run.h5", "summary.json", "movie.mp4", "checkpoint.npz"}
+    assert {p.name for p in tmp_path.iterdir()} == {"scene.yaml", "run.h5", "summary.json", "movie.mp4", "checkpoint.npz",
+                                                    "run.xdmf", "grid.h5"}
     run = tibm.load_run(tmp_path)
     scene = run.scene
     T = len(run.time)

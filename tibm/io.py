@@ -27,6 +27,8 @@ A run folder holds
   =============================  ==================  ===========================================
 
   Root attributes: lx, ly, nx, ny, dx, dy, walls, tibm_version.
+* ``run.xdmf`` (and ``grid.h5``, the nodes' coordinates, with field outputs): run.h5 described
+  for ParaView and VisIt, written when the writer closes (:mod:`tibm.xdmf`);
 * ``summary.json``: status (running, finished, interrupted, diverged), steps, final time, wall
   time, steps per second, max divergence, max relative length change per filament, and where
   the run stopped. Rewritten (atomically) at the first output after every
@@ -205,11 +207,18 @@ class RunWriter:
         write_json_atomic(self.dir / SUMMARY_FILE, summary)
 
     def close(self) -> None:
+        """Close run.h5 and describe it for viewers (run.xdmf, :mod:`tibm.xdmf`)."""
         if not self._abandoned and self.h5.id.valid:
             try:
                 self.h5.close()
             except (OSError, RuntimeError) as exc:
                 raise output_failure(self.dir / RUN_FILE, exc) from None
+            from .xdmf import XDMF_FILE, write_xdmf
+
+            try:
+                write_xdmf(self.dir)
+            except OSError as exc:
+                raise output_failure(self.dir / XDMF_FILE, exc) from None
 
 
 def write_json_atomic(path: Path, data: dict) -> None:

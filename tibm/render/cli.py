@@ -1,8 +1,8 @@
 """``python -m tibm render RUN_DIR`` and ``python -m tibm figures RUN_DIR --times ...``.
 
 render: redraws the run's frames from run.h5 (one per field output) into the run folder (or
---out), as the scene's render section says, with overrides on the command line; --vtk also
-writes ParaView files (:mod:`tibm.render.vtk`).
+--out), as the scene's render section says, with overrides on the command line (ParaView and
+VisIt open the run itself: run.xdmf, :mod:`tibm.xdmf`).
 figures: the shape strip (shapes.png) and the streamline close-ups (streamlines.png).
 Exit status 2, with one line naming the problem, for a folder that is not a readable run.
 """
@@ -30,7 +30,6 @@ def render_main(argv: list[str]) -> int:
     p.add_argument("--zoom", help="auto (all filaments), F1, F2, ... (one filament), or x0,x1,y0,y1")
     p.add_argument("--formats", help="comma-separated: png,mp4,gif")
     p.add_argument("--size", help="WIDTHxHEIGHT in pixels")
-    p.add_argument("--vtk", action="store_true", help="also write ParaView files (.vti, .vtp, .pvd) under vtk/")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
     from ..config import Render
@@ -55,10 +54,6 @@ def render_main(argv: list[str]) -> int:
                              f"F1 ... F{n} or x0,x1,y0,y1")
         run.scene = run.scene.model_copy(update={"render": render})
         writer = render_run(run, args.out, progress=not args.quiet)
-        if args.vtk:
-            from .vtk import export_run
-
-            export_run(run, (args.out or args.run_dir) / "vtk")
     except ValueError as exc:
         print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT
