@@ -1,10 +1,18 @@
 """tibm: flexible filaments in shear flow by the immersed boundary method, in Taichi.
 
-Importing tibm does not import or initialise Taichi; ``tibm.backend.init`` does that, and
-the CLI calls it. ``load_run(DIR)`` reads a saved run as NumPy arrays plus its scene.
+Importing tibm does not import or initialise Taichi; running a scene does. The Python interface
+(:mod:`tibm.api`, docs/api.md) mirrors the command line::
+
+    scene = tibm.scene("scenes/demo.yaml", {"time.t_end": 0.1})
+    result = tibm.run(scene, "renders/demo")      # or out=None: in memory
+    tibm.continue_run("renders/demo", t_end=0.2)
+    tibm.analyze("renders/demo")
+    run = tibm.load_run("renders/demo")           # NumPy arrays plus the scene
 """
 
 __version__ = "0.1.0"
+
+_API = ("scene", "run", "continue_run", "analyze", "RunResult", "RunRefused")
 
 
 def load_run(path, fields: bool = True):
@@ -14,4 +22,12 @@ def load_run(path, fields: bool = True):
     return _load_run(path, fields=fields)
 
 
-__all__ = ["__version__", "load_run"]
+def __getattr__(name):  # the interface loads on first use: ``import tibm`` stays light
+    if name in _API:
+        from . import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'tibm' has no attribute {name!r}")
+
+
+__all__ = ["__version__", "load_run", *_API]

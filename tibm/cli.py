@@ -28,7 +28,6 @@ import sys
 from pathlib import Path
 
 EXIT_OK, EXIT_SCENE, EXIT_DIVERGED, EXIT_WRITE_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
-DEFAULT_ROOT = Path("renders")
 SUBCOMMANDS = {  # name: (module, function taking the remaining arguments)
     "continue": (".cli", "continue_main"),
     "render": (".render.cli", "render_main"),
@@ -123,28 +122,16 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  {line}", file=sys.stderr)
         return EXIT_SCENE
 
+    from .api import DEFAULT_ROOT, prepare_folder
+
     out = args.out or DEFAULT_ROOT / scene.name
-    problem = _run_folder_problem(out, args.force)
-    if problem:
-        print(f"error: {problem}", file=sys.stderr)
-        return EXIT_SCENE
-    return _execute(scene, out, args.quiet)
-
-
-def _run_folder_problem(out: Path, force: bool) -> str | None:
-    """Why ``out`` cannot take a new run (None when it can): a path that cannot be a folder,
-    or, without ``force``, a folder that holds a run already (a run is never replaced silently)."""
-    from .io import RUN_FILE, SUMMARY_FILE
 
     try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        return f"--out {out}: cannot make the run folder there ({exc.strerror or exc}); name a folder that can be created"
-    held = [name for name in (RUN_FILE, SUMMARY_FILE) if (out / name).exists()]
-    if held and not force:
-        return (f"{out} holds a run already ({', '.join(held)}); pass --force to replace it, --out for another "
-                f"folder, or carry it on with: python -m tibm continue {out} --t-end T")
-    return None
+        prepare_folder(out, args.force)
+    except SceneError as exc:
+        print(f"error: {exc.problems[0]}", file=sys.stderr)
+        return EXIT_SCENE
+    return _execute(scene, out, args.quiet)
 
 
 def _next_steps(out: Path, status: str) -> str:
@@ -161,55 +148,25 @@ def _next_steps(out: Path, status: str) -> str:
 
 
 def _execute(scene, out: Path, quiet: bool, run_dir: Path | None = None) -> int:
-    """Run ``scene`` into ``out``; with ``run_dir``, continue that run from its checkpoint."""
-    from . import backend
+    """Run ``scene`` into ``out``; with ``run_dir``, continue that run from its checkpoint
+    (:func:`tibm.api.start`), printing what the run does and how it ended."""
+    from .api import RunRefused, start
+    from .checkpoint import CheckpointError
 
     try:
-        arch = backend.init(scene.backend.arch, scene.backend.precision, quiet=quiet)
-    except backend.BackendError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return EXIT_SCENE
-    from . import resources, stability
-    from .simulation import Simulation
-
-    dt = stability.choose_dt(scene)[0]
-    refusals, warnings = resources.problems(scene, dt)
-    if refusals:
-        for line in refusals:
+        sim, arch, renderer = start(scene, out, progress=not quiet, continue_from=run_dir)
+    except RunRefused as exc:
+        for line in exc.problems:
             print(f"error: {line}", file=sys.stderr)
         return EXIT_SCENE
-    for line in warnings + stability.dt_warnings(scene, dt):
-        print(f"[tibm] warning: {line}", file=sys.stderr)
-    sim = Simulation(scene, arch=arch)
-    frames = 0
-    if run_dir is not None:
-        from . import checkpoint
-
-        path = run_dir / checkpoint.CHECKPOINT_FILE
-        try:
-            meta, state = checkpoint.read(run_dir)
-            checkpoint.check_matches(meta, state, scene, sim.stepper.state(), path)
-            if not float(state["t"]) < scene.time.t_end - 0.5 * sim.dt:
-                raise checkpoint.CheckpointError(
-                    f"{run_dir}: the run is at t = {float(state['t']):.6g}, time.t_end is {scene.time.t_end:g}; "
-                    "pass --t-end with a later time")
-            sim.restore(meta, state)
-        except checkpoint.CheckpointError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return EXIT_SCENE
-        frames = int(meta.get("frames", 0))
+    except CheckpointError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_SCENE
     if not quiet:
         what = f"from t = {sim.stepper.t:.6g} (step {sim.stepper.step_count}) " if run_dir is not None else ""
         print(f"[tibm] {scene.name}: {sim.stepper.grid.nx}x{sim.stepper.grid.ny}, {len(scene.filaments)} filament(s), "
               f"{sim.n_steps - sim.stepper.step_count} steps of dt = {sim.dt:g} {what}on {arch}/"
               f"{scene.backend.precision} -> {out}", file=sys.stderr)
-    renderer = None
-    if scene.render is not None:
-        from .render.live import LiveRenderer
-
-        renderer = LiveRenderer(scene, out, keep=frames)
-        for line in renderer.writer.warnings:
-            print(f"[tibm] warning: {line}", file=sys.stderr)
     # Ctrl-C and SIGTERM stop the run after the step in progress (Simulation.run catches them)
     start_step = sim.stepper.step_count
     result = sim.run(out, progress=not quiet, renderer=renderer)

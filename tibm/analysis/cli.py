@@ -36,6 +36,22 @@ def load_for_analysis(run_dir: Path, partial: bool = False):
     return run
 
 
+def analyze_loaded(run, figures: bool = True) -> tuple[list[dict], dict]:
+    """A loaded run's series and analysis; writes analysis.json (and the per-run figures) into
+    its folder."""
+    from ..io import write_json_atomic
+    from .run import ANALYSIS_FILE, analyze_run, run_series
+
+    series = run_series(run)
+    analysis = analyze_run(run, series)
+    write_json_atomic(run.path / ANALYSIS_FILE, analysis)
+    if figures:
+        from .figures import run_figures
+
+        run_figures(run.time, series, analysis, run.path)
+    return series, analysis
+
+
 def analyze_main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="python -m tibm analyze",
                                 description="Orbit class, tumbles and spectra of saved runs.")
@@ -52,18 +68,9 @@ def analyze_main(argv: list[str]) -> int:
     except RunFolderError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    from ..io import write_json_atomic
-    from .run import ANALYSIS_FILE, analyze_run, run_series
-
     done = []
     for run in runs:
-        series = run_series(run)
-        analysis = analyze_run(run, series)
-        write_json_atomic(run.path / ANALYSIS_FILE, analysis)
-        if not args.no_figures:
-            from .figures import run_figures
-
-            run_figures(run.time, series, analysis, run.path)
+        series, analysis = analyze_loaded(run, figures=not args.no_figures)
         done.append((run.time, series, analysis))
         print(f"[tibm analyze] {run.path}: " + "; ".join(
             f"{f['name']} {f['orbit_class']}, {f['tumbles']['count']} tumble{'' if f['tumbles']['count'] == 1 else 's'}"

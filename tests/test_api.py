@@ -1,0 +1,75 @@
+"""The Python interface: the command line's run, continue and analyze from a script, with the
+command line's errors as exceptions."""
+
+import json
+
+import numpy as np
+import pytest
+
+import tibm
+from tibm import resources
+from tibm.cli import main
+from tibm.config import SceneError
+from tibm.io import RunFolderError
+
+TINY = {"domain.nx": 64, "domain.ny": 16, "time.dt": 5e-4, "time.t_end": 0.004, "output.interval": 0.001,
+        "output.field_interval": 0.002, "render": None}
+
+
+def test_a_scene_from_a_file_a_mapping_or_a_scene_with_overrides(scenes_dir):
+    a = tibm.scene(scenes_dir / "demo.yaml", {"domain.nx": 64, "filaments.*.bending": 0.02})
+    b = tibm.scene(str(scenes_dir / "demo.yaml"), ["domain.nx=64", "filaments.*.bending=0.02"])  # as --set
+    assert a == b and a.name == "demo" and a.domain.nx == 64 and {f.bending for f in a.filaments} == {0.02}
+    c = tibm.scene(a.model_dump(mode="json"), {"time.t_end": 0.5})
+    d = tibm.scene(a, {"time.t_end": 0.5})
+    assert c == d and d.time.t_end == 0.5 and d.domain.nx == 64 and d.name == "demo"
+
+
+def test_a_bad_scene_raises_the_command_lines_message(scenes_dir, capsys):
+    with pytest.raises(SceneError) as exc:
+        tibm.scene(scenes_dir / "demo.yaml", {"domain.nx": -4})
+    assert main([str(scenes_dir / "demo.yaml"), "--set", "domain.nx=-4"]) == 2
+    printed = [line.strip() for line in capsys.readouterr().err.splitlines()[1:]]
+    assert exc.value.problems == printed and "domain.nx" in printed[0]
+    with pytest.raises(SceneError, match="no such scene file"):
+        tibm.scene(scenes_dir / "nothing.yaml")
+    with pytest.raises(SceneError, match="a scene file, a mapping or a Scene is required"):
+        tibm.scene(42)
+
+
+def test_run_continue_and_analyze_a_run_folder(scenes_dir, tmp_path):
+    scene = tibm.scene(scenes_dir / "demo.yaml", TINY)
+    result = tibm.run(scene, tmp_path / "run", progress=False)
+    assert result.status == "finished" and result.message == "" and result.path == tmp_path / "run"
+    assert result.summary == json.loads((tmp_path / "run/summary.json").read_text())
+    run = result.load()
+    assert np.allclose(run.time, [0, 0.001, 0.002, 0.003, 0.004]) and run.fields["u"].shape == (3, 64, 16)
+    # a folder that holds a run is not replaced silently, as on the command line
+    with pytest.raises(SceneError, match="holds a run already .* pass --force"):
+        tibm.run(scene, tmp_path / "run", progress=False)
+    # carried on, it reaches the new end
+    result = tibm.continue_run(tmp_path / "run", t_end=0.006, progress=False)
+    assert result.status == "finished" and result.summary["steps"] == 12
+    assert np.isclose(result.load().time[-1], 0.006)
+    analysis = tibm.analyze(tmp_path / "run", partial=True)
+    assert [f["name"] for f in analysis["filaments"]] == ["F1", "F2"]
+    assert json.loads((tmp_path / "run/analysis.json").read_text()) == json.loads(json.dumps(analysis))
+    with pytest.raises(RunFolderError, match="not a run folder"):
+        tibm.analyze(tmp_path)
+
+
+def test_a_run_in_memory_leaves_no_folder(scenes_dir, tmp_path, monkeypatch):
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    result = tibm.run(tibm.scene(scenes_dir / "demo.yaml", TINY), None, progress=False)
+    assert result.status == "finished" and result.path is None
+    assert result.run.points.shape == (5, 2, 40, 2) and result.load() is result.run
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_run_the_machine_cannot_take_is_refused(scenes_dir, tmp_path, monkeypatch):
+    monkeypatch.setattr(resources, "available_memory", lambda: 1.0e9)
+    with pytest.raises(tibm.RunRefused) as exc:
+        tibm.run(tibm.scene(scenes_dir / "demo.yaml", {"domain.nx": 2048, "domain.ny": 512}), tmp_path, progress=False)
+    assert exc.value.problems[0].startswith("domain.nx x domain.ny = 2048 x 512 needs about 1.2 GB of memory")
