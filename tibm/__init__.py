@@ -8,6 +8,7 @@ Importing tibm does not import or initialise Taichi; running a scene does. The P
     tibm.continue_run("renders/demo", t_end=0.2)
     tibm.analyze("renders/demo")
     run = tibm.load_run("renders/demo")           # NumPy arrays plus the scene
+    run.to_xarray()                               # an xarray.Dataset; tibm.open_sweep(DIR) for a sweep
 """
 
 __version__ = "0.1.0"
@@ -22,6 +23,14 @@ def load_run(path, fields: bool = True):
     return _load_run(path, fields=fields)
 
 
+def open_sweep(sweep_dir):
+    """A sweep folder's dataset.csv (and series.h5) as an ``xarray.Dataset`` over (case,
+    filament), :func:`tibm.analysis.dataset.sweep_xarray` (needs xarray)."""
+    from .analysis.dataset import sweep_xarray
+
+    return sweep_xarray(sweep_dir)
+
+
 def __getattr__(name):  # the interface loads on first use: ``import tibm`` stays light
     if name in _API:
         from . import api
@@ -30,4 +39,4 @@ def __getattr__(name):  # the interface loads on first use: ``import tibm`` stay
     raise AttributeError(f"module 'tibm' has no attribute {name!r}")
 
 
-__all__ = ["__version__", "load_run", *_API]
+__all__ = ["__version__", "load_run", "open_sweep", *_API]

@@ -254,6 +254,13 @@ class Run:
     field_time: np.ndarray | None
     fields: dict[str, np.ndarray] = field(default_factory=dict)
 
+    def to_xarray(self):
+        """The run as an ``xarray.Dataset`` with named dimensions and coordinates and the scene as
+        attributes (:func:`tibm.labelled.run_dataset`; needs xarray)."""
+        from .labelled import run_dataset
+
+        return run_dataset(self)
+
 
 class RunFolderError(ValueError):
     """A folder that is not a readable run; the message is one line naming it and why."""

@@ -140,3 +140,46 @@ def update_archive(sweep_dir: Path, finished: dict[str, Path]) -> Path:
             entries[cid] = old[cid]
     write_archive(path, entries)
     return path
+
+
+def sweep_xarray(sweep_dir):
+    """A sweep folder's dataset.csv as an ``xarray.Dataset`` with dimensions ``case`` (the case
+    ids) and ``filament``: one variable per column, NaN (or "") where a filament's row lacks it;
+    and, where the folder has series.h5 and its cases share their output times, the archived
+    series (:data:`ARCHIVED_SERIES`) over (case, filament, time), NaN for a case without series.
+    Needs xarray (``pip install 'tibm[xarray]'``)."""
+    from ..labelled import xarray_module
+
+    xr = xarray_module()
+    path = Path(sweep_dir) / DATASET_FILE
+    rows = read_rows(path)
+    cases = list(dict.fromkeys(r["case_id"] for r in rows))
+    filaments = sorted({r["filament"] for r in rows})
+    index = {(r["case_id"], r["filament"]): r for r in rows}
+    columns = [c for c in (rows[0] if rows else {}) if c not in ("case_id", "filament")]
+    data = {}
+    for column in columns:
+        numeric = COLUMN_TYPES.get(column, str) is not str
+        def value(case, fil):
+            text = index.get((case, fil), {}).get(column, "")
+            if not numeric:
+                return text
+            return float(text) if text not in ("", None) else np.nan
+        values = np.array([[value(c, f) for f in filaments] for c in cases], dtype=float if numeric else object)
+        data[column] = (("case", "filament"), values)
+    coords = {"case": cases, "filament": filaments}
+    archive_path = Path(sweep_dir) / ARCHIVE_FILE
+    if archive_path.exists():
+        archive = read_archive(archive_path)
+        times = [archive[c][0] for c in cases if c in archive]
+        if times and all(t.shape == times[0].shape and np.array_equal(t, times[0]) for t in times):
+            coords["time"] = times[0]
+            for name in ARCHIVED_SERIES:
+                values = np.full((len(cases), len(filaments), times[0].size), np.nan)
+                for i, case in enumerate(cases):
+                    if case in archive:
+                        _, series, analysis = archive[case]
+                        for entry, fil in zip(series, analysis["filaments"]):
+                            values[i, filaments.index(fil["name"])] = entry[name]
+                data[name] = (("case", "filament", "time"), values)
+    return xr.Dataset(data, coords=coords, attrs={"source": path.as_posix()})

@@ -1,0 +1,75 @@
+"""An xarray view of a run: named dimensions, coordinates, the scene as attributes.
+
+``run_dataset(run)`` (``tibm.load_run(DIR).to_xarray()``) gives an ``xarray.Dataset`` with
+
+* dimensions ``time`` (the outputs), ``filament`` (F1, F2, ...: index f is the scene's
+  ``filaments.f``), ``point``, and for the fields ``field_time`` and the staggered grid's
+  ``x_face``, ``x_centre``, ``y_face``, ``y_centre`` (:mod:`tibm.grid`);
+* ``x``, ``y`` (time, filament, point): the filament points (NaN beyond a filament's own count);
+* the diagnostics: ``max_divergence``, ``max_speed``, ``kinetic_energy`` (time) and
+  ``elastic_energy``, ``length_change`` (time, filament);
+* the fields ``u`` (field_time, x_face, y_centre), ``v`` (field_time, x_centre, y_face), ``p``
+  (field_time, x_centre, y_centre) and ``vorticity`` (field_time, x_face, y_face), each on the
+  coordinates of its place;
+* attributes: ``scene`` (the resolved scene as YAML, what ``tibm.scene`` or ``load_scene``
+  reads back), ``name``, the run's ``status``, ``tibm_version`` and the grid's ``lx ly nx ny``.
+
+Every attribute is a string or a number, so ``to_netcdf`` writes the dataset as it is.
+
+A sweep folder's view is :func:`tibm.analysis.dataset.sweep_xarray` (``tibm.open_sweep``).
+
+xarray is an optional dependency (``pip install 'tibm[xarray]'``); NumPy, h5py and xarray
+only (no Taichi).
+"""
+
+from __future__ import annotations
+
+
+import numpy as np
+
+from .grid import Grid
+
+DIAGNOSTICS_BY_TIME = ("max_divergence", "max_speed", "kinetic_energy")
+DIAGNOSTICS_BY_FILAMENT = ("elastic_energy", "length_change")
+FIELD_DIMS = {"u": ("x_face", "y_centre"), "v": ("x_centre", "y_face"), "p": ("x_centre", "y_centre"),
+              "vorticity": ("x_face", "y_face")}
+
+
+def xarray_module():
+    try:
+        import xarray
+    except ImportError:
+        raise ImportError("the xarray views need xarray: pip install 'tibm[xarray]'") from None
+    return xarray
+
+
+def run_dataset(run):
+    """The run (:class:`tibm.io.Run`) as an ``xarray.Dataset`` (see the module docstring)."""
+    from .config import scene_to_yaml
+
+    xr = xarray_module()
+    scene = run.scene
+    grid = Grid.from_scene(scene)
+    n_fil = 0 if run.points is None else run.points.shape[1]
+    coords = {"time": ("time", run.time), "step": ("time", run.step),
+              "filament": ("filament", [f"F{i + 1}" for i in range(n_fil)])}
+    data = {}
+    if run.points is not None:
+        coords["point"] = ("point", np.arange(run.points.shape[2]))
+        data["x"] = (("time", "filament", "point"), run.points[..., 0], {"long_name": "filament point x"})
+        data["y"] = (("time", "filament", "point"), run.points[..., 1], {"long_name": "filament point y"})
+    for name, values in run.diagnostics.items():
+        dims = ("time",) if name in DIAGNOSTICS_BY_TIME else ("time", "filament")
+        data[name] = (dims, values)
+    if run.fields:
+        coords.update(field_time=("field_time", run.field_time), x_face=("x_face", grid.x_faces()),
+                      x_centre=("x_centre", grid.x_centres()), y_face=("y_face", grid.y_faces()),
+                      y_centre=("y_centre", grid.y_centres()))
+        for name, values in run.fields.items():
+            data[name] = (("field_time", *FIELD_DIMS[name]), values)
+    attrs = {"name": scene.name, "scene": scene_to_yaml(scene), "status": run.summary.get("status", "unknown"),
+             "lx": grid.lx, "ly": grid.ly, "nx": grid.nx, "ny": grid.ny, "walls": int(grid.walls)}
+    from . import __version__
+
+    attrs["tibm_version"] = __version__
+    return xr.Dataset(data, coords=coords, attrs=attrs)
