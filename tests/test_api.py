@@ -73,3 +73,19 @@ def test_a_run_the_machine_cannot_take_is_refused(scenes_dir, tmp_path, monkeypa
     with pytest.raises(tibm.RunRefused) as exc:
         tibm.run(tibm.scene(scenes_dir / "demo.yaml", {"domain.nx": 2048, "domain.ny": 512}), tmp_path, progress=False)
     assert exc.value.problems[0].startswith("domain.nx x domain.ny = 2048 x 512 needs about 1.2 GB of memory")
+
+
+def test_sweeps_and_studies_from_python_raise_the_command_lines_errors(tmp_path, capsys):
+    import tibm.study
+    import tibm.sweep
+
+    bad = tmp_path / "bad_sweep.yaml"
+    bad.write_text("name: bad\nbase: nothing.yaml\ngrid: {flow.shear_rate: [8]}\n")
+    with pytest.raises(tibm.sweep.SweepError) as exc:
+        tibm.sweep.run(bad)
+    assert main(["sweep", str(bad)]) == 2
+    assert [line.strip() for line in capsys.readouterr().err.splitlines()[1:]] == exc.value.problems
+    with pytest.raises(ValueError, match="at least 1 worker is needed"):
+        tibm.sweep.run("scenes/check_sweep.yaml", "quick", workers=0)
+    with pytest.raises(ValueError, match="no dataset.csv"):
+        tibm.study.report(tmp_path / "nothing")

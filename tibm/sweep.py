@@ -675,6 +675,38 @@ def _terminate(signum, frame):
     raise KeyboardInterrupt
 
 
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or SIGTERM) stopped the sweep; dataset.csv, series.h5 and sweep.json hold the
+    cases finished so far, and rerunning the same sweep goes on."""
+
+
+def run(path, tier: str | None = None, *, out=None, workers: int = 1, dask: str | None = None,
+                   dask_local: int | None = None, arch: str | None = None, retry_failed: bool = False,
+                   notice=lambda line: print(line, file=sys.stderr)) -> dict:
+    """Run the sweep file ``path`` at ``tier`` into ``out`` (default renders/sweep/<name>-<tier>)
+    on ``workers`` local workers, a dask scheduler at ``dask`` or a local dask cluster of
+    ``dask_local`` workers (``tibm.sweep.run`` from Python, ``python -m tibm sweep`` from the
+    command line); returns sweep.json's record and the folder (``out``). SweepError for a sweep file; for a worker
+    count, a folder or dask that cannot be used ValueError, SweepInUse for a folder another sweep holds,
+    SweepInterrupted when stopped. ``notice`` gets the lines the command line prints."""
+    sweep = load_sweep(path, tier)
+    if workers < 1 or (dask_local is not None and dask_local < 1):
+        raise ValueError("--workers and --dask-local: got a number below 1; at least 1 worker is needed")
+    out = Path(out or Path("renders/sweep") / f"{sweep.name}-{sweep.tier or 'base'}")
+    with contextlib.ExitStack() as stack:
+        try:
+            stale = stack.enter_context(claimed(out))
+        except OSError as exc:
+            raise ValueError(f"--out {out}: cannot make or claim the sweep folder ({exc.strerror or exc})") from None
+        if stale:
+            notice(f"[tibm sweep] took over {out / LOCK_FILE} of a sweep that is gone (pid {stale['pid']}, "
+                   f"started {stale.get('started', '?')})")
+        record = _run_claimed(sweep, out, workers, dask, dask_local, arch, retry_failed, notice)
+    c = record["counts"]
+    notice(f"[tibm sweep] {c['finished']} finished, {c['failed']} failed -> {out / 'dataset.csv'}")
+    return {**record, "out": out.as_posix()}
+
+
 def main(argv: list[str]) -> int:
     import argparse
 
@@ -690,64 +722,54 @@ def main(argv: list[str]) -> int:
     p.add_argument("--retry-failed", action="store_true", help="run failed cases again")
     args = p.parse_args(argv)
     try:
-        sweep = load_sweep(args.sweep, args.tier)
+        run(args.sweep, args.tier, out=args.out, workers=args.workers, dask=args.dask,
+                       dask_local=args.dask_local, arch=args.arch, retry_failed=args.retry_failed)
     except SweepError as exc:
         print(f"error: sweep {args.sweep} is not valid:", file=sys.stderr)
         for line in exc.problems:
             print(f"  {line}", file=sys.stderr)
         return 2
-    if args.workers < 1 or (args.dask_local is not None and args.dask_local < 1):
-        print("error: --workers and --dask-local: got a number below 1; at least 1 worker is needed", file=sys.stderr)
+    except ValueError as exc:  # the workers, the folder, dask
+        print(f"error: {exc}", file=sys.stderr)
         return 2
-    out = Path(args.out or Path("renders/sweep") / f"{sweep.name}-{sweep.tier or 'base'}")
-    with contextlib.ExitStack() as stack:
-        try:
-            stale = stack.enter_context(claimed(out))
-        except SweepInUse as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return EXIT_IN_USE
-        except OSError as exc:
-            print(f"error: --out {out}: cannot make or claim the sweep folder ({exc.strerror or exc})", file=sys.stderr)
-            return 2
-        if stale:
-            print(f"[tibm sweep] took over {out / LOCK_FILE} of a sweep that is gone (pid {stale['pid']}, "
-                  f"started {stale.get('started', '?')})", file=sys.stderr)
-        return _run_claimed(args, sweep, out)
+    except SweepInUse as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_IN_USE
+    except SweepInterrupted:
+        return 130
+    return 0
 
 
-def _run_claimed(args, sweep: Sweep, out: Path) -> int:
-    """The body of :func:`main` once the sweep folder is claimed."""
+def _run_claimed(sweep: Sweep, out: Path, workers: int, dask, dask_local, arch, retry_failed, notice) -> dict:
+    """The body of :func:`run` once the sweep folder is claimed."""
     # a kill stops the cases too, as Ctrl-C does; and Ctrl-C works even where the shell started
     # the sweep in the background with SIGINT ignored (nohup ... &), which Python would inherit
     previous = {sig: signal.signal(sig, _terminate) for sig in (signal.SIGTERM, signal.SIGINT)}
     client = cluster = None
     try:
-        if args.dask or args.dask_local:
+        if dask or dask_local:
             try:
                 from dask.distributed import Client, LocalCluster
             except ImportError:
-                print("error: --dask/--dask-local need dask.distributed: pip install 'tibm[dask]'", file=sys.stderr)
-                return 2
-            if args.dask_local:
-                cluster = LocalCluster(n_workers=args.dask_local, threads_per_worker=1, processes=True,
+                raise ValueError("--dask/--dask-local need dask.distributed: pip install 'tibm[dask]'") from None
+            if dask_local:
+                cluster = LocalCluster(n_workers=dask_local, threads_per_worker=1, processes=True,
                                        dashboard_address=None)
                 client = Client(cluster)
-                workers = args.dask_local
+                workers = dask_local
             else:
-                client = Client(args.dask)
+                client = Client(dask)
                 workers = max(1, len(client.scheduler_info().get("workers", {})))
             executor = client.get_executor()
         else:
-            workers = args.workers
             executor = ThreadPoolExecutor(max_workers=workers)
         try:
-            record = run_sweep(sweep, out, executor, workers, arch=args.arch, retry_failed=args.retry_failed)
+            return run_sweep(sweep, out, executor, workers, arch=arch, retry_failed=retry_failed)
         except KeyboardInterrupt:  # dataset.csv, series.h5 and sweep.json of the cases finished so far
             record = write_outputs(sweep, Path(out), prepare(sweep, Path(out)))
             write_json_atomic(Path(out) / "sweep.json", {**record, "interrupted": True})
-            print("[tibm sweep] interrupted; finished cases keep their markers, rerun the same command to go on",
-                  file=sys.stderr)
-            return 130
+            notice("[tibm sweep] interrupted; finished cases keep their markers, rerun the same command to go on")
+            raise SweepInterrupted() from None
         finally:
             if isinstance(executor, ThreadPoolExecutor):
                 executor.shutdown(wait=False, cancel_futures=True)
@@ -759,6 +781,3 @@ def _run_claimed(args, sweep: Sweep, out: Path) -> int:
             client.close()
         if cluster is not None:
             cluster.close()
-    c = record["counts"]
-    print(f"[tibm sweep] {c['finished']} finished, {c['failed']} failed -> {out / 'dataset.csv'}", file=sys.stderr)
-    return 0

@@ -40,7 +40,29 @@ from .report import build_interaction_report, build_report
 
 EXIT_BAD_INPUT = 2
 
-__all__ = ["build_report", "build_interaction_report", "main"]
+__all__ = ["build_report", "build_interaction_report", "report", "main"]
+
+
+def report(sweep_dir, *, out=None, alone=None, screens=(), ensemble=None, repeats: int = 2) -> Path:
+    """The study report of a sweep folder (``tibm.study.report`` from Python, ``python -m tibm
+    study`` from the command line): report.md and its figures in ``out`` (default
+    SWEEP_DIR/report); returns report.md's path. A sweep over arrangements gets the interaction
+    report, which takes no ``alone``, ``screens`` or ``ensemble``. ValueError, with the command
+    line's message, for a folder or an option that cannot be used."""
+    from ..ml.interaction import arrangement_inputs
+
+    sweep_dir = Path(sweep_dir)
+    out = Path(out) if out is not None else sweep_dir / "report"
+    screens = [Path(d) for d in screens]
+    if (sweep_dir / "dataset.csv").exists() and arrangement_inputs(sweep_dir / "dataset.csv"):
+        given = [f"--{k} {v}" for k, v in (("alone", alone), ("screen", screens[0] if screens else None),
+                                           ("ensemble", ensemble)) if v is not None]
+        if given:  # the isolation baseline, screens and ensembles are per (L, G, Kb) of the paper's arrangement
+            raise ValueError(f"{given[0]}: {sweep_dir} is a sweep over arrangements; the neighbour's effect and "
+                             "the sensitive outcomes are measured on a sweep of the paper's arrangement "
+                             "(scenes/paper_sweep.yaml)")
+        return build_interaction_report(sweep_dir, out, repeats)
+    return build_report(sweep_dir, out, repeats, alone, screens, ensemble)
 
 
 def main(argv: list[str]) -> int:
@@ -54,23 +76,12 @@ def main(argv: list[str]) -> int:
                    help="the same cases under a nudge or a finer dt (paper_sweep.yaml's tiers study_perturbed, "
                         "study_dt2); repeatable: adds the sensitive outcomes")
     p.add_argument("--ensemble", type=Path, metavar="ENSEMBLE_DIR",
-                   help="the ensemble sweep's folder (its grid: the report's section \"Sensitive outcomes\"): the sensitive cases' class "
-                        "probabilities; the ML stage trains on their majority class")
+                   help="the ensemble sweep's folder (its grid: the report's section \"Sensitive outcomes\"): the "
+                        "sensitive cases' class probabilities; the ML stage trains on their majority class")
     args = p.parse_args(argv)
-    from ..ml.interaction import arrangement_inputs
-
     try:
-        out = args.out or args.sweep_dir / "report"
-        if (args.sweep_dir / "dataset.csv").exists() and arrangement_inputs(args.sweep_dir / "dataset.csv"):
-            given = [f"--{k} {v}" for k, v in (("alone", args.alone), ("screen", args.screen[0] if args.screen else None),
-                                               ("ensemble", args.ensemble)) if v is not None]
-            if given:  # the isolation baseline, screens and ensembles are per (L, G, Kb) of the paper's arrangement
-                raise ValueError(f"{given[0]}: {args.sweep_dir} is a sweep over arrangements; the neighbour's effect and "
-                                 "the sensitive outcomes are measured on a sweep of the paper's arrangement "
-                                 "(scenes/paper_sweep.yaml)")
-            build_interaction_report(args.sweep_dir, out, args.repeats)  # a sweep over arrangements
-        else:
-            build_report(args.sweep_dir, out, args.repeats, args.alone, args.screen, args.ensemble)
+        report(args.sweep_dir, out=args.out, alone=args.alone, screens=args.screen, ensemble=args.ensemble,
+               repeats=args.repeats)
     except ValueError as exc:
         print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT
