@@ -74,8 +74,7 @@ def _filament_grids(h5: h5py.File, rows: int) -> list[str]:
     shape = points.shape
     counts = [int(np.count_nonzero(np.isfinite(points[0, f, :, 0]))) if rows else 0 for f in range(shape[1])]
     out = []
-    for k in range(rows):
-        t = float(h5["time"][k])
+    for k, t in enumerate(h5["time"][:rows].tolist()):
         parts = [f'<Grid Name="filaments" GridType="Collection" CollectionType="Spatial"><Time Value="{t!r}"/>']
         for f, n in enumerate(counts):
             connectivity = " ".join(map(str, range(n)))
@@ -90,10 +89,8 @@ def _filament_grids(h5: h5py.File, rows: int) -> list[str]:
 
 
 def _field_grids(h5: h5py.File, coords: dict[str, np.ndarray]) -> list[str]:
-    rows = h5["fields/time"].shape[0]
     out = []
-    for k in range(rows):
-        t = float(h5["fields/time"][k])
+    for k, t in enumerate(h5["fields/time"][...].tolist()):
         parts = [f'<Grid Name="fields" GridType="Collection" CollectionType="Spatial"><Time Value="{t!r}"/>']
         for name, place in FIELD_PLACES.items():
             if f"fields/{name}" not in h5:
