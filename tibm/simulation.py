@@ -198,8 +198,8 @@ class Simulation:
         """Advance to t_end. With ``out_dir``, write the run folder as the run goes.
 
         After every step the loop runs its callbacks (:meth:`callbacks`), each at its own
-        schedule: the wall guard, the outputs, summary.json with the checkpoint, the fields,
-        the renderer and the progress line. A callback raises to stop the run (Diverged,
+        schedule: the wall guard, the outputs, the fields, the renderer, summary.json with the
+        checkpoint and the progress line. A callback raises to stop the run (Diverged,
         WallContact, OutputError); a signal stops it after the step in progress.
 
         renderer: optional callable(stepper) with a close() method, called at the first step,
@@ -258,17 +258,20 @@ class Simulation:
         return RunWriter(Path(out_dir), self.scene, n_fil, n_pts, s.grid)
 
     def callbacks(self, writer: RunWriter | None, renderer, progress: bool | None, start: float) -> list:
-        """What the loop does after a step, in this order, each at its schedule."""
+        """What the loop does after a step, in this order, each at its schedule. The checkpoint
+        comes after every output of its step (diagnostics, fields, the movie's frame): a run
+        killed after it has them all, and its continuation, which starts after that step,
+        writes none of them again."""
         s = self.stepper
         out: list[_Callback] = []
         if s.has_filaments and self.scene.boundary.y == "walls":  # config checks the reach at t = 0
             out.append(_WallGuard(s.kernel.reach(s.grid.dx, s.grid.dy)))
         out.append(_Outputs(self.output_every, writer))
-        if writer is not None:
-            out.append(_SummaryAndCheckpoint(self.output_every, writer, renderer, self.scene.output.log_interval, start))
         out.append(_Fields(self.field_every, writer))
         if renderer is not None:
             out.append(_Render(self.render_every, renderer))
+        if writer is not None:
+            out.append(_SummaryAndCheckpoint(self.output_every, writer, renderer, self.scene.output.log_interval, start))
         out.append(_Progress(self, progress))
         return out
 
