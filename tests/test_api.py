@@ -89,3 +89,13 @@ def test_sweeps_and_studies_from_python_raise_the_command_lines_errors(tmp_path,
         tibm.sweep.run("scenes/check_sweep.yaml", "quick", workers=0)
     with pytest.raises(ValueError, match="no dataset.csv"):
         tibm.study.report(tmp_path / "nothing")
+
+
+def test_overrides_of_a_file_apply_before_auto_is_resolved(scenes_dir):
+    """As --set does: a new length re-resolves points: auto (paper_cshape.yaml's)."""
+    from tibm.config import load_scene
+
+    short = tibm.scene(scenes_dir / "paper_cshape.yaml", {"filaments.*.length": 0.1})
+    assert short == load_scene(scenes_dir / "paper_cshape.yaml", ["filaments.*.length=0.1"])
+    full = tibm.scene(scenes_dir / "paper_cshape.yaml")
+    assert short.filaments[0].points < full.filaments[0].points

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from .config import Scene, SceneError, apply_overrides, load_scene, set_path, validate_scene
+from .config import Scene, SceneError, apply_overrides, load_scene, read_scene_data, set_path, validate_scene
 
 DEFAULT_ROOT = Path("renders")
 _DEFAULT_FOLDER = Path("renders/<scene name>")  # run()'s default out: DEFAULT_ROOT / the scene's name
@@ -73,14 +73,15 @@ class RunResult:
 def scene(source: str | Path | Mapping | Scene, overrides: Mapping[str, Any] | Sequence[str] | None = None) -> Scene:
     """A validated scene from a YAML file, a scene mapping or a scene, with ``overrides``.
 
+    On a file or a mapping the overrides apply before defaults and ``auto`` values are resolved
+    (``points: auto`` follows a new length); on a Scene, to its resolved values.
+
     SceneError (one line per problem, as the command line prints them) if it is not valid."""
     overrides = overrides or {}
-    if isinstance(source, (str, Path)):
-        strings = list(overrides) if not isinstance(overrides, Mapping) else []
-        loaded = load_scene(source, strings)
-        if not isinstance(overrides, Mapping) or not overrides:
-            return loaded
-        data, name = loaded.model_dump(mode="json"), loaded.name
+    if isinstance(source, (str, Path)):  # overrides apply to the file as written (``auto`` re-resolved), as --set does
+        data, name = read_scene_data(source), Path(source).stem
+        if not isinstance(data, dict):
+            return validate_scene(data, name=name)
     elif isinstance(source, Scene):
         data, name = source.model_dump(mode="json"), source.name
     elif isinstance(source, Mapping):

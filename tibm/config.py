@@ -453,8 +453,9 @@ def _is_union_tag(part) -> bool:
     return isinstance(part, str) and ("[" in part or part in ("constrained-float", "constrained-int", "float", "int", "str"))
 
 
-def load_scene(path: Union[str, Path], overrides: list[str] = ()) -> Scene:
-    """Read, override and validate a scene file. Raises SceneError with one line per problem."""
+def read_scene_data(path: Union[str, Path]) -> Any:
+    """A scene file's raw content (before defaults and ``auto`` values are resolved, so that
+    overrides apply to what the file says). Raises SceneError for a missing or unreadable file."""
     path = Path(path)
     try:
         text = path.read_text()
@@ -463,11 +464,15 @@ def load_scene(path: Union[str, Path], overrides: list[str] = ()) -> Scene:
     except OSError as exc:
         raise SceneError([f"{path}: cannot read ({exc.strerror})"]) from None
     data = parse_yaml(text, str(path))
-    if data is None:
-        data = {}
+    return {} if data is None else data
+
+
+def load_scene(path: Union[str, Path], overrides: list[str] = ()) -> Scene:
+    """Read, override and validate a scene file. Raises SceneError with one line per problem."""
+    data = read_scene_data(path)
     if isinstance(data, dict):
         apply_overrides(data, list(overrides))
-    return validate_scene(data, name=path.stem)
+    return validate_scene(data, name=Path(path).stem)
 
 
 def scene_to_yaml(scene: Scene) -> str:
