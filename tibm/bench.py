@@ -832,10 +832,21 @@ def bench_stability(nx, ny, cases, steps, arch) -> list[dict]:
 # ---------------------------------------------------------------------------- report
 
 
+def cpu_model() -> str:
+    """The CPU's model name (/proc/cpuinfo on Linux), else what platform says."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
 def machine() -> str:
     from . import threads
 
-    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, {platform.system()} "
+    return (f"{cpu_model()} ({platform.machine()}), {os.cpu_count()} cores, {platform.system()} "
             f"{platform.release()}, {threads.fft_threads()} FFT thread(s)")
 
 

@@ -11,6 +11,7 @@
     python -m tibm predict --length 0.2 --bending 0.01 --shear-rate 16               predicted class
     python -m tibm study SWEEP_DIR                                                  the paper's report
     python -m tibm bench [--arch ...]                                               benchmark
+    python -m tibm gallery [--only NAME]                                            examples gallery
 
 Exit status: 0 finished; 2 bad scene or usage (one line per problem, no traceback);
 3 diverged (the guard's message names step, time, quantity and a remedy) or stopped (a filament
@@ -38,6 +39,7 @@ SUBCOMMANDS = {  # name: (module, function taking the remaining arguments)
     "predict": (".ml.cli", "predict_main"),
     "study": (".study", "main"),
     "bench": (".bench", "main"),
+    "gallery": (".gallery", "main"),
 }
 SUMMARIES = {  # one line each, for python -m tibm --help
     "run": "run a scene file (the default: python -m tibm SCENE.yaml)",
@@ -50,6 +52,7 @@ SUMMARIES = {  # one line each, for python -m tibm --help
     "predict": "the orbit class a saved model predicts for L, Kb, G",
     "study": "the paper's report (or the interaction report) from a sweep folder",
     "bench": "benchmarks: step cost, work-precision, stability, hard cases",
+    "gallery": "run every shipped scene and write the examples gallery (docs/gallery.md)",
 }
 
 
