@@ -6,6 +6,7 @@ site_dir: build/site
 nav:
   - Home: index.md
   - Tutorial: tutorial.md
+  - Examples gallery: gallery.md
   - Using it:
       - Scenes: scenes.md
       - The run folder: run-format.md

@@ -7,13 +7,14 @@ Importing tibm does not import or initialise Taichi; running a scene does. The P
     result = tibm.run(scene, "renders/demo")      # or out=None: in memory
     tibm.continue_run("renders/demo", t_end=0.2)
     tibm.analyze("renders/demo")
+    tibm.render_movie("renders/demo", field="speed")    # and tibm.figures(DIR, times)
     run = tibm.load_run("renders/demo")           # NumPy arrays plus the scene
     run.to_xarray()                               # an xarray.Dataset; tibm.open_sweep(DIR) for a sweep
 """
 
 __version__ = "0.1.0"
 
-_API = ("scene", "run", "continue_run", "analyze", "RunResult", "RunRefused")
+_API = ("scene", "run", "continue_run", "analyze", "render_movie", "figures", "RunResult", "RunRefused")
 
 
 def load_run(path, fields: bool = True):

@@ -7,6 +7,8 @@
     run = result.load()                                   # the arrays (tibm.load_run)
     result = tibm.continue_run("renders/demo-small", t_end=0.2)
     analysis = tibm.analyze("renders/demo-small")         # analysis.json's content
+    tibm.render_movie("renders/demo-small", field="speed", formats=["gif"])   # python -m tibm render
+    tibm.figures("renders/demo-small", [0.05, 0.1])        # python -m tibm figures
 
 * :func:`scene` builds a scene from a YAML file, a mapping or another scene, with overrides given
   as ``{"key.path": value}`` (Python values) or as the command line's ``"key.path=value"``
@@ -15,7 +17,8 @@
 * :func:`run` runs it into a folder (default ``renders/<scene name>``), or with ``out=None``
   into a temporary folder whose arrays it loads and returns (``result.run``) before deleting
   it. :func:`continue_run` carries a run folder on from its checkpoint.
-* :func:`analyze` writes and returns a run folder's analysis.
+* :func:`analyze` writes and returns a run folder's analysis; :func:`render_movie` redraws its movie,
+  :func:`figures` draws the paper's figures.
 
 Errors are the command line's, as exceptions with the same messages: :class:`tibm.config.SceneError`
 (``problems``: one line each) for a scene, an override or a folder that cannot take the run,
@@ -202,3 +205,24 @@ def analyze(run_dir: str | Path, *, partial: bool = False, figures: bool = False
     from .analysis.cli import analyze_loaded, load_for_analysis
 
     return analyze_loaded(load_for_analysis(Path(run_dir), partial), figures)[1]
+
+
+def render_movie(run_dir: str | Path, out: str | Path | None = None, *, field: str | None = None, zoom=None,
+           formats: Sequence[str] | None = None, size: Sequence[int] | None = None, progress: bool = True) -> dict:
+    """Redraw a run folder's frames and movie (``python -m tibm render``), one frame per field
+    output, into ``out`` (default: the run folder); ``field``, ``zoom`` (auto, F1, F2, ... or
+    [x0, x1, y0, y1]), ``formats`` and ``size`` override the scene's render section. Returns the
+    path written per format. ValueError (one line, the command line's) for a folder it cannot draw."""
+    from .render.cli import rerender
+
+    writer = rerender(run_dir, out, field=field, zoom=zoom, formats=formats, size=size, progress=progress)
+    return {f: path for f, path in writer.paths.items() if f in writer.formats}
+
+
+def figures(run_dir: str | Path, times: Sequence[float], out: str | Path | None = None) -> list[Path]:
+    """The paper's figures of a run folder at the simulation times ``times`` (``python -m tibm
+    figures``): shapes.png and, where run.h5 holds fields, streamlines.png, into ``out``
+    (default: the run folder). Returns the paths written."""
+    from .render.cli import paper_figures
+
+    return paper_figures(run_dir, list(times), out)
