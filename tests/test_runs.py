@@ -170,12 +170,19 @@ def test_f32_precision_tracks_f64(tmp_path, scenes_dir):
     proc = subprocess.run([sys.executable, "-m", "tibm", str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "f32"),
                            "--set", "backend.precision=f32", *common], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
+    # the pressure solves stay f64 in an f32 scene: no reduction of theirs is compiled in f32
+    assert "may lose precision" not in proc.stderr, proc.stderr
     assert main([str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "f64"), *common]) == 0
     a, b = tibm.load_run(tmp_path / "f32"), tibm.load_run(tmp_path / "f64")
     assert a.summary["precision"] == "f32" and b.summary["precision"] == "f64"
     assert np.max(np.abs(a.points[-1] - b.points[-1])) < 1e-5
     u_over_h = 4.0 / Grid.from_scene(a.scene).dy
     assert a.summary["max_divergence"] < 1e-5 * u_over_h
+    cg = subprocess.run([sys.executable, "-m", "tibm", str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "cg"),
+                         "--set", "backend.precision=f32", "--set", "solver.pressure=cg", "--set", "domain.nx=64",
+                         "--set", "domain.ny=16", "--quiet", "--set", "time.t_end=0.0002", "--set",
+                         "output.interval=0.0001"], capture_output=True, text=True, cwd=ROOT)
+    assert cg.returncode == 0 and "may lose precision" not in cg.stderr, cg.stderr
 
 
 def test_guard_catches_growing_elastic_energy(tmp_path, scenes_dir, capsys):

@@ -324,7 +324,8 @@ def _build(nx: int, ny: int):
                     S[sx(PSI, m, j, 1)] = yi[b]
             # back substitution, correcting as psi_j appears: u -= g_m psi, p += (rho/tau) psi,
             # v_{j+1} -= (psi_{j+1} - psi_j) / dy; (yr, yi) hold psi_{ny-1}, then psi_{j+1}
-            sum_r, sum_i = 0.0, 0.0  # sum of psi over y at m = 0 (the zero-mean fix below)
+            # sum of psi over y at m = 0 (the zero-mean fix below), f64 in an f32 scene too
+            sum_r, sum_i = ti.cast(0.0, ti.f64), ti.cast(0.0, ti.f64)
             for k in range(ny):
                 j = ny - 1 - k
                 for b in ti.static(range(B)):

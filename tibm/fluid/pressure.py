@@ -72,7 +72,7 @@ class _TaichiIterative:
             """(A f)_ij = -(D G f)_ij; Neumann rows at walls, periodic otherwise."""
             c = f[i, j]
             ax = (2.0 * c - f[(i + 1) % nx, j] - f[(i + nx - 1) % nx, j]) * inv_dx2
-            ay = 0.0
+            ay = ti.cast(0.0, ti.f64)  # f64 in an f32 scene too: the pressure solve is f64
             if ti.static(walls):
                 if j > 0:
                     ay += (c - f[i, j - 1]) * inv_dy2
@@ -84,7 +84,7 @@ class _TaichiIterative:
 
         @ti.func
         def diag(j):
-            d = 2.0 * inv_dx2 + 2.0 * inv_dy2
+            d = ti.cast(2.0 * inv_dx2 + 2.0 * inv_dy2, ti.f64)
             if ti.static(walls):
                 if j == 0 or j == ny - 1:
                     d = 2.0 * inv_dx2 + inv_dy2
@@ -133,15 +133,15 @@ class CGPressure(_TaichiIterative):
 
         @ti.kernel
         def iterate():
-            dad = 0.0
+            dad = ti.cast(0.0, ti.f64)
             ti.loop_config(serialize=SERIAL)
             for i in range(nx):
                 for j in range(ny):
                     ad[i, j] = apply_a(d, i, j)
                     dad += d[i, j] * ad[i, j]
             alpha = s[RZ] / dad
-            rz_new = 0.0
-            rr = 0.0
+            rz_new = ti.cast(0.0, ti.f64)
+            rr = ti.cast(0.0, ti.f64)
             ti.loop_config(serialize=SERIAL)
             for i in range(nx):
                 for j in range(ny):
@@ -203,7 +203,7 @@ class JacobiPressure(_TaichiIterative):
 
         @ti.kernel
         def residual_norm2() -> ti.f64:
-            total = 0.0
+            total = ti.cast(0.0, ti.f64)
             ti.loop_config(serialize=SERIAL)
             for i in range(nx):
                 for j in range(ny):
