@@ -33,7 +33,9 @@ def test_the_gallery_holds_every_shipped_scene_as_its_file_is_now():
     for e, path in zip(gallery["entries"], runs):
         rebuild = f"the gallery entry of {e['name']} predates its scene file: python -m tibm gallery --only {e['name']}"
         assert e["scene_sha256"] == sha256(path), rebuild
-        assert e["overrides"] == [] and e["status"] == "finished", e["name"]
+        assert e["overrides"] == [], e["name"]
+        # a run the guard stopped (near_wall) is shown with where and why: the page says so
+        assert e["status"] == "finished" or (e["status"] == "stopped" and e["message"] in page(gallery)), e["name"]
         assert "frame.png" in e["images"], e["name"]
         for image in e["images"]:
             assert (DOCS / IMAGES / slug(e["name"]) / image).is_file(), (e["name"], image)
