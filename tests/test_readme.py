@@ -70,7 +70,9 @@ def test_every_link_stays_inside_the_repository():
             anchor = target.partition("#")[2]
             if anchor and path.suffix == ".md":
                 headings = re.findall(r"^#+ (.+)$", path.read_text(), flags=re.M)
-                slugs = {re.sub(r"[^a-z0-9 -]", "", h.lower()).replace(" ", "-") for h in headings}
+                # Python-Markdown's toc slugify, as the docs site makes them: word characters
+                # (underscores too), spaces and hyphens kept, spaces to hyphens
+                slugs = {re.sub(r"[-\s]+", "-", re.sub(r"[^\w\s-]", "", h.lower()).strip()) for h in headings}
                 assert anchor in slugs, f"{page.name}: {target}: no such heading"
 
 
