@@ -126,12 +126,15 @@ def test_the_study_reports_sensitive_cases_and_their_ensemble(tmp_path, capsys):
     # the screen: the same cases, one of which tumbles once more under the nudge
     moved = [dict(r, tumbles=int(r["tumbles"]) + 1) if (r["L"], r["G"], r["Kb"]) == ("0.2", "32", "0.05") else r
              for r in rows]
+    moved = [dict(r, peak_turning_deg=float(r["peak_turning_deg"]) * 1.012) if (r["L"], r["G"], r["Kb"]) == ("0.1", "8", "0.1")
+             else r for r in moved]  # and one case turns 1.2 % more
     _write(screen, moved)
     (screen / "sweep.json").write_text('{"name": "paper", "tier": "study_perturbed", "grid_and_step": '
                                        '{"domain.nx": [512], "domain.ny": [128], "time.dt": [6.25e-4]}}')
     # without an ensemble: the section lists the case and the ensemble sweep's grid for it
     section, labels = sensitivity(read_study(sweep, screens=[screen]))
-    assert f"`{screen.as_posix()}` (tier study_perturbed, 512x128, dt 0.000625): 14 cases in both" in section
+    assert (f"`{screen.as_posix()}` (tier study_perturbed, 512x128, dt 0.000625): 14 cases in both; peak turning "
+            "moves by 1.2 % at most (median 0 %)") in section
     assert "1 case change:" in section and section.count("| 0.2 | 32 | 0.05 |") == 2  # F1 and F2
     assert "filaments.*.length, flow.shear_rate, filaments.*.bending: [[0.2, 32, 0.05]]" in section
     assert labels is None

@@ -71,6 +71,23 @@ def sensitive_cases(rows: list[dict], screens: dict[str, list[dict]]) -> tuple[d
     return dict(sorted(changed.items())), shared
 
 
+def peak_turning_shift(rows: list[dict], screen_rows: list[dict]) -> tuple[float, float] | None:
+    """The largest and the median relative change of peak turning, |b' - b| / |b|, over the
+    filaments of the cases both finished (matched by case key and filament; rows whose peak
+    turning is zero or missing left out); None if there are none."""
+    def peaks(rs):
+        out = {}
+        for r in rs:
+            value = r.get("peak_turning_deg")
+            if r.get("status", "finished") == "finished" and value not in (None, "", "nan"):
+                out[case_key(r), r["filament"]] = float(value)
+        return out
+
+    a, b = peaks(rows), peaks(screen_rows)
+    shifts = [abs(b[k] - a[k]) / abs(a[k]) for k in a if k in b and a[k] != 0 and np.isfinite(a[k] + b[k])]
+    return (max(shifts), float(np.median(shifts))) if shifts else None
+
+
 @dataclass(frozen=True)
 class Ensemble:
     """One filament of one case over the ensemble's members."""

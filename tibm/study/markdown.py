@@ -397,16 +397,24 @@ def _outcome(o: tuple[str, int]) -> str:
 
 
 def sensitivity_section(sensitive: dict, shared: dict[str, int], screens: dict[str, str], found: dict | None,
-                        ensemble_dir: Path | None, shown: list[str], name: dict) -> str:
+                        ensemble_dir: Path | None, shown: list[str], name: dict,
+                        shifts: dict[str, tuple[float, float] | None] | None = None) -> str:
     """Which outcomes a screen changes (:func:`tibm.study.ensemble.sensitive_cases`) and, with an
-    ensemble, their class probabilities and tumble-count distributions."""
+    ensemble, their class probabilities and tumble-count distributions; ``shifts``: per screen
+    the largest and median relative change of peak turning (:func:`tibm.study.ensemble.peak_turning_shift`)."""
     from .ensemble import MEMBERS, NUDGE_DEG, grid_yaml
 
     md = ["\n## Sensitive outcomes\n\n",
           "A class or tumble count that changes when the run is repeated under a change far below the discretisation "
           "error is one draw of a distribution, not a property of the case. Screens, each compared case by case "
           "(by L, G, Kb):\n\n"]
-    md.extend(f"- `{folder}` ({what}): {plural(shared[folder], 'case')} in both\n" for folder, what in screens.items())
+    def shift(folder):
+        found_shift = (shifts or {}).get(folder)
+        return "" if found_shift is None else (f"; peak turning moves by {100 * found_shift[0]:.2g} % at most "
+                                               f"(median {100 * found_shift[1]:.2g} %)")
+
+    md.extend(f"- `{folder}` ({what}): {plural(shared[folder], 'case')} in both{shift(folder)}\n"
+              for folder, what in screens.items())
     if not sensitive:
         md.append("\nNo class or tumble count changes under any screen: every outcome in this report is that of a "
                   "single run, and the ML stage trains on it.\n")

@@ -165,7 +165,9 @@ def sensitivity(study: Study) -> tuple[str, dict | None]:
     if study.ensemble_rows is not None:
         found = {k: e for k, e in ensemble.ensembles(study.ensemble_rows).items() if k[0] in sensitive}
         ensemble.check_covered(sensitive, found, study.ensemble_dir.as_posix())
-    text = sensitivity_section(sensitive, shared, study.screen_settings, found, study.ensemble_dir, study.shown, study.name)
+    shifts = {folder: ensemble.peak_turning_shift(study.finished, rows) for folder, rows in study.screens.items()}
+    text = sensitivity_section(sensitive, shared, study.screen_settings, found, study.ensemble_dir, study.shown, study.name,
+                               shifts)
     return text, (ensemble.majority_labels(found) if found else None)
 
 
