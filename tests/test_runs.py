@@ -181,7 +181,8 @@ def test_f32_precision_tracks_f64(tmp_path, scenes_dir):
     cg = subprocess.run([sys.executable, "-m", "tibm", str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "cg"),
                          "--set", "backend.precision=f32", "--set", "solver.pressure=cg", "--set", "domain.nx=64",
                          "--set", "domain.ny=16", "--quiet", "--set", "time.t_end=0.0002", "--set",
-                         "output.interval=0.0001"], capture_output=True, text=True, cwd=ROOT)
+                         "output.interval=0.0001", "--set", "ib.coupling=explicit"],  # explicit: two solves a step
+                        capture_output=True, text=True, cwd=ROOT)
     assert cg.returncode == 0 and "may lose precision" not in cg.stderr, cg.stderr
 
 
