@@ -86,3 +86,14 @@ def test_an_unknown_entry_is_refused_with_the_names_allowed(tmp_path, capsys):
     assert main(["--scenes", str(ROOT / "scenes"), "--docs", str(tmp_path), "--only", "paper_cshapee"]) == 2
     err = capsys.readouterr().err
     assert "--only: got paper_cshapee; allowed:" in err and "paper_cshape" in err and "Traceback" not in err
+
+
+def test_a_damaged_gallery_json_is_refused_before_anything_runs(tmp_path, capsys):
+    (tmp_path / IMAGES).mkdir()
+    (tmp_path / IMAGES / GALLERY_FILE).write_text('{"entries": [')
+    assert main(["--scenes", str(ROOT / "scenes"), "--docs", str(tmp_path), "--runs", str(tmp_path / "runs"),
+                 "--only", "demo"]) == 2
+    err = capsys.readouterr().err
+    assert f"{GALLERY_FILE}: unreadable" in err and "delete it" in err and "Traceback" not in err
+    assert not (tmp_path / "runs").exists()
+

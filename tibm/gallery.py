@@ -40,7 +40,7 @@ PAGE_FILE = "gallery.md"
 IMAGES = "gallery"  # DOCS/IMAGES/SLUG/*.png
 STRIP_FRACTIONS = (0.25, 0.5, 0.75)  # of t_end: the shape strip's times
 FIGURES = ("angle.png", "shape.png", "shapes.png")
-EXIT_BAD_INPUT = 2
+EXIT_BAD_INPUT, EXIT_WRITE_FAILED = 2, 4  # as python -m tibm
 
 
 def is_sweep_file(data) -> bool:
@@ -112,7 +112,7 @@ def last_frame(movie: Path):
 
 def make_entry(path: Path, scenes: Path, runs: Path, images: Path, overrides: list[str], progress: bool) -> dict:
     """Run (or keep) one scene, write its images into ``images/SLUG`` and return its entry."""
-    from .api import analyze, run
+    from .api import run
     from .io import load_run
 
     name = entry_name(path, scenes)
@@ -127,7 +127,7 @@ def make_entry(path: Path, scenes: Path, runs: Path, images: Path, overrides: li
     if target.exists():
         shutil.rmtree(target)
     target.mkdir(parents=True)
-    written = _images(loaded, out, target, analyze)
+    written = _images(loaded, out, target)
     summary = loaded.summary
     entry = {
         "name": name, "file": path.as_posix(), "scene_sha256": sha256(path), "description": description(path),
@@ -145,11 +145,12 @@ def make_entry(path: Path, scenes: Path, runs: Path, images: Path, overrides: li
     return entry
 
 
-def _images(loaded, out: Path, target: Path, analyze) -> list[str]:
+def _images(loaded, out: Path, target: Path) -> list[str]:
     """frame.png (the movie's last frame) and, for a run with filaments, its figures, copied
     into ``target``; the file names written."""
     import imageio.v3 as iio
 
+    from .api import analyze
     from .render.figures import shape_strip
 
     written = []
@@ -235,7 +236,11 @@ def build(scenes: Path, runs: Path, docs: Path, only: list[str] = (), overrides:
     images = docs / IMAGES
     kept = {}
     if (images / GALLERY_FILE).exists():
-        kept = {e["name"]: e for e in json.loads((images / GALLERY_FILE).read_text())["entries"]}
+        try:
+            kept = {e["name"]: e for e in json.loads((images / GALLERY_FILE).read_text())["entries"]}
+        except (ValueError, KeyError, TypeError) as exc:
+            raise ValueError(f"{images / GALLERY_FILE}: unreadable ({exc!r}); delete it and run the whole "
+                             "gallery again") from None
     entries = []
     for name, path in names.items():
         if only and name not in only and name in kept:
@@ -272,5 +277,8 @@ def main(argv: list[str]) -> int:
     except (ValueError, SceneError) as exc:
         print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as exc:  # a full disk, a folder it may not write: what was written stays
+        print(f"error: writing the gallery failed: {exc}", file=sys.stderr)
+        return EXIT_WRITE_FAILED
     print(f"[tibm gallery] {len(gallery['entries'])} scenes -> {args.docs / PAGE_FILE}", file=sys.stderr)
     return 0
