@@ -69,7 +69,7 @@ def test_render_and_figures_draw_what_the_command_line_draws(scenes_dir, tmp_pat
                  "--quiet"]) == 0
     frames = iio.imread(movies["gif"], index=None)
     assert len(frames) == 3 and np.array_equal(frames, iio.imread(tmp_path / "cli/movie.gif", index=None))
-    with pytest.raises(ValueError, match=r"zoom: got F3; the run has 2 filament\(s\)"):
+    with pytest.raises(ValueError, match=r"zoom \(--zoom\): got F3; the run has 2 filament\(s\)"):
         tibm.render_movie(run, zoom="F3", progress=False)
     assert [p.name for p in tibm.figures(run, [0.002, 0.004])] == ["shapes.png", "streamlines.png"]
     assert (run / "shapes.png").is_file() and (run / "streamlines.png").is_file()

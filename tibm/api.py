@@ -208,7 +208,8 @@ def analyze(run_dir: str | Path, *, partial: bool = False, figures: bool = False
 
 
 def render_movie(run_dir: str | Path, out: str | Path | None = None, *, field: str | None = None, zoom=None,
-           formats: Sequence[str] | None = None, size: Sequence[int] | None = None, progress: bool = True) -> dict:
+                 formats: Sequence[str] | None = None, size: Sequence[int] | None = None,
+                 progress: bool = True) -> dict:
     """Redraw a run folder's frames and movie (``python -m tibm render``), one frame per field
     output, into ``out`` (default: the run folder); ``field``, ``zoom`` (auto, F1, F2, ... or
     [x0, x1, y0, y1]), ``formats`` and ``size`` override the scene's render section. Returns the

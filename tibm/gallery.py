@@ -127,7 +127,7 @@ def make_entry(path: Path, scenes: Path, runs: Path, images: Path, overrides: li
     if target.exists():
         shutil.rmtree(target)
     target.mkdir(parents=True)
-    written = _images(loaded, out, target)
+    written, analysis = _images(loaded, out, target)
     summary = loaded.summary
     entry = {
         "name": name, "file": path.as_posix(), "scene_sha256": sha256(path), "description": description(path),
@@ -137,20 +137,19 @@ def make_entry(path: Path, scenes: Path, runs: Path, images: Path, overrides: li
         "dt": summary.get("dt"), "wall_time_s": summary.get("wall_time_s"),
         "arch": summary.get("arch"), "precision": summary.get("precision"),
         "max_length_change": summary.get("max_length_change", []),
-        "filaments": [], "strip_times": strip_times(sc.time.t_end) if sc.filaments else [],
+        "filaments": [{"name": f["name"], "orbit_class": f["orbit_class"], "tumbles": f["tumbles"]["count"]}
+                      for f in (analysis or {}).get("filaments", [])],
+        "strip_times": strip_times(sc.time.t_end) if sc.filaments else [],
     }
-    if (out / "analysis.json").exists():
-        entry["filaments"] = [{"name": f["name"], "orbit_class": f["orbit_class"], "tumbles": f["tumbles"]["count"]}
-                              for f in json.loads((out / "analysis.json").read_text())["filaments"]]
     return entry
 
 
-def _images(loaded, out: Path, target: Path) -> list[str]:
+def _images(loaded, out: Path, target: Path) -> tuple[list[str], dict | None]:
     """frame.png (the movie's last frame) and, for a run with filaments, its figures, copied
-    into ``target``; the file names written."""
+    into ``target``: the file names written and the run's analysis (None without filaments)."""
     import imageio.v3 as iio
 
-    from .api import analyze
+    from .analysis.cli import analyze_loaded
     from .render.figures import shape_strip
 
     written = []
@@ -159,13 +158,14 @@ def _images(loaded, out: Path, target: Path) -> list[str]:
     if frame is not None:
         iio.imwrite(target / "frame.png", frame)
         written.append("frame.png")
+    analysis = None
     if loaded.points is not None and loaded.points.shape[1] > 0 and loaded.time.size >= 4:
-        analyze(out, partial=True, figures=True)
+        analysis = analyze_loaded(loaded, figures=True)[1]  # analysis.json and the per-run figures
         shape_strip(loaded, strip_times(loaded.scene.time.t_end), out / "shapes.png")
         for figure in FIGURES:
             shutil.copyfile(out / figure, target / figure)
             written.append(figure)
-    return written
+    return written, analysis
 
 
 def _fmt_run(e: dict) -> str:

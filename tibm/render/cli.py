@@ -36,7 +36,7 @@ def rerender(run_dir, out=None, *, field=None, zoom=None, formats=None, size=Non
     render = Render.model_validate({**(run.scene.render or Render()).model_dump(), **update})
     n = len(run.scene.filaments)
     if isinstance(render.zoom, str) and render.zoom != "auto" and int(render.zoom[1:]) > n:
-        raise ValueError(f"zoom: got {render.zoom}; the run has {n} filament(s): allowed are auto, "
+        raise ValueError(f"zoom (--zoom): got {render.zoom}; the run has {n} filament(s): allowed are auto, "
                          f"F1 ... F{n} or x0,x1,y0,y1")
     run.scene = run.scene.model_copy(update={"render": render})
     return render_run(run, None if out is None else Path(out), progress=progress)
@@ -59,16 +59,11 @@ def render_main(argv: list[str]) -> int:
                           formats=args.formats.split(",") if args.formats else None, size=size,
                           progress=not args.quiet)
     except ValueError as exc:
-        print(f"error: {_cli_words(str(exc).splitlines()[0])}", file=sys.stderr)
+        print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT
     print(f"[tibm render] {writer.count} frames -> " + ", ".join(str(writer.paths[f]) for f in sorted(writer.formats)),
           file=sys.stderr)
     return 0
-
-
-def _cli_words(message: str) -> str:
-    """The option's name as the command line spells it (zoom: ... -> --zoom: ...)."""
-    return f"--{message}" if message.startswith("zoom:") else message
 
 
 def paper_figures(run_dir, times, out=None) -> list[Path]:

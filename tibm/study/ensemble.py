@@ -79,7 +79,7 @@ def peak_turning_shift(rows: list[dict], screen_rows: list[dict]) -> tuple[float
         out = {}
         for r in rs:
             value = r.get("peak_turning_deg")
-            if r.get("status", "finished") == "finished" and value not in (None, "", "nan"):
+            if r.get("status", "finished") == "finished" and value not in (None, ""):
                 out[case_key(r), r["filament"]] = float(value)
         return out
 
