@@ -198,3 +198,20 @@ def test_non_finite_numbers_are_bad_input(tmp_path, capsys, override, key):
     assert main([str(write(tmp_path, GOOD)), "--set", override]) == 2
     err = capsys.readouterr().err
     assert f"{key}: got " in err and "finite number" in err and "Traceback" not in err
+
+
+def test_a_bending_length_below_the_width_is_warned_about_and_the_run_goes_on(tmp_path, scenes_dir):
+    """l_b = (Kb / mu G)^(1/3) < width: one warning line per filament, printed with --quiet too;
+    at the threshold mu G w^3 and with a grid-tied kernel (no width) none."""
+    text = BARE.replace("nx: 32, ny: 8", "nx: 128, ny: 32") + "flow: {shear_rate: 16}\nib: {delta: gaussian, width: 0.0625}\n"
+    threshold = 10.0 * 16 * 0.0625 ** 3  # mu G w^3 = 0.0390625
+    soft = validate_scene(parse_yaml(text.replace("angle: 5}", f"angle: 5, bending: {0.99 * threshold}}}")))
+    (line,) = soft.model_warnings()
+    assert line.startswith("filaments.0: bending length") and "below the width 0.0625" in line and "Kb >= 0.0391" in line
+    assert validate_scene(parse_yaml(text.replace("angle: 5}", f"angle: 5, bending: {1.01 * threshold}}}"))).model_warnings() == []
+    assert validate_scene(parse_yaml(GOOD.replace("angle: 5}", "angle: 5, bending: 1.0e-6}"))).model_warnings() == []
+    done = subprocess.run([sys.executable, "-m", "tibm", str(write(tmp_path, text.replace("angle: 5}", "angle: 5, bending: 1.0e-4}"))),
+                           "--quiet", "--out", str(tmp_path / "run"), "--set", "render=off"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and (tmp_path / "run" / "run.h5").exists()
+    assert done.stderr.count("[tibm] warning: filaments.0: bending length") == 1, done.stderr

@@ -26,6 +26,10 @@ Sections (all by default; ``--only`` picks some):
   kernel at the paper scenes' width on 512x128, 768x192 and 1024x256 against 2048x512 (t = 0.3),
   F1's points, its total turning and the wall time per simulated unit; Peskin's kernel beside it
   on 256x64 ... 1024x256, a cell wide on each (long: not in the default sections).
+* ``deflection``: the peak total turning of a rigid filament's small deflection (L = 0.1,
+  G = 16, Kb = 0.01) and of the same filament with its bending length under the width
+  (Kb = 1e-4) at the paper scenes' width, dt = 6.25e-4, t = 0.8, on 512x128 ... 1536x384: the
+  observed order and the error against the Richardson limit (long: not in the default sections).
 * ``speed``: wall time per simulated unit at a stated error (1e-4 L at t = 0.3), the
   default scheme: the C-shape and the stiffest sweep case (L = 0.1, G = 32, Kb = 1) at 256x64
   (Peskin's kernel), 512x128 and 1024x256 (the paper width), a dt ladder against dt = 5e-5, in
@@ -381,6 +385,82 @@ def bench_space(arch, t_end: float = 0.3, dt: float = 1e-4) -> list[dict]:
             r["order"] = (None if previous is None or r is mine[-1][0] or r["error"] == 0
                           else float(np.log(previous[1] / r["error"]) / np.log(nx / previous[0])))
             previous = (nx, r["error"])
+    return rows
+
+
+# the peak turning of the check case whose small deflection the study grid resolves worst
+# (L = 0.1, G = 16, Kb = 0.01, rigid) and of the same filament with its bending length under the
+# width (Kb = 1e-4: (Kb / mu G)^(1/3) = 0.0086), at the study tier's width and dt, t = 0.8 (past
+# both peaks), on grids from the study tier's up
+DEFLECTION_CASES = (("rigid, bending length 2.5 widths", 0.01, SPACE_GRIDS + ((1536, 384),)),
+                    ("complex, bending length 0.53 widths", 1e-4, SPACE_GRIDS))
+DEFLECTION_T_END = 0.8
+DEFLECTION_DT = 6.25e-4
+
+
+def observed_order(n, v) -> float | None:
+    """The order p at which three values v on grids of n cells converge, v_i = v + C n_i^-p:
+    the root of (v2 - v1) / (v3 - v2) = (n1^-p - n2^-p) / (n2^-p - n3^-p); None where the
+    differences change sign or no p in [0.5, 8] fits (no convergence to speak of)."""
+    from scipy.optimize import brentq
+
+    n, v = np.asarray(n, dtype=np.float64), np.asarray(v, dtype=np.float64)
+    d1, d2 = v[1] - v[0], v[2] - v[1]
+    if d1 * d2 <= 0:
+        return None
+
+    def misfit(p):
+        a = n ** -p
+        return (a[0] - a[1]) / (a[1] - a[2]) - d1 / d2
+
+    lo, hi = 0.5, 8.0
+    return float(brentq(misfit, lo, hi)) if misfit(lo) * misfit(hi) < 0 else None
+
+
+def richardson_limit(n, v, p: float) -> float:
+    """The h -> 0 value from the two finest of grids n (cells) with values v at order p."""
+    a2, a3 = float(n[-2]) ** -p, float(n[-1]) ** -p
+    return float(v[-1] + (v[-1] - v[-2]) * a3 / (a2 - a3))
+
+
+def bench_deflection(arch, t_end: float = DEFLECTION_T_END, dt: float = DEFLECTION_DT) -> list[dict]:
+    """Peak total turning of F1 (the analysis's measure, taken every step rather than every
+    output) in DEFLECTION_CASES at the paper scenes' width: each grid's value, the observed order
+    of each grid with the two before it, and the error against the Richardson limit of the three
+    finest (where they converge)."""
+    from .analysis.shape import turning_angles
+
+    rows = []
+    for label, kb, grids in DEFLECTION_CASES:
+        mine = []
+        for nx, ny in grids:
+            scene = paper_pair(nx, ny, length=0.1, shear=16.0, kb=kb, dt=dt, arch=arch, delta="gaussian",
+                               width=SPACE_WIDTH, points="auto", t_end=t_end)
+            peak = {"deg": 0.0, "t": 0.0}
+
+            def probe(s):
+                n = int(s.layout.count[0])
+                turning = float(np.degrees(np.sum(np.abs(turning_angles(s.X[:n].astype(np.float64))))))
+                if turning > peak["deg"]:
+                    peak.update(deg=turning, t=float(s.t))
+
+            wall, s = _timed_run(scene, arch, t_end, probe)
+            mine.append({"case": label, "Kb": kb, "grid": f"{nx}x{ny}", "nx": nx,
+                         "sigma_cells": s.kernel.sigma_cells(s.grid.h), "peak_turning_deg": peak["deg"],
+                         "peak_time": peak["t"], "order": None, "error_vs_limit": None,
+                         "wall_per_time_unit_s": wall / t_end})
+            print(f"    deflection Kb={kb:g} {nx}x{ny}: peak {peak['deg']:.4g} deg, {wall:.1f} s", flush=True)
+        n = [r["nx"] for r in mine]
+        v = [r["peak_turning_deg"] for r in mine]
+        for i in range(2, len(mine)):
+            mine[i]["order"] = observed_order(n[i - 2:i + 1], v[i - 2:i + 1])
+        p = mine[-1]["order"]
+        if p is not None:
+            limit = richardson_limit(n, v, p)
+            for r in mine:
+                r["limit_deg"] = limit
+                r["error_vs_limit"] = (r["peak_turning_deg"] - limit) / limit
+        rows += mine
     return rows
 
 
@@ -966,6 +1046,10 @@ def _run_space(args) -> dict:
     return {"rows": bench_space(args.arch)}
 
 
+def _run_deflection(args) -> dict:
+    return {"rows": bench_deflection(args.arch)}
+
+
 def _run_speed(args) -> dict:
     return bench_speed(args.arch)
 
@@ -1070,6 +1154,23 @@ def _markdown_space(sec: dict) -> list[str]:
                   f"{r['error']:.2e} | " + (f"{r['order']:.2f}" if r["order"] is not None else "-")
                   + f" | {r['turning_deg']:.1f} | {r['wall_per_time_unit_s']:.1f} |" for r in sec["rows"]])
     return md
+
+
+def _markdown_deflection(sec: dict) -> list[str]:
+    def num(x, fmt):
+        return "-" if x is None else format(x, fmt)
+
+    return _table(f"Peak turning against the grid at fixed width ({sec['date']})",
+                  f"F1 of the pair at L = 0.1, G = 16 with the paper scenes' width ({SPACE_WIDTH}), "
+                  f"dt = {DEFLECTION_DT:g}, to t = {DEFLECTION_T_END:g}: its peak total turning (taken every step), "
+                  "the observed order of each grid with the two before it, and the error against the "
+                  "Richardson limit of the three finest (none where they do not converge).",
+                  ["case", "grid", "sigma / h", "peak turning (deg)", "at t", "order", "error vs limit",
+                   "wall s per time unit"],
+                  [f"| {r['case']} | {r['grid']} | {r['sigma_cells']:.2f} | {r['peak_turning_deg']:.4f} | "
+                   f"{r['peak_time']:.4f} | {num(r['order'], '.2f')} | "
+                   + ("-" if r["error_vs_limit"] is None else f"{100 * r['error_vs_limit']:+.1f} %")
+                   + f" | {r['wall_per_time_unit_s']:.1f} |" for r in sec["rows"]])
 
 
 def _markdown_speed(sec: dict) -> list[str]:
@@ -1226,6 +1327,8 @@ SECTIONS = {  # in bench.md's order; the module docstring has the details
                                                "max distance of F1's points at t = 0.6, over L")),
     "space": Section("spatial error at fixed filament width against the finest grid (long: 2048x512)",
                      _run_space, _markdown_space, default=False),
+    "deflection": Section("peak turning at fixed width against the grid, up to 1536x384 (long)",
+                          _run_deflection, _markdown_deflection, default=False),
     "speed": Section("wall time per simulated unit at a stated time error, per grid (long)", _run_speed,
                      _markdown_speed, default=False),
     "coupling": Section("work-precision of the coupling schemes and kernels (long)", _run_coupling,

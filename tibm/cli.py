@@ -170,6 +170,8 @@ def _execute(scene, out: Path, quiet: bool, run_dir: Path | None = None) -> int:
         print(f"[tibm] {scene.name}: {sim.stepper.grid.nx}x{sim.stepper.grid.ny}, {len(scene.filaments)} filament(s), "
               f"{sim.n_steps - sim.stepper.step_count} steps of dt = {sim.dt:g} {what}on {arch}/"
               f"{scene.backend.precision} -> {out}", file=sys.stderr)
+    for line in scene.model_warnings():  # printed with --quiet too: they qualify the results
+        print(f"[tibm] warning: {line}", file=sys.stderr)
     # Ctrl-C and SIGTERM stop the run after the step in progress (Simulation.run catches them)
     start_step = sim.stepper.step_count
     result = sim.run(out, progress=not quiet, renderer=renderer)
