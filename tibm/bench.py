@@ -27,9 +27,10 @@ Sections (all by default; ``--only`` picks some):
   F1's points, its total turning and the wall time per simulated unit; Peskin's kernel beside it
   on 256x64 ... 1024x256, a cell wide on each (long: not in the default sections).
 * ``deflection``: the peak total turning of a rigid filament's small deflection (L = 0.1,
-  G = 16, Kb = 0.01) and of the same filament with its bending length under the width
-  (Kb = 1e-4) at the paper scenes' width, dt = 6.25e-4, t = 0.8, on 512x128 ... 1536x384: the
-  observed order and the error against the Richardson limit (long: not in the default sections).
+  G = 16, Kb = 0.01) at the paper scenes' width and at 1.5 and 2 times it, and of the same
+  filament with its bending length under the width (Kb = 1e-4), dt = 6.25e-4, t = 0.8, on
+  512x128 ... 1536x384: the observed order and the error against the Richardson limit (long:
+  not in the default sections).
 * ``speed``: wall time per simulated unit at a stated error (1e-4 L at t = 0.3), the
   default scheme: the C-shape and the stiffest sweep case (L = 0.1, G = 32, Kb = 1) at 256x64
   (Peskin's kernel), 512x128 and 1024x256 (the paper width), a dt ladder against dt = 5e-5, in
@@ -389,11 +390,16 @@ def bench_space(arch, t_end: float = 0.3, dt: float = 1e-4) -> list[dict]:
 
 
 # the peak turning of the check case whose small deflection the study grid resolves worst
-# (L = 0.1, G = 16, Kb = 0.01, rigid) and of the same filament with its bending length under the
-# width (Kb = 1e-4: (Kb / mu G)^(1/3) = 0.0086), at the study tier's width and dt, t = 0.8 (past
-# both peaks), on grids from the study tier's up
-DEFLECTION_CASES = (("rigid, bending length 2.5 widths", 0.01, SPACE_GRIDS + ((1536, 384),)),
-                    ("complex, bending length 0.53 widths", 1e-4, SPACE_GRIDS))
+# (L = 0.1, G = 16, Kb = 0.01, rigid) at the study tier's width and at two wider ones, and of the
+# same filament with its bending length under the width (Kb = 1e-4: (Kb / mu G)^(1/3) = 0.0086),
+# at the study tier's dt, t = 0.8 (past every peak), on grids from the study tier's up:
+# (label, Kb, width, grids)
+DEFLECTION_CASES = (
+    ("rigid, width 0.016: bending length 2.5 widths", 0.01, SPACE_WIDTH, SPACE_GRIDS + ((1536, 384),)),
+    ("rigid, width 0.024: 1.7 widths", 0.01, 0.024, SPACE_GRIDS + ((1536, 384),)),
+    ("rigid, width 0.032: 1.2 widths", 0.01, 0.032, SPACE_GRIDS),
+    ("complex, width 0.016: bending length 0.53 widths", 1e-4, SPACE_WIDTH, SPACE_GRIDS),
+)
 DEFLECTION_T_END = 0.8
 DEFLECTION_DT = 6.25e-4
 
@@ -425,17 +431,17 @@ def richardson_limit(n, v, p: float) -> float:
 
 def bench_deflection(arch, t_end: float = DEFLECTION_T_END, dt: float = DEFLECTION_DT) -> list[dict]:
     """Peak total turning of F1 (the analysis's measure, taken every step rather than every
-    output) in DEFLECTION_CASES at the paper scenes' width: each grid's value, the observed order
-    of each grid with the two before it, and the error against the Richardson limit of the three
-    finest (where they converge)."""
+    output) in DEFLECTION_CASES: each grid's value, the observed order of each grid with the two
+    before it, and the error against the Richardson limit of the three finest (where they
+    converge)."""
     from .analysis.shape import turning_angles
 
     rows = []
-    for label, kb, grids in DEFLECTION_CASES:
+    for label, kb, width, grids in DEFLECTION_CASES:
         mine = []
         for nx, ny in grids:
             scene = paper_pair(nx, ny, length=0.1, shear=16.0, kb=kb, dt=dt, arch=arch, delta="gaussian",
-                               width=SPACE_WIDTH, points="auto", t_end=t_end)
+                               width=width, points="auto", t_end=t_end)
             peak = {"deg": 0.0, "t": 0.0}
 
             def probe(s):
@@ -445,11 +451,11 @@ def bench_deflection(arch, t_end: float = DEFLECTION_T_END, dt: float = DEFLECTI
                     peak.update(deg=turning, t=float(s.t))
 
             wall, s = _timed_run(scene, arch, t_end, probe)
-            mine.append({"case": label, "Kb": kb, "grid": f"{nx}x{ny}", "nx": nx,
+            mine.append({"case": label, "Kb": kb, "width": width, "grid": f"{nx}x{ny}", "nx": nx,
                          "sigma_cells": s.kernel.sigma_cells(s.grid.h), "peak_turning_deg": peak["deg"],
                          "peak_time": peak["t"], "order": None, "error_vs_limit": None,
                          "wall_per_time_unit_s": wall / t_end})
-            print(f"    deflection Kb={kb:g} {nx}x{ny}: peak {peak['deg']:.4g} deg, {wall:.1f} s", flush=True)
+            print(f"    deflection Kb={kb:g} width={width:g} {nx}x{ny}: peak {peak['deg']:.4g} deg, {wall:.1f} s", flush=True)
         n = [r["nx"] for r in mine]
         v = [r["peak_turning_deg"] for r in mine]
         for i in range(2, len(mine)):
@@ -1161,8 +1167,8 @@ def _markdown_deflection(sec: dict) -> list[str]:
         return "-" if x is None else format(x, fmt)
 
     return _table(f"Peak turning against the grid at fixed width ({sec['date']})",
-                  f"F1 of the pair at L = 0.1, G = 16 with the paper scenes' width ({SPACE_WIDTH}), "
-                  f"dt = {DEFLECTION_DT:g}, to t = {DEFLECTION_T_END:g}: its peak total turning (taken every step), "
+                  f"F1 of the pair at L = 0.1, G = 16 (points: auto), dt = {DEFLECTION_DT:g}, to "
+                  f"t = {DEFLECTION_T_END:g}: its peak total turning (taken every step), "
                   "the observed order of each grid with the two before it, and the error against the "
                   "Richardson limit of the three finest (none where they do not converge).",
                   ["case", "grid", "sigma / h", "peak turning (deg)", "at t", "order", "error vs limit",
