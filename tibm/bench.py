@@ -360,7 +360,7 @@ def bench_space(arch, t_end: float = 0.3, dt: float = 1e-4) -> list[dict]:
     F1's points against the finest grid of the same kernel, with F1's total turning and the wall
     time per simulated unit. ``gaussian`` at width SPACE_WIDTH and points: auto (a fixed
     filament on every grid); ``peskin4`` with 100 points, whose width is a cell of each grid."""
-    from .analysis.shape import turning_angles
+    from .analysis.shape import total_turning_deg
 
     runs = [("gaussian", SPACE_WIDTH, "auto", grid) for grid in SPACE_GRIDS + (SPACE_REFERENCE,)]
     runs += [("peskin4", None, 100, grid) for grid in SPACE_TIED_GRIDS]
@@ -373,7 +373,7 @@ def bench_space(arch, t_end: float = 0.3, dt: float = 1e-4) -> list[dict]:
         shapes.append(X)
         rows.append({"delta": delta, "width": width, "grid": f"{nx}x{ny}", "points": n,
                      "sigma_cells": None if width is None else s.kernel.sigma_cells(s.grid.h),
-                     "turning_deg": float(np.degrees(np.sum(np.abs(turning_angles(X))))),
+                     "turning_deg": float(total_turning_deg(X)),
                      "wall_per_time_unit_s": wall / t_end})
         print(f"    space {delta} {nx}x{ny}: {wall:.1f} s", flush=True)
     for delta in ("gaussian", "peskin4"):
@@ -434,7 +434,7 @@ def bench_deflection(arch, t_end: float = DEFLECTION_T_END, dt: float = DEFLECTI
     output) in DEFLECTION_CASES: each grid's value, the observed order of each grid with the two
     before it, and the error against the Richardson limit of the three finest (where they
     converge)."""
-    from .analysis.shape import turning_angles
+    from .analysis.shape import total_turning_deg
 
     rows = []
     for label, kb, width, grids in DEFLECTION_CASES:
@@ -446,7 +446,7 @@ def bench_deflection(arch, t_end: float = DEFLECTION_T_END, dt: float = DEFLECTI
 
             def probe(s):
                 n = int(s.layout.count[0])
-                turning = float(np.degrees(np.sum(np.abs(turning_angles(s.X[:n].astype(np.float64))))))
+                turning = float(total_turning_deg(s.X[:n].astype(np.float64)))
                 if turning > peak["deg"]:
                     peak.update(deg=turning, t=float(s.t))
 

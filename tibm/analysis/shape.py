@@ -158,6 +158,12 @@ def point_curvature(X) -> np.ndarray:
     return np.max(second, axis=-1) / ds**2 * length
 
 
+def total_turning_deg(X) -> np.ndarray:
+    """Total turning sum_j |b_j| of each frame (degrees): the measure whose peak over time is an
+    episode's peak turning."""
+    return np.degrees(np.abs(turning_angles(X)).sum(axis=-1))
+
+
 def shape_series(X) -> dict[str, np.ndarray]:
     """Every per-frame measure of X (T, N, 2), as arrays of length T (angles in degrees), and the
     turning angles themselves (``turning_rad``, (T, TURNING_SEGMENTS - 1))."""
