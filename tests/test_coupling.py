@@ -193,7 +193,7 @@ def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_di
     where the stage is not self-adjoint (T there is 8 % asymmetric at 64x32), and for a
     filament across the periodic boundary and with periodic y (the split solver); for the
     4-point kernel and for the Gaussian (width 0.125: sigma = 1 cell, an 8-node stencil)."""
-    from tibm.coupling.implicit import GridResponses
+    from tibm.mobility import GridResponses
 
     sets = ["domain.nx=64", "domain.ny=32", "filaments.0.points=12", "filaments.1.points=12"]
     sets += ["ib.delta=peskin4", "ib.width=null"] if kernel == "peskin4" else ["ib.width=0.125"]
@@ -204,11 +204,12 @@ def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_di
     s = TwoStageIB(load_scene(scenes_dir / "paper_cshape.yaml", sets))
     dt = 1e-4
     X = np.ascontiguousarray(s.X)
-    responses = GridResponses(s, dt)
+    responses = GridResponses(s, dt, theta=0.5)
     solves = responses.ensure(s, X)
     assert 0 < solves <= 2 * s.grid.ny + 1
     assert responses.ensure(s, X) == 0  # rows are solved once
-    T, reference = responses.mobility(s, X), measured_mobility(s, dt, X)
+    T = responses.mobility(s, X, 0.5 * dt * (dt / s.rho) / (s.grid.dx * s.grid.dy))
+    reference = measured_mobility(s, dt, X)
     assert np.max(np.abs(T - reference)) <= 1e-12 * np.max(np.abs(reference))
     asymmetry = np.max(np.abs(reference - reference.T)) / np.max(np.abs(reference))
     # the near-wall case is the one that tells symmetric from not: the 4-point stencil there

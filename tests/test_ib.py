@@ -6,6 +6,7 @@ import pytest
 from tibm.config import Filament
 from tibm.grid import Grid
 from tibm.ib import delta, filament, transfer
+from tibm.ib.forces import ForceSet
 
 from tibm.ib.support import Kernel
 
@@ -213,13 +214,13 @@ def energy_numpy(layout, X):
 
 def test_energy_matches_equation_8():
     layout, X = bent_filament()
-    k = filament.build(layout)
+    k = ForceSet(layout)
     assert np.allclose(k.energy(X), energy_numpy(layout, X), rtol=1e-12)
 
 
 def test_forces_are_minus_the_energy_gradient():
     layout, X = bent_filament()
-    k = filament.build(layout)
+    k = ForceSet(layout)
     F = np.zeros_like(X)
     k.forces(X, F)
     eps = 1e-6
@@ -235,7 +236,7 @@ def test_forces_are_minus_the_energy_gradient():
 def test_internal_forces_have_zero_net_force_and_torque():
     layout, X = bent_filament()
     F = np.zeros_like(X)
-    filament.build(layout).forces(X, F)
+    ForceSet(layout).forces(X, F)
     scale = np.max(np.abs(F))
     for f in range(layout.n_filaments):
         s, n = layout.start[f], layout.count[f]
@@ -249,7 +250,7 @@ def test_straight_filament_at_rest_length_is_force_free():
     layout, X = filament.FilamentLayout.from_scene([Filament(center=[0.3, 0.2], length=0.3, angle=33.0, points=9,
                                                              stretching=1.0e4)])
     F = np.ones_like(X)
-    filament.build(layout).forces(X, F)
+    ForceSet(layout).forces(X, F)
     assert np.max(np.abs(F)) < 1e-9
     assert np.allclose(layout.lengths(X), 0.3, rtol=1e-14)
     with pytest.raises(ValueError, match="filaments.0.stretching: got 'auto' outside a scene"):

@@ -7,18 +7,10 @@ import pytest
 from tibm.cli import main
 from tibm.config import Filament, load_scene, validate_scene
 from tibm.ib import filament
-from tibm.ib.implicit import BAND, ImplicitUpdate
+from tibm.ib.forces import ForceSet
+from tibm.ib.implicit import ImplicitUpdate
 from tibm.simulation import Simulation
 from tibm.timestep import TwoStageIB
-
-
-def dense(ab):
-    m = ab.shape[1]
-    A = np.zeros((m, m))
-    for i in range(m):
-        for j in range(max(0, i - BAND), min(m, i + BAND + 1)):
-            A[i, j] = ab[BAND + i - j, j]
-    return A
 
 
 def layout_and_points(stretch=1.02, seed=0):
@@ -30,7 +22,7 @@ def layout_and_points(stretch=1.02, seed=0):
 
 
 def finite_difference_jacobian(layout, X, eps=1e-7):
-    forces = filament.build(layout).forces
+    forces = ForceSet(layout).forces
     J = np.zeros((X.size, X.size))
     for k in range(X.size):
         Xp, Xm = X.copy(), X.copy()
@@ -46,7 +38,7 @@ def finite_difference_jacobian(layout, X, eps=1e-7):
 def test_stiffness_is_the_jacobian_of_minus_the_force_when_stretched():
     layout, X = layout_and_points(stretch=1.05)  # every link longer than ds: no clipped term
     assert np.all(np.linalg.norm(np.diff(X, axis=0), axis=1) > layout.ds[0])
-    K = dense(ImplicitUpdate(layout, 1.0).stiffness_banded(X, 0))
+    K = ForceSet(layout).stiffness_dense(X, full_geometric=False)[0]
     J = finite_difference_jacobian(layout, X)
     assert np.max(np.abs(K - J)) <= 1e-6 * np.max(np.abs(J))
     assert np.allclose(K, K.T)
@@ -56,17 +48,15 @@ def test_full_geometric_stiffness_is_the_jacobian_under_compression_too():
     """The implicit coupling's preconditioner uses the exact K, compressive term included."""
     layout, X = layout_and_points(stretch=0.9)
     J = finite_difference_jacobian(layout, X)
-    full = ImplicitUpdate(layout, 1.0, full_geometric=True)
-    K = full.stiffness_dense(X)[0]
+    K = ForceSet(layout).stiffness_dense(X)[0]
     assert np.max(np.abs(K - J)) <= 1e-6 * np.max(np.abs(J))
-    assert np.allclose(K, dense(full.stiffness_banded(X, 0)))
-    clipped = dense(ImplicitUpdate(layout, 1.0).stiffness_banded(X, 0))
+    clipped = ForceSet(layout).stiffness_dense(X, full_geometric=False)[0]
     assert np.max(np.abs(clipped - J)) > 1e-3 * np.max(np.abs(J))  # the clipped K is not the Jacobian here
 
 
 def test_stiffness_is_positive_semidefinite_under_compression():
     layout, X = layout_and_points(stretch=0.9)
-    K = dense(ImplicitUpdate(layout, 1.0).stiffness_banded(X, 0))
+    K = ForceSet(layout).stiffness_dense(X, full_geometric=False)[0]
     assert np.min(np.linalg.eigvalsh(K)) > -1e-8 * np.max(np.abs(K))
 
 

@@ -94,6 +94,10 @@ class Filament(_Section):
     stretching: Union[Literal["auto"], Annotated[float, Field(gt=0)]] = Field(
         "auto", description="Ks, or auto: max(1e4, mu G L / 0.005), for a length error below about 0.5 %"
     )
+    tie: Union[Literal["auto"], Annotated[float, Field(gt=0)]] = Field(
+        "auto", description="Kt, with ib.cross_section: rotlet: how stiffly each point's cross-section is tied to "
+                            "the tangent (a shear rigidity, force units); auto: the stretching stiffness Ks"
+    )
 
     def initial_points(self) -> list[tuple[float, float]]:
         """Point coordinates at t = 0, evenly spaced along the straight filament."""
@@ -163,6 +167,12 @@ class IB(_Section):
         None, description=f"the filaments' hydrodynamic width (length units), for delta: gaussian; the envelope's "
                           f"sigma is width / {WIDTH_PER_SIGMA:g} and the grid must resolve it "
                           f"(h <= {MIN_SIGMA_CELLS:g} sigma)"
+    )
+    cross_section: Literal["rotlet", "none"] = Field(
+        "none", description="rotlet: each point carries its orientation and exchanges torque with the fluid "
+                            "through the same envelope as its force, tied to the tangent (a rod of width ib.width "
+                            "that tumbles as a body does); none: force-only points (a line that turns as a material "
+                            "line does when straight; docs/method.md)"
     )
     coupling: str = Field(
         "implicit",
@@ -269,10 +279,15 @@ class Scene(_Section):
                 f"= width / {WIDTH_PER_SIGMA:g} = {kernel.sigma:.4g} must span at least {MIN_SIGMA_CELLS:g} cells: "
                 f"use domain.nx >= {nx} and domain.ny >= {ny}, or a width >= "
                 f"{WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * g.h_max:.4g}")
-        resolved = [fil.model_copy(update={
-            "stretching": auto_stretching(self.fluid.mu, shear, fil.length) if fil.stretching == "auto" else fil.stretching,
-            "points": auto_points(fil.length, g.h_max, kernel) if fil.points == "auto" else fil.points})
-            for fil in self.filaments]
+        if ib.cross_section == "rotlet" and ib.coupling == "damped" and self.filaments:
+            raise ValueError("ib.coupling: got 'damped' with ib.cross_section: rotlet; the damped update has no "
+                             "orientation unknowns: use ib.coupling: implicit or explicit, or ib.cross_section: none")
+        resolved = []
+        for fil in self.filaments:
+            ks = auto_stretching(self.fluid.mu, shear, fil.length) if fil.stretching == "auto" else fil.stretching
+            resolved.append(fil.model_copy(update={
+                "stretching": ks, "tie": ks if fil.tie == "auto" and ib.cross_section == "rotlet" else fil.tie,
+                "points": auto_points(fil.length, g.h_max, kernel) if fil.points == "auto" else fil.points}))
         object.__setattr__(self, "filaments", resolved)  # frozen model: set once, while validating
         for i, fil in enumerate(self.filaments):
             pts = fil.initial_points()

@@ -13,10 +13,13 @@ A run folder holds
   time                           (T,)                simulation time of each output
   step                           (T,)                step number of each output
   filaments/points               (T, F, N, 2)        point positions (unwrapped in x)
+  filaments/orientation          (T, F, N)           each point's cross-section angle psi
+                                                     (radians, unwrapped; ib.cross_section:
+                                                     rotlet only)
   diagnostics/max_divergence     (T,)                max |D u| over cells
   diagnostics/max_speed          (T,)                max |u|, |v| over faces
   diagnostics/kinetic_energy     (T,)                rho/2 sum (u^2 + v^2) dx dy
-  diagnostics/elastic_energy     (T, F)              E_s + E_b per filament
+  diagnostics/elastic_energy     (T, F)              the force terms' energy per filament
   diagnostics/length_change      (T, F)              L(t) / L0 - 1 per filament
   fields/time                    (Tf,)               time of each field output
   fields/u                       (Tf, nx, ny)        u at x-faces (i dx, (j+1/2) dy)
@@ -110,6 +113,8 @@ class RunWriter:
             self._make(f"diagnostics/{name}", ())
         if n_filaments:
             self._make("filaments/points", (n_filaments, n_points, 2))
+            if scene.ib.cross_section == "rotlet":  # each point's orientation psi (radians, unwrapped)
+                self._make("filaments/orientation", (n_filaments, n_points))
             self._make("diagnostics/elastic_energy", (n_filaments,))
             self._make("diagnostics/length_change", (n_filaments,))
         self._fields = scene.output.field_interval > 0
@@ -253,6 +258,7 @@ class Run:
     diagnostics: dict[str, np.ndarray]
     field_time: np.ndarray | None
     fields: dict[str, np.ndarray] = field(default_factory=dict)
+    orientation: np.ndarray | None = None  # (T, F, N), with a cross-section
 
     def to_xarray(self):
         """The run as an ``xarray.Dataset`` with named dimensions and coordinates and the scene as
@@ -305,8 +311,10 @@ def load_run(path, fields: bool = True) -> Run:
         rows = h5["time"].shape[0]  # the complete rows (RunWriter.write_output appends time last)
         diags = {k: h5["diagnostics"][k][:rows] for k in h5["diagnostics"]}
         points = h5["filaments/points"][:rows] if "filaments" in h5 else None
+        orientation = h5["filaments/orientation"][:rows] if "filaments/orientation" in h5 else None
         has_fields = "fields" in h5
         field_time = h5["fields/time"][...] if has_fields else None
         field_rows = len(field_time) if has_fields else 0  # complete field outputs (time written last)
         flow = {k: h5["fields"][k][:field_rows] for k in h5["fields"] if k != "time"} if (has_fields and fields) else {}
-        return Run(path, scene, summary, h5["time"][...], h5["step"][:rows], points, diags, field_time, flow)
+        return Run(path, scene, summary, h5["time"][...], h5["step"][:rows], points, diags, field_time, flow,
+                   orientation)

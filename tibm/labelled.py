@@ -5,7 +5,8 @@
 * dimensions ``time`` (the outputs), ``filament`` (F1, F2, ...: index f is the scene's
   ``filaments.f``), ``point``, and for the fields ``field_time`` and the staggered grid's
   ``x_face``, ``x_centre``, ``y_face``, ``y_centre`` (:mod:`tibm.grid`);
-* ``x``, ``y`` (time, filament, point): the filament points (NaN beyond a filament's own count);
+* ``x``, ``y`` (time, filament, point): the filament points (NaN beyond a filament's own count),
+  and with a cross-section ``orientation`` (radians);
 * the diagnostics: ``max_divergence``, ``max_speed``, ``kinetic_energy`` (time) and
   ``elastic_energy``, ``length_change`` (time, filament);
 * the fields ``u`` (field_time, x_face, y_centre), ``v`` (field_time, x_centre, y_face), ``p``
@@ -58,6 +59,9 @@ def run_dataset(run):
         coords["point"] = ("point", np.arange(run.points.shape[2]))
         data["x"] = (("time", "filament", "point"), run.points[..., 0], {"long_name": "filament point x"})
         data["y"] = (("time", "filament", "point"), run.points[..., 1], {"long_name": "filament point y"})
+    if run.orientation is not None:
+        data["orientation"] = (("time", "filament", "point"), run.orientation,
+                               {"long_name": "cross-section angle psi from x, unwrapped", "units": "rad"})
     for name, values in run.diagnostics.items():
         dims = ("time",) if name in DIAGNOSTICS_BY_TIME else ("time", "filament")
         data[name] = (dims, values)

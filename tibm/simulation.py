@@ -109,6 +109,8 @@ class Simulation:
         if s.has_filaments:
             lc = s.length_change()
             row["filaments/points"] = s.layout.padded(s.X)
+            if s.psi is not None:
+                row["filaments/orientation"] = s.layout.padded(s.psi[:, None])[..., 0]
             row["diagnostics/elastic_energy"] = s.elastic_energy()
             row["diagnostics/length_change"] = lc
             absl = np.abs(lc)

@@ -124,12 +124,17 @@ def _joint_keys(key: str) -> list[str]:
 def case_id(scene: Scene) -> str:
     """SHA-256 (12 hex digits) of the resolved scene without its name: same physics, same id.
 
-    ``ib.width`` is left out where it is null (a grid-tied kernel), so that the cases made
-    before the key existed keep their ids."""
+    ``ib.width`` is left out where it is null (a grid-tied kernel), and ``ib.cross_section``
+    with the filaments' ``tie`` where there is no cross-section, so that the cases made before
+    those keys existed keep their ids."""
     data = scene.model_dump(mode="json")
     data.pop("name", None)
     if data["ib"].get("width") is None:
         data["ib"].pop("width", None)
+    if data["ib"].get("cross_section") == "none":
+        data["ib"].pop("cross_section")
+        for fil in data.get("filaments", []):
+            fil.pop("tie", None)
     return hashlib.sha256(yaml.safe_dump(data, sort_keys=True).encode()).hexdigest()[:12]
 
 

@@ -1,8 +1,11 @@
 """The two-stage IB time step (paper Eqs. 12-23), viscous terms implicit: state and stages.
 
-State at step n: velocity u^n on the MAC faces, the pressure p^{n-1/2}, points X^n.
-Notation: S(X) spreads, J(X) interpolates (:mod:`tibm.ib.transfer`), F(X) = -dE/dX
-(:mod:`tibm.ib.filament`), N(u) the advection term, L the viscous Laplacian, nu = mu / rho.
+State at step n: velocity u^n on the MAC faces, the pressure p^{n-1/2}, the points'
+generalized coordinates Q^n (positions X^n and, with a cross-section, orientations psi^n).
+Notation: S(X) spreads, J(X) interpolates (:mod:`tibm.ib.transfer`; with a cross-section S
+also spreads torques and J also gives spins), F(Q) = -dE/dQ (:mod:`tibm.ib.forces`), N(u) the
+advection term, L the viscous Laplacian, nu = mu / rho. Below, X stands for Q where a stage
+spreads or interpolates.
 
 Stage 1, a half step tau = dt/2 (backward-Euler viscous term, everything else at n):
     (u* - u^n) / tau = -N(u^n) - G p / rho + nu L u* + S(X^n) F / rho
@@ -54,6 +57,7 @@ from .fluid.spectral import SpectralSolver
 from .grid import Grid
 from . import coupling
 from .ib import filament, transfer
+from .ib.forces import ForceSet
 from .ib.support import Kernel
 from .validation import taylor_green
 
@@ -155,11 +159,12 @@ class TwoStageIB:
         self._init_flow()
 
         if self.has_filaments:
-            self.layout, self.X = filament.FilamentLayout.from_scene(scene.filaments, self.dtype)
-            self.forces = filament.build(self.layout)
+            self.layout, self.Q = filament.FilamentLayout.from_scene(
+                scene.filaments, self.dtype, cross_section=scene.ib.cross_section == "rotlet")
+            self.forces = ForceSet(self.layout)
             self.kernel = Kernel.from_ib(scene.ib)
-            self.ib = transfer.build(g, self.kernel)
-            self._F = np.empty_like(self.X)  # the force a stage spreads (unless given one)
+            self.ib = transfer.build(g, self.kernel, self.layout.dofs)
+            self._F = np.empty_like(self.Q)  # the generalized force a stage spreads (unless given one)
             self.coupling = coupling.build(scene, self)
         else:
             self.layout = None
@@ -182,9 +187,25 @@ class TwoStageIB:
         """The pressure at the cell centres."""
         return self.fluid.pressure()
 
+    @property
+    def X(self) -> np.ndarray:
+        """The points' positions, (P, 2): Q itself without a cross-section, else a view of it."""
+        return self.Q if self.Q.shape[1] == 2 else self.Q[:, :2]
+
+    @X.setter
+    def X(self, value: np.ndarray) -> None:
+        if value is not self.Q:
+            self.Q[:, :2] = value
+
+    @property
+    def psi(self) -> np.ndarray | None:
+        """The points' orientations (radians, unwrapped), or None without a cross-section."""
+        return self.Q[:, 2] if self.Q.shape[1] == 3 else None
+
     # -- parts --------------------------------------------------------------------------
     def _fluid_stage(self, u_adv, v_adv, X, tau: float, theta: float, F=None):
-        """u* from the momentum equation (force F, by default F(X), spread from X), then the projection.
+        """u* from the momentum equation (generalized force F, by default F(X), spread from the
+        points X, a (P, D) array of generalized coordinates), then the projection.
 
         Updates self.u, self.v and the pressure. u_adv, v_adv may be self.u, self.v: they are
         read into the right-hand side before the solve overwrites them.
@@ -238,7 +259,7 @@ class TwoStageIB:
 
     # -- the stages (composed into a step by the coupling scheme, tibm.coupling) ---------
     def interpolate(self, X: np.ndarray, U: np.ndarray) -> None:
-        """U <- J(X) u, the grid's current velocity at the points X."""
+        """U <- J(X) u, the grid's current velocity (and spin) at the points X ((P, D))."""
         self.ib.interpolate(X, self.u, self.v, U)
 
     def stage_one(self, dt: float, F=None) -> None:
@@ -247,7 +268,7 @@ class TwoStageIB:
         # stay zero in both pairs)
         self.u, self._u_old = self._u_old, self.u
         self.v, self._v_old = self._v_old, self.v
-        self._fluid_stage(self._u_old, self._v_old, self.X if self.has_filaments else None, 0.5 * dt, 1.0, F)
+        self._fluid_stage(self._u_old, self._v_old, self.Q if self.has_filaments else None, 0.5 * dt, 1.0, F)
 
     def stage_two(self, dt: float, X: np.ndarray, U: np.ndarray) -> None:
         """u <- u^{n+1} with F(X) spread from X; U <- J(X) (u^n + u^{n+1}) / 2."""
@@ -299,7 +320,7 @@ class TwoStageIB:
         coupling scheme's own memory. :meth:`restore` puts it back bit for bit."""
         out = {"t": self.t, "step_count": self.step_count, "u": self.u, "v": self.v, **self.fluid.state()}
         if self.has_filaments:
-            out["X"] = self.X
+            out["X"] = self.Q
             out.update({f"coupling/{k}": v for k, v in self.coupling.state().items()})
         return out
 
@@ -310,7 +331,7 @@ class TwoStageIB:
         self.v[...] = state["v"]
         self.fluid.restore(state)
         if self.has_filaments:
-            self.X[...] = state["X"]
+            self.Q[...] = state["X"]
             prefix = "coupling/"
             self.coupling.restore(self, {k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)})
 
@@ -332,7 +353,7 @@ class TwoStageIB:
         return out
 
     def elastic_energy(self) -> np.ndarray:
-        return self.forces.energy(self.X).astype(np.float64)
+        return self.forces.energy(self.Q).astype(np.float64)
 
     def length_change(self) -> np.ndarray:
         """(L(t) - L0) / L0 per filament."""

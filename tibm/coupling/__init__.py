@@ -11,9 +11,9 @@ stage 1 spreads, in stage 2 and in how the points move.
 """
 
 from .base import SCHEMES, CouplingNotConverged, CouplingScheme, build, register
-from .implicit import GridResponses, ImplicitMidpoint  # registered first: the default
+from .implicit import ImplicitMidpoint  # registered first: the default
 from .damped import Damped
 from .explicit import Explicit
 
 __all__ = ["SCHEMES", "CouplingNotConverged", "CouplingScheme", "build", "register", "Damped", "Explicit",
-           "GridResponses", "ImplicitMidpoint"]
+           "ImplicitMidpoint"]

@@ -2,8 +2,12 @@
 the fluid inside the implicit solve.
 
 Notation as in :mod:`tibm.timestep`: S(X) spreads, J(X) interpolates, F(X) = -dE/dX,
-K = -dF/dX (:mod:`tibm.ib.implicit`), A_tau the fluid stage (momentum equation with viscous
-terms implicit, then the projection), u^n the velocity on the grid.
+K = -dF/dX (:meth:`tibm.ib.forces.ForceSet.stiffness_dense`), A_tau the fluid stage (momentum
+equation with viscous terms implicit, then the projection), u^n the velocity on the grid. With
+a cross-section X stands for the generalized coordinates Q (positions and orientations), F
+for forces and torques, J for velocities and spins: the system below is the same, with 3
+unknowns a point instead of 2, and the orientations' residuals weighed as the displacement
+of the cross-section's edge (half the width times the angle).
 
 The implicit midpoint rule (Newren, Fogelson, Guy & Kirby, J. Comput. Phys. 222 (2007) 702:
 spreading and interpolation at the same frozen points, unconditionally stable for linear
@@ -34,6 +38,7 @@ import numpy as np
 import scipy.linalg
 import threadpoolctl
 
+from ..mobility import GridResponses
 from .base import CouplingNotConverged, CouplingScheme, register
 
 
@@ -64,7 +69,15 @@ class ImplicitMidpoint(CouplingScheme):
         # midpoint, its force, the displacement the fluid gives
         g = stepper.grid
         self._ru0, self._rv0 = np.zeros(g.u_shape, stepper.dtype), np.zeros(g.v_shape, stepper.dtype)
-        self._X_mid, self._F, self._U = (np.empty_like(stepper.X) for _ in range(3))
+        self._X_mid, self._F, self._U = (np.empty_like(stepper.Q) for _ in range(3))
+        # weights of the unknowns in the convergence test and in Anderson's least squares: a
+        # point's orientation counts as the displacement of its cross-section's edge
+        self._weights = None
+        if stepper.Q.shape[1] == 3:
+            k = stepper.kernel
+            half_width = 2.0 * k.sigma if not k.grid_tied else 0.5 * stepper.grid.h_max
+            self._weights = np.ones(stepper.Q.shape)
+            self._weights[:, 2] = half_width
         self._responses = None  # the fluid's responses to unit sources, for T (GridResponses)
         # secant pairs (change of x, change of the unpreconditioned residual), kept across
         # steps: the Jacobian changes little from one step to the next, so they carry what the
@@ -140,11 +153,12 @@ class ImplicitMidpoint(CouplingScheme):
         a rigid turn in an unbounded, isotropic fluid; the walls and the kernel's grid
         dependence are what it misses there, and it is assembled anew when it no longer serves).
         """
-        if self._responses is None or self._responses.dt != dt:
-            self._responses = GridResponses(s, dt)
-        X = np.ascontiguousarray(s.X)
+        if self._responses is None or self._responses.tau != dt:
+            self._responses = GridResponses(s, dt, theta=0.5)
+        X = np.ascontiguousarray(s.Q)
         self._measuring_solves += self._responses.ensure(s, X)
-        T = self._responses.mobility(s, X)
+        g = s.grid
+        T = self._responses.mobility(s, X, 0.5 * dt * (dt / s.rho) / (g.dx * g.dy))
         self._T_local = _rotate(self._frames_all(s, X), 0.5 * (T + T.T), inverse=True)
         self._since_measure = _Excess()
         for pairs in (self._dx, self._dres, self._pdres):  # what they carried, the new T has
@@ -152,9 +166,17 @@ class ImplicitMidpoint(CouplingScheme):
 
     @staticmethod
     def _frames_all(s, X: np.ndarray) -> np.ndarray:
-        """Each point's tangent frame (:func:`_frames`), filament by filament."""
+        """Each point's tangent frame (:func:`_frames`), filament by filament: (P, D, D), the
+        orientation (D = 3) unturned."""
         lay = s.layout
-        return np.concatenate([_frames(X[a0:a0 + n]) for a0, n in zip(lay.start, lay.count)])
+        frames = np.concatenate([_frames(X[a0:a0 + n, :2]) for a0, n in zip(lay.start, lay.count)])
+        D = X.shape[1]
+        if D == 2:
+            return frames
+        out = np.zeros((len(frames), D, D))
+        out[:, :2, :2] = frames
+        out[:, 2, 2] = 1.0
+        return out
 
     def _factor(self, s, X: np.ndarray) -> None:
         """LU factors of I + T(X) K(X) / 2: the Jacobian of the midpoint system."""
@@ -162,9 +184,10 @@ class ImplicitMidpoint(CouplingScheme):
         K = self._stiffness.stiffness_dense(X)
         T = _rotate(self._frames_all(s, X), self._T_local)
         A = np.eye(X.size)
+        D, band = X.shape[1], self._stiffness.band
         for f, Kf in enumerate(K):  # K is block-diagonal, one block a filament
-            c0, c1 = 2 * int(lay.start[f]), 2 * int(lay.start[f] + lay.count[f])
-            A[:, c0:c1] += 0.5 * _times_banded(T[:, c0:c1], Kf)
+            c0, c1 = D * int(lay.start[f]), D * int(lay.start[f] + lay.count[f])
+            A[:, c0:c1] += 0.5 * _times_banded(T[:, c0:c1], Kf, band)
         with _BLAS.limit(limits=1, user_api="blas"):  # beside Taichi's threads, one is fastest
             self._lu = scipy.linalg.lu_factor(A, check_finite=False)
         self._since_factor = _Excess()
@@ -172,7 +195,7 @@ class ImplicitMidpoint(CouplingScheme):
             self._pdres = collections.deque(self._precondition(np.stack(self._dres, axis=1)).T, maxlen=self._dres.maxlen)
 
     def _precondition(self, res: np.ndarray) -> np.ndarray:
-        """P^-1 res, res of shape (points, 2) or (2 x points, k) (k flattened residuals as columns)."""
+        """P^-1 res, res of shape (points, D) or (D x points, k) (k flattened residuals as columns)."""
         return scipy.linalg.lu_solve(self._lu, res.reshape(self._lu[0].shape[0], -1), check_finite=False).reshape(res.shape)
 
     # -- the step ------------------------------------------------------------------------
@@ -192,9 +215,10 @@ class ImplicitMidpoint(CouplingScheme):
         # the iteration's yardstick: how far the fastest fluid moves in the step; the limit is
         # no tighter than the points' own rounding (it matters in single precision)
         scale = dt * max(s.max_speed(), 1e-300)
-        limit = max(self.tolerance * scale, 8.0 * np.finfo(s.X.dtype).eps * float(np.max(np.abs(s.X))))
+        limit = max(self.tolerance * scale, 8.0 * np.finfo(s.Q.dtype).eps * float(np.max(np.abs(s.X))))
+        w = self._weights
         if self._last_dX is None:  # the first step: the points carried by u^n
-            s.interpolate(s.X, self._U)
+            s.interpolate(s.Q, self._U)
             self._last_dX = dt * self._U
         s.stage_one(dt, self._F_mid)
         s.stage_two_rhs(dt, self._ru0, self._rv0)  # r^{n+1/2}; s.u is free from here on
@@ -204,14 +228,14 @@ class ImplicitMidpoint(CouplingScheme):
         x_prev = res_prev = None
         for k in range(1, self.max_iterations + 1):
             np.multiply(x, 0.5, out=self._X_mid)
-            self._X_mid += s.X
+            self._X_mid += s.Q
             # the displacement the fluid gives for forces at X^m = X^n + x/2
             g = s.stage_two_trial(dt, self._ru0, self._rv0, self._X_mid, self._F, self._U)
             res = g - x
             if k == 1 and self._refactor:
-                self._factor(s, s.X)  # at X^n: the first iterate's midpoint may be far off
+                self._factor(s, s.Q)  # at X^n: the first iterate's midpoint may be far off
                 self.factorisations += 1
-            if float(np.max(np.abs(res))) <= limit:
+            if float(np.max(np.abs(res if w is None else res * w))) <= limit:
                 break
             f = self._precondition(res)
             if x_prev is not None:  # a secant pair: the residual's change over the last change of x
@@ -222,97 +246,27 @@ class ImplicitMidpoint(CouplingScheme):
             x = x + f
             if self._dx:  # Anderson: the combination with the least (preconditioned) residual
                 dX, dF = np.stack(self._dx, axis=1), np.stack(self._pdres, axis=1)
-                gamma = np.linalg.lstsq(dF, f.ravel(), rcond=None)[0]
+                if w is None:
+                    gamma = np.linalg.lstsq(dF, f.ravel(), rcond=None)[0]
+                else:
+                    gamma = np.linalg.lstsq(w.reshape(-1, 1) * dF, (w * f).ravel(), rcond=None)[0]
                 x = x - ((dX + dF) @ gamma).reshape(x.shape)
         else:
             raise CouplingNotConverged(
                 f"diverged at step {s.step_count + 1}, t = {s.t:.6g}: ib.coupling implicit: no convergence in "
                 f"{self.max_iterations} iteration{'' if self.max_iterations == 1 else 's'} (residual "
-                f"{np.max(np.abs(res)) / scale:.2e} of dt max|u|, ib.tolerance {self.tolerance:g}); try a smaller "
+                f"{np.max(np.abs(res if w is None else res * w)) / scale:.2e} of dt max|u|, ib.tolerance {self.tolerance:g}); try a smaller "
                 "time.dt or raise ib.max_iterations")
         s.commit_trial()
         if self._F_mid is None:
             self._F_mid = np.empty_like(self._F)
         self._F_mid[...] = self._F
-        s.X += g
+        s.Q += g
         self._prev_dX = self._last_dX.copy()
         self._last_dX[...] = g
         self.iterations.append(k)
         self._refactor = self._since_factor.add(k) >= self.FACTORISATION_COST
         self._remeasure = self._since_measure.add(k) >= GridResponses.assembly_cost(s)
-
-
-class GridResponses:
-    """The fluid stage's responses to a unit source in each grid row, from which the mobility
-    T = (dt/2) J(X) A_dt S(X) (dt/rho) of any points X is assembled exactly.
-
-    A_dt (Helmholtz solve with Crank-Nicolson viscous term, then projection, from rest) is
-    linear and invariant under shifts in x (periodic, solved in Fourier space in x), so its
-    response to a unit right-hand side on the u or v node (i', j) is the response to one at
-    (0, j) shifted by i'. One fluid solve per source row and component gives all of them: a
-    row is solved the first time a point's stencil reaches it (a filament's band of rows, not
-    the whole channel), so the responses cost at most 2 ny + 1 solves a run, and each assembly
-    of T (``transfer.mobility``: 4 x 16 x 7 terms a pair of points) what
-    :meth:`assembly_cost` says, about 20 solves for 200 points at 512x128. (Column by column,
-    a unit force on each point in turn, T took 2 x points = 400 solves.) Memory: the solved
-    rows only (the arrays are allocated untouched), 1 MB a row at 512x128 in f64.
-    """
-
-    def __init__(self, s, dt: float):
-        g = s.grid
-        self.dt = dt
-        nyu, nyv = g.u_shape[1], g.v_shape[1]
-        self.G = {"uu": np.zeros((nyu, g.nx, nyu), s.dtype), "uv": np.zeros((nyu, g.nx, nyv), s.dtype),
-                  "vu": np.zeros((nyv, g.nx, nyu), s.dtype), "vv": np.zeros((nyv, g.nx, nyv), s.dtype)}
-        self.solved = {"u": np.zeros(nyu, bool), "v": np.zeros(nyv, bool)}
-        # the source rows that are unknowns (with walls v's rows 0 and ny are the walls)
-        self.valid = {"u": np.arange(nyu), "v": np.arange(1, nyv - 1) if g.walls else np.arange(nyv)}
-
-    def _rows(self, s, X: np.ndarray, component: str) -> np.ndarray:
-        """The source rows the points' stencils reach for one component, one row of margin."""
-        g = s.grid
-        n = s.ib.support  # stencil rows a point reaches
-        shift = 0.5 if component == "u" else 0.0  # u nodes at (j + 1/2) dy, v nodes at j dy
-        first = np.floor(X[:, 1] / g.dy - shift).astype(np.int64) - (n // 2 - 1)
-        rows = np.unique((first[:, None] + np.arange(-1, n + 1)[None, :]).ravel())
-        rows = np.mod(rows, g.ny) if not g.walls else rows
-        return np.intersect1d(rows, self.valid[component])
-
-    def ensure(self, s, X: np.ndarray) -> int:
-        """Solve the source rows X's stencils need that are not solved yet; the solves made."""
-        g = s.grid
-        made = 0
-        for c in ("u", "v"):
-            for j in self._rows(s, X, c):
-                if self.solved[c][j]:
-                    continue
-                ru, rv = np.zeros(g.u_shape, s.dtype), np.zeros(g.v_shape, s.dtype)
-                (ru if c == "u" else rv)[0, j] = 1.0
-                u, v = np.zeros(g.u_shape, s.dtype), np.zeros(g.v_shape, s.dtype)
-                s.fluid.response(ru, rv, self.dt, u, v, theta=0.5)
-                self.G[c + "u"][j], self.G[c + "v"][j] = u, v
-                self.solved[c][j] = True
-                made += 1
-        return made
-
-    # an assembly's time in fluid solves per points^2 / grid cells for a 4-point kernel (f64,
-    # one thread, quiet machine: 200 points took 22 ms at 512x128, 20 solves; 19 ms at 256x64,
-    # 70 solves); a pair of points costs S^2 (2 S - 1) products for a stencil of S nodes a side
-    ASSEMBLY_COST = 32.0
-
-    @classmethod
-    def assembly_cost(cls, s) -> float:
-        """What an assembly of T costs, in fluid solves (the rent-or-buy count of ImplicitMidpoint)."""
-        g, S = s.grid, s.ib.support
-        return cls.ASSEMBLY_COST * (S * S * (2 * S - 1) / 112.0) * s.X.shape[0] ** 2 / (g.nx * g.ny)
-
-    def mobility(self, s, X: np.ndarray) -> np.ndarray:
-        """T(X), (2 N x 2 N) in interleaved (x, y) order."""
-        g = s.grid
-        T = np.empty((X.size, X.size), s.dtype)
-        scale = 0.5 * self.dt * (self.dt / s.rho) / (g.dx * g.dy)
-        s.ib.mobility(X, self.G["uu"], self.G["uv"], self.G["vu"], self.G["vv"], scale, T)
-        return T.astype(np.float64)
 
 
 class _Excess:
@@ -354,33 +308,29 @@ def _frames(X: np.ndarray) -> np.ndarray:
 
 
 def _rotate(Q: np.ndarray, T: np.ndarray, inverse: bool = False) -> np.ndarray:
-    """Q T Q^T (or Q^T T Q) for the block-diagonal rotation Q of 2 x 2 blocks, T in interleaved order."""
-    n = len(Q)
+    """Q T Q^T (or Q^T T Q) for the block-diagonal rotation Q of D x D blocks, T in interleaved order."""
+    n, D = Q.shape[0], Q.shape[1]
     if inverse:
         Q = Q.transpose(0, 2, 1)
-    T4 = T.reshape(n, 2, n, 2)
-    left = Q[:, :, 0, None, None] * T4[:, None, 0] + Q[:, :, 1, None, None] * T4[:, None, 1]  # (a, i, b, k)
-    out = left[..., 0, None] * Q[None, None, :, :, 0] + left[..., 1, None] * Q[None, None, :, :, 1]  # (a, i, b, l)
-    return out.reshape(2 * n, 2 * n)
+    T4 = T.reshape(n, D, n, D)
+    left = sum(Q[:, :, j, None, None] * T4[:, None, j] for j in range(D))  # (a, i, b, k)
+    out = sum(left[..., j, None] * Q[None, None, :, :, j] for j in range(D))  # (a, i, b, l)
+    return out.reshape(D * n, D * n)
 
 
 def _stiffness(layout):
-    """The filaments' tangent stiffness K, the compressive term included (Taichi: imported when a
-    step is taken, see tibm.coupling.base)."""
-    from ..ib import implicit
+    """The filaments' force terms, whose stiffness K (the compressive term included) the
+    preconditioner uses (Taichi: imported when a step is taken, see tibm.coupling.base)."""
+    from ..ib.forces import ForceSet
 
-    return implicit.ImplicitUpdate(layout, 1.0, full_geometric=True)
+    return ForceSet(layout)
 
 
-def _times_banded(T: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """T @ K for K with half-bandwidth implicit.BAND (column c of the product mixes 2 BAND + 1 columns of T)."""
-    from ..ib import implicit
-
+def _times_banded(T: np.ndarray, K: np.ndarray, band: int) -> np.ndarray:
+    """T @ K for K with half-bandwidth ``band`` (column c of the product mixes 2 band + 1 columns of T)."""
     m = K.shape[0]
     out = np.zeros_like(T)
-    for d in range(-implicit.BAND, implicit.BAND + 1):
+    for d in range(-band, band + 1):
         lo, hi = max(0, -d), min(m, m - d)  # columns c with c + d in range
         out[:, lo:hi] += T[:, lo + d:hi + d] * np.diagonal(K, offset=-d)[:hi - lo]
     return out
-
-

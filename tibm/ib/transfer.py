@@ -21,6 +21,25 @@ the walls by the scene check and the run's guard.
 A point's stencil is S x S nodes for each component, S the kernel's support on the grid
 (:meth:`tibm.ib.support.Kernel.support`: 4 for the grid-tied kernels, 2 ceil(4 sigma / h) for
 the Gaussian), and every loop below runs over it.
+
+Torques (a filament with a cross-section, ``ib.cross_section: rotlet``; D = 3 generalized
+coordinates a point, :mod:`tibm.ib.forces`). A point's torque N_k is spread through the same
+envelope to the cell corners (i dx, j dy), where the vorticity lives, and enters the momentum
+equation as half the curl of that torque density (Lim, Ferent, Wang & Peskin, SIAM J. Sci.
+Comput. 31 (2008) 273; Lomholt & Maxey, J. Comput. Phys. 184 (2003) 381):
+
+    n(x_c)  = sum_k N_k delta_h(x_c - X_k)
+    f_u     = 1/2 (n(i, j + 1) - n(i, j)) / dy        (u face (i dx, (j + 1/2) dy))
+    f_v     = -1/2 (n(i + 1, j) - n(i, j)) / dx       (v face ((i + 1/2) dx, j dy))
+    W_k     = 1/2 sum_c omega(x_c) delta_h(x_c - X_k) dx dy,
+    omega   = (v(i, j) - v(i - 1, j)) / dx - (u(i, j) - u(i, j - 1)) / dy  at corner (i, j):
+
+the spin W_k (the point's angular velocity) is half the interpolated vorticity. Summation by
+parts gives <f, u> = sum_k N_k W_k exactly, so spreading and interpolation stay adjoint with
+the torque included, and the total torque of f about any point is sum_k N_k. A corner
+stencil takes its x-weights from the u nodes' and its y-weights from the v nodes', the
+corners' positions; with walls the corners on the walls are not used (as v's wall rows).
+Arrays of generalized forces and velocities hold (x, y) or (x, y, torque / spin) per point.
 """
 
 
@@ -35,13 +54,17 @@ from ..grid import Grid
 
 
 @backend.kernel_cache
-def build(grid: Grid, kernel: Kernel) -> SimpleNamespace:
-    """Spread/interpolate kernels for ``grid`` with the delta kernel ``kernel``.
+def build(grid: Grid, kernel: Kernel, dofs: int = 2) -> SimpleNamespace:
+    """Spread/interpolate kernels for ``grid`` with the delta kernel ``kernel``, for points of
+    ``dofs`` generalized coordinates (2: forces only; 3: forces and torques).
 
     On the CPU every loop runs serially (:func:`tibm.backend.serial_loops`); on a GPU the
     loop over points runs in parallel and its += into the grid arrays is atomic.
     """
     SERIAL = backend.serial_loops()
+    D = dofs
+    TORQUE = dofs == 3
+    half_inv_dx, half_inv_dy = 0.5 / grid.dx, 0.5 / grid.dy
     nx, ny = grid.nx, grid.ny
     dx, dy = grid.dx, grid.dy
     S = kernel.support(dx, dy)  # stencil nodes per direction
@@ -49,10 +72,12 @@ def build(grid: Grid, kernel: Kernel) -> SimpleNamespace:
     pair_y = delta_module.weights_pair(kernel, dy, S)
     walls = grid.walls
     inv_area = 1.0 / (dx * dy)
+    inv_dx, inv_dy = 1.0 / dx, 1.0 / dy
     # (first valid row, last valid row, row length of the array) for the u and v nodes;
     # arrays come in flattened (backend.flat_arrays)
     U_ROWS = (0, ny - 1, ny)
     V_ROWS = (1, ny - 1, ny + 1) if walls else (0, ny - 1, ny)
+    C_ROWS = V_ROWS  # corners: the v nodes' rows (the wall corners are not unknowns)
 
     @ti.func
     def row(j, lo: ti.template(), hi: ti.template()):
@@ -81,6 +106,63 @@ def build(grid: Grid, kernel: Kernel) -> SimpleNamespace:
         u_st = (wrapped(int(fx)), int(fy_half), wx, wy_half)
         v_st = (wrapped(int(fx_half)), int(fy), wx_half, wy)
         return u_st, v_st
+
+    @ti.func
+    def corner_stencil(u_st: ti.template(), v_st: ti.template()):
+        """The corners' stencil: x as the u nodes (i dx), y as the v nodes (j dy)."""
+        return (u_st[0], v_st[1], u_st[2], v_st[3])
+
+    @ti.func
+    def u_index(i, j):
+        return i * U_ROWS[2] + j
+
+    @ti.func
+    def v_index(i, j):
+        return i * V_ROWS[2] + j
+
+    @ti.func
+    def below(j):
+        """The u row under corner row j (wrapped when y is periodic)."""
+        out = j - 1
+        if ti.static(not walls):
+            out = ti.select(out < 0, out + ny, out)
+        return out
+
+    @ti.func
+    def spread_torque_point(fu: ti.template(), fv: ti.template(), st: ti.template(), value):
+        """fu, fv += 1/2 curl of value delta_h at the corners of the stencil st."""
+        i0, j0, wx, wy = st
+        for b in range(S):
+            jc = row(j0 + b, C_ROWS[0], C_ROWS[1])
+            if jc >= 0:
+                jb = below(jc)
+                for a in range(S):
+                    ic = column(i0, a)
+                    il = ti.select(ic == 0, nx - 1, ic - 1)
+                    n = value * wy[b] * wx[a] * inv_area
+                    fu[u_index(ic, jb)] += n * half_inv_dy
+                    fu[u_index(ic, jc)] -= n * half_inv_dy
+                    fv[v_index(il, jc)] -= n * half_inv_dx
+                    fv[v_index(ic, jc)] += n * half_inv_dx
+
+    @ti.func
+    def interp_spin_point(fu: ti.template(), fv: ti.template(), st: ti.template()):
+        """Half the vorticity, interpolated from the corners of the stencil st."""
+        i0, j0, wx, wy = st
+        acc = 0.0
+        for b in range(S):
+            jc = row(j0 + b, C_ROWS[0], C_ROWS[1])
+            if jc >= 0:
+                jb = below(jc)
+                line = 0.0
+                for a in range(S):
+                    ic = column(i0, a)
+                    il = ti.select(ic == 0, nx - 1, ic - 1)
+                    omega = (fv[v_index(ic, jc)] - fv[v_index(il, jc)]) * inv_dx \
+                        - (fu[u_index(ic, jc)] - fu[u_index(ic, jb)]) * inv_dy
+                    line += wx[a] * omega
+                acc += wy[b] * line
+        return 0.5 * acc
 
     @ti.func
     def column(i0, a: ti.template()):
@@ -152,39 +234,48 @@ def build(grid: Grid, kernel: Kernel) -> SimpleNamespace:
         for k in range(fv.shape[0]):
             fv[k] = 0.0
         ti.loop_config(serialize=SERIAL)
-        for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
-            u_st, v_st = stencils(X[2 * k], X[2 * k + 1])
-            spread_point(fu, u_st, F[2 * k], ti.static(U_ROWS))
-            spread_point(fv, v_st, F[2 * k + 1], ti.static(V_ROWS))
+        for k in range(X.shape[0] // D):  # points: (N, D) flattened
+            u_st, v_st = stencils(X[D * k], X[D * k + 1])
+            spread_point(fu, u_st, F[D * k], ti.static(U_ROWS))
+            spread_point(fv, v_st, F[D * k + 1], ti.static(V_ROWS))
+            if ti.static(TORQUE):
+                spread_torque_point(fu, fv, corner_stencil(u_st, v_st), F[D * k + 2])
 
     @ti.kernel
     def spread_add(X: ti.types.ndarray(), F: ti.types.ndarray(), fu: ti.types.ndarray(), fv: ti.types.ndarray(),
                    scale: float):
         """fu, fv <- fu, fv + scale S F (the force term added to a momentum right-hand side)."""
         ti.loop_config(serialize=SERIAL)
-        for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
-            u_st, v_st = stencils(X[2 * k], X[2 * k + 1])
-            spread_point(fu, u_st, scale * F[2 * k], ti.static(U_ROWS))
-            spread_point(fv, v_st, scale * F[2 * k + 1], ti.static(V_ROWS))
+        for k in range(X.shape[0] // D):  # points: (N, D) flattened
+            u_st, v_st = stencils(X[D * k], X[D * k + 1])
+            spread_point(fu, u_st, scale * F[D * k], ti.static(U_ROWS))
+            spread_point(fv, v_st, scale * F[D * k + 1], ti.static(V_ROWS))
+            if ti.static(TORQUE):
+                spread_torque_point(fu, fv, corner_stencil(u_st, v_st), scale * F[D * k + 2])
 
     @ti.kernel
     def interpolate(X: ti.types.ndarray(), u: ti.types.ndarray(), v: ti.types.ndarray(), out: ti.types.ndarray()):
-        """out <- J (u, v) at the points X."""
+        """out <- J (u, v) at the points X (and the spin, with torques)."""
         ti.loop_config(serialize=SERIAL)
-        for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
-            u_st, v_st = stencils(X[2 * k], X[2 * k + 1])
-            out[2 * k] = interp_point(u, u_st, ti.static(U_ROWS))
-            out[2 * k + 1] = interp_point(v, v_st, ti.static(V_ROWS))
+        for k in range(X.shape[0] // D):  # points: (N, D) flattened
+            u_st, v_st = stencils(X[D * k], X[D * k + 1])
+            out[D * k] = interp_point(u, u_st, ti.static(U_ROWS))
+            out[D * k + 1] = interp_point(v, v_st, ti.static(V_ROWS))
+            if ti.static(TORQUE):
+                out[D * k + 2] = interp_spin_point(u, v, corner_stencil(u_st, v_st))
 
     @ti.kernel
     def interpolate_mean(X: ti.types.ndarray(), u0: ti.types.ndarray(), v0: ti.types.ndarray(),
                          u1: ti.types.ndarray(), v1: ti.types.ndarray(), out: ti.types.ndarray()):
-        """out <- J (u0 + u1, v0 + v1) / 2 at the points X (the midpoint-in-time velocity)."""
+        """out <- J (u0 + u1, v0 + v1) / 2 at the points X (the midpoint-in-time velocity; and spin)."""
         ti.loop_config(serialize=SERIAL)
-        for k in range(X.shape[0] // 2):  # points: (N, 2) flattened
-            u_st, v_st = stencils(X[2 * k], X[2 * k + 1])
-            out[2 * k] = 0.5 * (interp_point(u0, u_st, ti.static(U_ROWS)) + interp_point(u1, u_st, ti.static(U_ROWS)))
-            out[2 * k + 1] = 0.5 * (interp_point(v0, v_st, ti.static(V_ROWS)) + interp_point(v1, v_st, ti.static(V_ROWS)))
+        for k in range(X.shape[0] // D):  # points: (N, D) flattened
+            u_st, v_st = stencils(X[D * k], X[D * k + 1])
+            out[D * k] = 0.5 * (interp_point(u0, u_st, ti.static(U_ROWS)) + interp_point(u1, u_st, ti.static(U_ROWS)))
+            out[D * k + 1] = 0.5 * (interp_point(v0, v_st, ti.static(V_ROWS)) + interp_point(v1, v_st, ti.static(V_ROWS)))
+            if ti.static(TORQUE):
+                c_st = corner_stencil(u_st, v_st)
+                out[D * k + 2] = 0.5 * (interp_spin_point(u0, v0, c_st) + interp_spin_point(u1, v1, c_st))
 
     @ti.func
     def shifted(d0, m):
@@ -194,9 +285,10 @@ def build(grid: Grid, kernel: Kernel) -> SimpleNamespace:
 
     @ti.func
     def response_sum(G: ti.template(), src: ti.template(), tgt: ti.template(), src_rows: ti.template(),
-                     tgt_rows: ti.template()):
+                     tgt_rows: ti.template(), lo, stride):
         """The sum over the source point's nodes q and the target point's nodes p of their weights
-        times G[q's row, (p's column - q's column) mod nx, p's row]: one entry of J A S.
+        times G[q's row - lo, (p's column - q's column) mod nx, p's row - lo]: one entry of J A S
+        (G holds the rows lo .. of a window, stride rows of target a source row).
 
         The column offset is d0 + ta - sa (d0 between the first columns), so the x-weights
         enter through their correlation c[m] = sum over ta - sa = m of wx_src[sa] wx_tgt[ta],
@@ -226,33 +318,46 @@ def build(grid: Grid, kernel: Kernel) -> SimpleNamespace:
                         line = 0.0
                         if ti.static(UNROLL):
                             for m in ti.static(range(2 * S - 1)):
-                                line += corr[m] * G[(js * nx + shifted(d0, m)) * tgt_rows[2] + jt]
+                                line += corr[m] * G[((js - lo) * nx + shifted(d0, m)) * stride + jt - lo]
                         else:
                             for m in range(2 * S - 1):
-                                line += corr[m] * G[(js * nx + shifted(d0, m)) * tgt_rows[2] + jt]
+                                line += corr[m] * G[((js - lo) * nx + shifted(d0, m)) * stride + jt - lo]
                         part += twy[tb] * line
                 acc += swy[sb] * part
         return acc
 
     @ti.kernel
     def mobility(X: ti.types.ndarray(), Guu: ti.types.ndarray(), Guv: ti.types.ndarray(), Gvu: ti.types.ndarray(),
-                 Gvv: ti.types.ndarray(), scale: float, T: ti.types.ndarray()):
-        """T <- scale J(X) A S(X), (2N x 2N) in interleaved (x, y) order, from the fluid's
-        responses to a unit right-hand side at column 0 of each row: G_cd[row, i, j] is
-        component d at node (i, j) for a source on a c node (u or v) of that row. The fluid
-        stage is invariant under shifts in x (periodic, spectral), so a source at column i'
-        responds with the same field shifted by i'."""
-        n = X.shape[0] // 2
-        m = 2 * n
+                 Gvv: ti.types.ndarray(), Guc: ti.types.ndarray(), Gvc: ti.types.ndarray(), Gcu: ti.types.ndarray(),
+                 Gcv: ti.types.ndarray(), Gcc: ti.types.ndarray(), scale: float, T: ti.types.ndarray(),
+                 lo: ti.i32, su: ti.i32, sv: ti.i32, sc: ti.i32):
+        """T <- scale J(X) A S(X), (D N x D N) in interleaved order, from the fluid's responses to
+        a unit right-hand side at column 0 of each row: G_cd[row - lo, i, j - lo] is target d at
+        node (i, j) for a source of kind c on that row (u node, v node, or with torques c: a unit
+        torque density at a corner, whose target c is half the vorticity at the corners); the
+        rows of a window from lo, su / sv / sc rows of u / v / c targets a source row (without
+        torques the G*c arrays are not read). The fluid stage is invariant under shifts in x
+        (periodic, spectral), so a source at column i' responds with the same field shifted by i'."""
+        n = X.shape[0] // D
+        m = D * n
         ti.loop_config(serialize=SERIAL)
         for k in range(n * n):
             a, b = k // n, k % n
-            ua, va = stencils(X[2 * a], X[2 * a + 1])
-            ub, vb = stencils(X[2 * b], X[2 * b + 1])
-            T[(2 * a) * m + 2 * b] = scale * response_sum(Guu, ub, ua, ti.static(U_ROWS), ti.static(U_ROWS))
-            T[(2 * a) * m + 2 * b + 1] = scale * response_sum(Gvu, vb, ua, ti.static(V_ROWS), ti.static(U_ROWS))
-            T[(2 * a + 1) * m + 2 * b] = scale * response_sum(Guv, ub, va, ti.static(U_ROWS), ti.static(V_ROWS))
-            T[(2 * a + 1) * m + 2 * b + 1] = scale * response_sum(Gvv, vb, va, ti.static(V_ROWS), ti.static(V_ROWS))
+            ua, va = stencils(X[D * a], X[D * a + 1])
+            ub, vb = stencils(X[D * b], X[D * b + 1])
+            UR, VR = ti.static(U_ROWS), ti.static(V_ROWS)
+            T[(D * a) * m + D * b] = scale * response_sum(Guu, ub, ua, UR, UR, lo, su)
+            T[(D * a) * m + D * b + 1] = scale * response_sum(Gvu, vb, ua, VR, UR, lo, su)
+            T[(D * a + 1) * m + D * b] = scale * response_sum(Guv, ub, va, UR, VR, lo, sv)
+            T[(D * a + 1) * m + D * b + 1] = scale * response_sum(Gvv, vb, va, VR, VR, lo, sv)
+            if ti.static(TORQUE):
+                ca, cb = corner_stencil(ua, va), corner_stencil(ub, vb)
+                CR = ti.static(C_ROWS)
+                T[(D * a) * m + D * b + 2] = scale * response_sum(Gcu, cb, ua, CR, UR, lo, su)
+                T[(D * a + 1) * m + D * b + 2] = scale * response_sum(Gcv, cb, va, CR, VR, lo, sv)
+                T[(D * a + 2) * m + D * b] = scale * response_sum(Guc, ub, ca, UR, CR, lo, sc)
+                T[(D * a + 2) * m + D * b + 1] = scale * response_sum(Gvc, vb, ca, VR, CR, lo, sc)
+                T[(D * a + 2) * m + D * b + 2] = scale * response_sum(Gcc, cb, ca, CR, CR, lo, sc)
 
     kernels = (spread, spread_add, interpolate, interpolate_mean, mobility)
-    return SimpleNamespace(support=S, **{k.__name__: backend.flat_arrays(k) for k in kernels})
+    return SimpleNamespace(support=S, dofs=D, **{k.__name__: backend.flat_arrays(k) for k in kernels})
