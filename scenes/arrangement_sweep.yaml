@@ -23,22 +23,23 @@ grid:
   flow.shear_rate: [8, 16, 32]
   filaments.*.bending: [0.01]
 tiers:
-  # the tiers below run the 4-point kernel with 100 points, the set-up their committed runs were made
+  # the tiers below run force-only points (ib.cross_section: none) and the 4-point kernel with 100
+  # points, the set-up their committed runs were made
   # with (renders/sweep/); the base scene's own kernel is the Gaussian of docs/method.md
   # quick: the quick grid at dt = 2e-4, as the paper sweep's quick tier (24 of 24 classes and
   # 22 of 24 tumble counts as at dt / 4 on check_sweep.yaml's cases, docs/validation.md)
-  quick: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
+  quick: {ib.cross_section: none, domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
           output.field_interval: 0, render: off,
           ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
-  full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
+  full: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off,
          ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
   # the quick grid at twice the quick tier's dt (python -m tibm bench --only agreement compares them)
-  quick_dt4e-4: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+  quick_dt4e-4: {ib.cross_section: none, domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
                  output.field_interval: 0, render: off,
                  ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
   # the paper's grid with the paper scenes' filament (Gaussian, 0.016 wide, points: auto) at their
   # dt = 6.25e-4, as paper_sweep.yaml's tier study
-  study: {domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
+  study: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
           output.field_interval: 0, render: off}
 tier: quick

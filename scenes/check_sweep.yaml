@@ -13,49 +13,50 @@ grid:
   flow.shear_rate: [16, 32]
   filaments.*.bending: [1.0e-4, 1.0e-3, 0.01, 0.1]
 tiers:
-  # the tiers below but `width` run the 4-point kernel with 100 points, the set-up their committed
+  # the tiers below run force-only points (ib.cross_section: none), and all but `width` the 4-point
+  # kernel with 100 points, the set-up their committed
   # runs were made with (renders/sweep/); the base scene's own kernel is the Gaussian of docs/method.md
   # as paper_sweep.yaml's tiers
-  quick: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
+  quick: {ib.cross_section: none, domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
           output.field_interval: 0, render: off,
           ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
-  full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
+  full: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off,
          ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
   # the full tier with the base scene's filament of physical width (ib.delta: gaussian, width
   # 0.016: sigma = 1.02 cells of 512x128, points spaced by sigma)
-  width: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
+  width: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
           output.field_interval: 0, render: off}
   # each tier's grid at a quarter of its dt
-  quick_ref: {domain.nx: 256, domain.ny: 64, time.dt: 5.0e-5, output.interval: 0.01,
+  quick_ref: {ib.cross_section: none, domain.nx: 256, domain.ny: 64, time.dt: 5.0e-5, output.interval: 0.01,
               output.field_interval: 0, render: off,
               ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
-  full_ref: {domain.nx: 512, domain.ny: 128, time.dt: 2.5e-5, output.interval: 0.01,
+  full_ref: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 2.5e-5, output.interval: 0.01,
              output.field_interval: 0, render: off,
              ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
   # the quick tier with both initial angles 1e-4 deg further into the compressional quadrant: how
   # much a class or tumble count moves under a perturbation far below any discretisation error
-  quick_perturbed: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
+  quick_perturbed: {ib.cross_section: none, domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
                     output.field_interval: 0, render: off, filaments.*.angle: -5.0001,
                     ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
   # the quick grid at twice the quick tier's dt, and at a quarter of that: one tumble count short
-  quick_dt4e-4: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+  quick_dt4e-4: {ib.cross_section: none, domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
                  output.field_interval: 0, render: off,
                  ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
-  quick_dt4e-4_ref: {domain.nx: 256, domain.ny: 64, time.dt: 1.0e-4, output.interval: 0.01,
+  quick_dt4e-4_ref: {ib.cross_section: none, domain.nx: 256, domain.ny: 64, time.dt: 1.0e-4, output.interval: 0.01,
                      output.field_interval: 0, render: off,
                      ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
-  quick_dt4e-4_perturbed: {domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
+  quick_dt4e-4_perturbed: {ib.cross_section: none, domain.nx: 256, domain.ny: 64, time.dt: 4.0e-4, output.interval: 0.01,
                            output.field_interval: 0, render: off, filaments.*.angle: -5.0001,
                            ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
   # the study tier (paper_sweep.yaml's: the Gaussian filament 0.016 wide, points: auto, 512x128,
   # dt = 6.25e-4; its runs of these cases are those of renders/sweep/paper-study) checked against
   # a grid twice as fine at the same width and dt, against its own dt / 4, and under a 1e-3 deg
   # nudge of both initial angles (an outcome that changes under it is sensitive: an ensemble's)
-  study_fine: {domain.nx: 1024, domain.ny: 256, time.dt: 6.25e-4, output.interval: 0.01,
+  study_fine: {ib.cross_section: none, domain.nx: 1024, domain.ny: 256, time.dt: 6.25e-4, output.interval: 0.01,
                output.field_interval: 0, render: off}
-  study_ref: {domain.nx: 512, domain.ny: 128, time.dt: 1.5625e-4, output.interval: 0.01,
+  study_ref: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 1.5625e-4, output.interval: 0.01,
               output.field_interval: 0, render: off}
-  study_perturbed: {domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
+  study_perturbed: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
                     output.field_interval: 0, render: off, filaments.*.angle: -5.001}
 tier: full

@@ -17,13 +17,14 @@ grid:
   flow.shear_rate: [8, 16, 32]
   filaments.*.bending: [0.01]
 tiers:
-  # the tiers below run the 4-point kernel with 100 points, the set-up their committed runs were made
+  # the tiers below run force-only points (ib.cross_section: none) and the 4-point kernel with 100
+  # points, the set-up their committed runs were made
   # with (renders/sweep/); the base scene's own kernel is the Gaussian of docs/method.md
   # as arrangement_sweep.yaml's tiers
-  quick: {domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
+  quick: {ib.cross_section: none, domain.nx: 256, domain.ny: 64, time.dt: 2.0e-4, output.interval: 0.01,
           output.field_interval: 0, render: off,
           ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
-  full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
+  full: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off,
          ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
 tier: full

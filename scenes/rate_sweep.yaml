@@ -10,10 +10,11 @@ grid:
   flow.shear_rate: [8, 32]
   filaments.*.bending: [1.0e-4, 0.01, 1.0]
 tiers:
-  # the tiers below run the 4-point kernel with 100 points, the set-up their committed runs were made
+  # the tiers below run force-only points (ib.cross_section: none) and the 4-point kernel with 100
+  # points, the set-up their committed runs were made
   # with (renders/sweep/); the base scene's own kernel is the Gaussian of docs/method.md
   # as paper_sweep.yaml's full tier
-  full: {domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
+  full: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off,
          ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
 tier: full

@@ -2,7 +2,7 @@
 
 One simulated case per orbit class: the paper's two-filament set-up on a small periodic channel
 (lx = 1, ly = 0.5, 64x32, L = 0.3, D = 0.3, G = 16, both filaments at -5 deg), to t = 1.2,
-with Kb chosen across phi = mu G L^3 / Kb. On this coarse grid the class boundaries sit at lower
+with Kb chosen across phi = mu G L^3 / Kb, force-only points (ib.cross_section: none). On this coarse grid the class boundaries sit at lower
 phi than at 256x64 (the filament is thicker, L = 19 h), so the Kb values are not the sweep's.
 """
 
@@ -27,7 +27,7 @@ def pair_scene(bending: float, t_end: float = 1.2) -> dict:
             "fluid": {"rho": 1.0, "mu": 10.0, "model": "navier-stokes"}, "flow": {"shear_rate": 16.0},
             "filaments": [{"center": [0.35, 0.25], **fil}, {"center": [0.65, 0.25], **fil}],
             "time": {"t_end": t_end, "dt": 5e-4}, "output": {"interval": 0.01, "field_interval": 0},
-            "ib": {"delta": "peskin4"}, "render": None}  # the kernel the classes were built with
+            "ib": {"delta": "peskin4", "cross_section": "none"}, "render": None}  # the model the classes were built with
 
 
 @pytest.fixture(scope="module")

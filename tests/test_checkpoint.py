@@ -39,8 +39,11 @@ def _assert_same_run(a: Path, b: Path) -> None:
 
 @pytest.mark.parametrize("coupling", ["implicit", "damped"])
 def test_a_run_continued_equals_the_run_in_one_go(tmp_path, scenes_dir, coupling):
+    """With the cross-section (its orientations in the checkpoint) and, for damped, without."""
     scene = str(scenes_dir / "demo.yaml")
     common = [*SMALL, "--set", f"ib.coupling={coupling}", "--quiet"]
+    if coupling == "damped":
+        common += ["--set", "ib.cross_section=none"]
     assert main([scene, "--out", str(tmp_path / "one"), "--set", "time.t_end=0.006", *common]) == 0
     assert main([scene, "--out", str(tmp_path / "two"), "--set", "time.t_end=0.004", *common]) == 0
     assert (tmp_path / "two" / "checkpoint.npz").exists()

@@ -32,15 +32,18 @@ def observed_orders(scenes_dir, coupling: str, dts, ref_dt: float, t_end: float,
 KERNEL_SETS = {"peskin4": (), "gaussian": ("ib.delta=gaussian", "ib.width=0.0625", "filaments.*.points=auto")}
 
 
+@pytest.mark.parametrize("cross_section", ["rotlet", "none"])
 @pytest.mark.parametrize("kernel", list(KERNEL_SETS))
-def test_default_coupling_is_second_order_on_the_two_filament_problem(scenes_dir, kernel):
-    """Navier-Stokes, walls, shear, both filaments, default coupling, each kernel: dt = 4e-4 (the
-    quick tier's step) halved three times, against dt = 1.25e-5, at t = 0.1."""
+def test_default_coupling_is_second_order_on_the_two_filament_problem(scenes_dir, kernel, cross_section):
+    """Navier-Stokes, walls, shear, both filaments, default coupling, each kernel, with the
+    cross-section (the default) and without: dt = 4e-4 (the quick tier's step) halved three
+    times, against dt = 1.25e-5, at t = 0.1 (measured orders 1.99-2.10 with the Gaussian and
+    the cross-section)."""
     errors, orders = observed_orders(scenes_dir, "implicit", (4e-4, 2e-4, 1e-4, 5e-5), 1.25e-5, 0.1,
-                                     KERNEL_SETS[kernel])
+                                     (*KERNEL_SETS[kernel], f"ib.cross_section={cross_section}"))
     print("errors", errors, "orders", orders)
     assert np.all(orders >= 1.8), (errors, orders)
-    assert errors[2] < 1e-6  # dt = 1e-4: far below the 1e-4 L the study needs
+    assert errors[2] < 2e-6  # dt = 1e-4: far below the 1e-4 L the study needs (measured 1.1e-6 at most)
 
 
 def test_explicit_coupling_is_second_order_where_it_is_stable(scenes_dir):
@@ -53,12 +56,12 @@ def test_explicit_coupling_is_second_order_where_it_is_stable(scenes_dir):
 def test_damped_coupling_converges_at_low_order(scenes_dir):
     """The linearly implicit update (ib.coupling: damped), of order 0.3-0.8 by its docstring:
     the same problem, t = 0.05, against the converged implicit scheme."""
-    s = load_scene(scenes_dir / "demo.yaml", ["domain.nx=128", "domain.ny=32", "time.dt=1.25e-5"])
+    force_only = ["domain.nx=128", "domain.ny=32", "ib.cross_section=none"]  # damped has no orientations
+    s = load_scene(scenes_dir / "demo.yaml", [*force_only, "time.dt=1.25e-5"])
     ref = final_points(s, 1.25e-5, 0.05)
     errors = []
     for dt in (2e-4, 1e-4, 5e-5):
-        scene = load_scene(scenes_dir / "demo.yaml", ["domain.nx=128", "domain.ny=32", "ib.coupling=damped",
-                                                      f"time.dt={dt}"])
+        scene = load_scene(scenes_dir / "demo.yaml", [*force_only, "ib.coupling=damped", f"time.dt={dt}"])
         errors.append(np.max(np.linalg.norm(final_points(scene, dt, 0.05) - ref, axis=1)) / 0.3)
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     print("errors", errors, "orders", orders)
@@ -67,10 +70,11 @@ def test_damped_coupling_converges_at_low_order(scenes_dir):
 
 
 def near_rigid(delta: str, dt: float, t_end: float, angle: float = -5.0):
-    """One filament, L = 0.2, Kb = 0.5, 100 points, G = 16, centred in the 256x64 channel."""
+    """One filament of force-only points (a line: ib.cross_section: none), L = 0.2, Kb = 0.5, 100
+    points, G = 16, centred in the 256x64 channel."""
     scene = validate_scene({
         "domain": {"lx": 2.0, "ly": 0.5, "nx": 256, "ny": 64}, "fluid": {"rho": 1.0, "mu": 10.0},
-        "flow": {"shear_rate": 16.0}, "ib": {"delta": delta},
+        "flow": {"shear_rate": 16.0}, "ib": {"delta": delta, "cross_section": "none"},
         "filaments": [{"center": [1.0, 0.25], "length": 0.2, "angle": angle, "points": 100, "bending": 0.5,
                        "stretching": "auto"}],
         "time": {"t_end": t_end, "dt": dt}, "output": {"interval": 0.01}}, "near_rigid")
@@ -149,7 +153,8 @@ def test_implicit_coupling_that_does_not_converge_stops_the_run_with_a_message(s
 @pytest.mark.parametrize("coupling, name, order", [("implicit", "implicit", 2), ("damped", "damped", 0.5),
                                                     ("explicit", "explicit", 2)])
 def test_schemes_are_chosen_by_name(scenes_dir, coupling, name, order):
-    s = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [f"ib.coupling={coupling}"]))
+    force_only = ["ib.cross_section=none"] if coupling == "damped" else []
+    s = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [f"ib.coupling={coupling}", *force_only]))
     assert s.coupling.name == name and s.coupling.order == order
 
 
@@ -185,17 +190,20 @@ def measured_mobility(s, dt: float, X: np.ndarray) -> np.ndarray:
     return T
 
 
+@pytest.mark.parametrize("cross_section", ["rotlet", "none"])
 @pytest.mark.parametrize("kernel", ["peskin4", "gaussian"])
 @pytest.mark.parametrize("where", ["channel", "near the wall", "across x = lx", "periodic y"])
-def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_dir, where, kernel):
+def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_dir, where, kernel, cross_section):
     """GridResponses: the fluid stage is shift-invariant in x, so T assembled from one response
-    per source row equals T measured column by column (2 x points solves), near the walls too,
-    where the stage is not self-adjoint (T there is 8 % asymmetric at 64x32), and for a
-    filament across the periodic boundary and with periodic y (the split solver); for the
+    per source row and kind (u and v nodes, and with a cross-section the corners' torques, whose
+    targets are the spins) equals T measured column by column (D x points solves), near the
+    walls too, where the stage is not self-adjoint (T there is 8 % asymmetric at 64x32), and for
+    a filament across the periodic boundary and with periodic y (the split solver); for the
     4-point kernel and for the Gaussian (width 0.125: sigma = 1 cell, an 8-node stencil)."""
     from tibm.mobility import GridResponses
 
-    sets = ["domain.nx=64", "domain.ny=32", "filaments.0.points=12", "filaments.1.points=12"]
+    sets = ["domain.nx=64", "domain.ny=32", "filaments.0.points=12", "filaments.1.points=12",
+            f"ib.cross_section={cross_section}"]
     sets += ["ib.delta=peskin4", "ib.width=null"] if kernel == "peskin4" else ["ib.width=0.125"]
     low = 0.05 if kernel == "peskin4" else 0.145  # as near the wall as the kernel's reach allows (8 cells of dy)
     sets += {"channel": [], "near the wall": [f"filaments.0.center=[0.85, {low}]"],
@@ -203,10 +211,10 @@ def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_di
              "periodic y": ["boundary.y=periodic", "flow.initial=rest", "solver.pressure=fft"]}[where]
     s = TwoStageIB(load_scene(scenes_dir / "paper_cshape.yaml", sets))
     dt = 1e-4
-    X = np.ascontiguousarray(s.X)
+    X = np.ascontiguousarray(s.Q)
     responses = GridResponses(s, dt, theta=0.5)
     solves = responses.ensure(s, X)
-    assert 0 < solves <= 2 * s.grid.ny + 1
+    assert 0 < solves <= len(responses.kinds) * (s.grid.ny + 1)
     assert responses.ensure(s, X) == 0  # rows are solved once
     T = responses.mobility(s, X, 0.5 * dt * (dt / s.rho) / (s.grid.dx * s.grid.dy))
     reference = measured_mobility(s, dt, X)
@@ -230,16 +238,16 @@ def test_a_scheme_registered_as_one_class_is_chosen_by_name_and_steps(scenes_dir
     class Spelled(coupling.CouplingScheme):
         name, order = "explicit-spelled-out", 2
 
-        def __init__(self, ib, stepper):
-            self.U, self.X_half = np.empty_like(stepper.X), np.empty_like(stepper.X)
+        def __init__(self, ib, stepper):  # the points' generalized coordinates Q: positions and orientations
+            self.U, self.Q_half = np.empty_like(stepper.Q), np.empty_like(stepper.Q)
 
         def step(self, s, dt):
             s.stage_one(dt)
-            s.interpolate(s.X, self.U)
-            np.multiply(self.U, 0.5 * dt, out=self.X_half)
-            self.X_half += s.X
-            s.stage_two(dt, self.X_half, self.U)
-            s.X += dt * self.U
+            s.interpolate(s.Q, self.U)
+            np.multiply(self.U, 0.5 * dt, out=self.Q_half)
+            self.Q_half += s.Q
+            s.stage_two(dt, self.Q_half, self.U)
+            s.Q += dt * self.U
 
     try:
         sets = ["domain.nx=64", "domain.ny=16", "time.dt=2e-5"]
@@ -250,7 +258,7 @@ def test_a_scheme_registered_as_one_class_is_chosen_by_name_and_steps(scenes_dir
         for _ in range(5):
             ours.step(2e-5)
             shipped.step(2e-5)
-        assert np.array_equal(ours.X, shipped.X) and np.max(np.abs(ours.X - start)) > 0
+        assert np.array_equal(ours.Q, shipped.Q) and np.max(np.abs(ours.X - start)) > 0
         assert ours.coupling.diagnostics() == {"scheme": "explicit-spelled-out", "fluid_solves_per_step": 2.0}
         assert ours.coupling.state() == {}
     finally:

@@ -10,7 +10,8 @@ import numpy as np
 
 import tibm
 
-from tibm.gallery import GALLERY_FILE, IMAGES, PAGE_FILE, entry_name, last_frame, main, page, sha256, shipped, slug
+from tibm.gallery import (GALLERY_FILE, IMAGES, PAGE_FILE, entry_name, last_frame, main, page, resolved_sha256, sha256,
+                          shipped, slug)
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -33,6 +34,8 @@ def test_the_gallery_holds_every_shipped_scene_as_its_file_is_now():
     for e, path in zip(gallery["entries"], runs):
         rebuild = f"the gallery entry of {e['name']} predates its scene file: python -m tibm gallery --only {e['name']}"
         assert e["scene_sha256"] == sha256(path), rebuild
+        changed = f"a default changed since the gallery entry of {e['name']}: python -m tibm gallery --only {e['name']}"
+        assert e.get("resolved_sha256") == resolved_sha256(tibm.scene(path)), changed
         assert e["overrides"] == [], e["name"]
         # a run the guard stopped (near_wall) is shown with where and why: the page says so
         assert e["status"] == "finished" or (e["status"] == "stopped" and e["message"] in page(gallery)), e["name"]

@@ -128,9 +128,9 @@ def test_unknown_kernel_lists_the_valid_ones():
         delta.get("gaussian6")
 
 
-def make(walls, kernel=Kernel("cosine4"), nx=32, ny=16):
+def make(walls, kernel=Kernel("cosine4"), nx=32, ny=16, dofs=2):
     g = Grid(2.0, 1.0, nx, ny, walls)
-    return g, transfer.build(g, kernel)
+    return g, transfer.build(g, kernel, dofs)
 
 
 def points(g, rng, n=40):
@@ -142,12 +142,17 @@ def points(g, rng, n=40):
     return X
 
 
+@pytest.mark.parametrize("dofs", [2, 3], ids=["forces", "forces and torques"])
 @pytest.mark.parametrize("walls", [True, False])
 @pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)
-def test_spread_and_interpolate_are_adjoint(walls, kernel):
+def test_spread_and_interpolate_are_adjoint(walls, kernel, dofs):
+    """<S F, u> = <F, J u>; with torques (dofs 3) the third column is the torque and the spin."""
     rng = np.random.default_rng(3)
-    g, ib = make(walls, kernel)
-    X, F = points(g, rng), rng.standard_normal((40, 2))
+    g, ib = make(walls, kernel, dofs=dofs)
+    X = points(g, rng)
+    if dofs == 3:
+        X = np.ascontiguousarray(np.column_stack([X, rng.standard_normal(len(X))]))
+    F = rng.standard_normal(X.shape)
     u, v = rng.standard_normal(g.u_shape), rng.standard_normal(g.v_shape)
     if walls:
         v[:, 0] = v[:, -1] = 0.0
@@ -156,7 +161,7 @@ def test_spread_and_interpolate_are_adjoint(walls, kernel):
     ib.interpolate(X, u, v, U)
     lagrangian = np.sum(U * F)
     eulerian = (np.sum(u * fu) + np.sum(v * fv)) * g.dx * g.dy
-    assert abs(lagrangian - eulerian) <= 1e-12 * max(1.0, abs(lagrangian))
+    assert abs(lagrangian - eulerian) <= 1e-12 * max(1.0, np.sum(np.abs(U * F)))
     if walls:  # nothing lands on the wall rows of v (not unknowns)
         assert np.all(fv[:, 0] == 0) and np.all(fv[:, -1] == 0)
 

@@ -75,7 +75,7 @@ def test_small_steps_reduce_the_damped_update_to_the_explicit_one(scenes_dir):
     over = ["time.dt=1e-5"]
     runs = {}
     for coupling in ("explicit", "damped"):
-        s = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [*over, f"ib.coupling={coupling}"]))
+        s = TwoStageIB(load_scene(scenes_dir / "demo.yaml", [*over, f"ib.coupling={coupling}", "ib.cross_section=none"]))
         for _ in range(100):
             s.step(1e-5)
         runs[coupling] = s.X.copy()
@@ -88,6 +88,8 @@ def test_stiffest_case_needs_an_implicit_coupling_at_dt_1e_4(scenes_dir, tmp_pat
     """L = 0.1, Kb = 1 at 512x128: explicit forces diverge within 20 steps of dt = 1e-4."""
     args = [str(scenes_dir / "hard/stiff_g32.yaml"), "--out", str(tmp_path), "--quiet",
             "--set", "time.t_end=0.004", "--set", "output.interval=1e-3", "--set", f"ib.coupling={coupling}"]
+    if coupling == "damped":  # no orientation unknowns
+        args += ["--set", "ib.cross_section=none"]
     assert main(args) == code
 
 

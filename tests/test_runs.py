@@ -224,5 +224,5 @@ def test_a_filament_reaching_the_kernels_reach_of_a_wall_stops_the_run(scenes_di
                   r"y = 0", err)
     assert m and 0.06 < float(m.group(1)) <= 0.0625 and 1.9 < float(m.group(2)) <= 2.0, err
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "stopped" and 0.1 < summary["final_time"] < 0.5
+    assert summary["status"] == "stopped" and 0.05 < summary["final_time"] < 0.5
     assert (out / "run.h5").exists()

@@ -1,7 +1,7 @@
-"""Torques and spins through the envelope (ib.cross_section: rotlet, tibm.ib.transfer): spreading
-a point's torque as half the curl of its envelope and interpolating half the vorticity are
-exact adjoints, the spread field carries exactly the torque given, and a rigid rotation and a
-shear give the spins their vorticity says."""
+"""Torques and spins through the envelope (ib.cross_section: rotlet, tibm.ib.transfer): the spread
+field carries exactly the torque given and no force, and a rigid rotation and a shear give the
+spins their vorticity says. (That spreading and interpolation stay adjoint with torques is
+tests/test_ib.py's adjointness test, run with dofs 3.)"""
 
 import numpy as np
 import pytest
@@ -16,40 +16,6 @@ KERNELS = [Kernel("peskin4"), Kernel("cosine4"), Kernel("gaussian", 0.08)]
 def make(walls, kernel, nx=32, ny=16):
     g = Grid(2.0, 1.0, nx, ny, walls)
     return g, transfer.build(g, kernel, 3)
-
-
-def points(g, kernel, rng, n=30):
-    margin = kernel.reach(g.dx, g.dy) if g.walls else 0.0
-    X = np.column_stack([rng.uniform(-0.3, g.lx + 0.3, n), rng.uniform(margin, g.ly - margin, n),
-                         rng.standard_normal(n)])
-    X[0, :2] = (-0.01, 0.5)  # across the periodic boundary
-    return np.ascontiguousarray(X)
-
-
-@pytest.mark.parametrize("walls", [True, False])
-@pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)
-def test_torque_spreading_and_spin_interpolation_are_adjoint(walls, kernel):
-    rng = np.random.default_rng(7)
-    g, ib = make(walls, kernel)
-    X = points(g, kernel, rng)
-    F = rng.standard_normal(X.shape)  # forces and torques
-    u, v = rng.standard_normal(g.u_shape), rng.standard_normal(g.v_shape)
-    if walls:
-        v[:, 0] = v[:, -1] = 0.0
-    fu, fv, U = np.zeros(g.u_shape), np.zeros(g.v_shape), np.zeros_like(X)
-    ib.spread(X, F, fu, fv)
-    ib.interpolate(X, u, v, U)
-    lagrangian = np.sum(U * F)
-    eulerian = (np.sum(u * fu) + np.sum(v * fv)) * g.dx * g.dy
-    assert abs(lagrangian - eulerian) <= 1e-12 * np.sum(np.abs(U * F))
-    # the torque alone: its share of the duality is sum N W
-    F2 = F.copy()
-    F2[:, :2] = 0.0
-    ib.spread(X, F2, fu, fv)
-    assert abs(np.sum(U[:, 2] * F2[:, 2]) - (np.sum(u * fu) + np.sum(v * fv)) * g.dx * g.dy) \
-        <= 1e-12 * np.sum(np.abs(U[:, 2] * F2[:, 2]))
-    if walls:
-        assert np.all(fv[:, 0] == 0) and np.all(fv[:, -1] == 0)
 
 
 @pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)

@@ -23,9 +23,10 @@ from tibm.config import validate_scene
 from tibm.timestep import TwoStageIB
 
 
-def stokes_filament(nx, delta, width, length, shear, bending, points="auto", dt=4e-4):
-    """One filament at -5 deg on the centre line of a 1 x 0.5 Stokes channel, nx x nx/2 cells."""
-    ib = {"delta": delta} | ({"width": width} if width else {})
+def stokes_filament(nx, delta, width, length, shear, bending, points="auto", dt=4e-4, cross_section="none"):
+    """One filament at -5 deg on the centre line of a 1 x 0.5 Stokes channel, nx x nx/2 cells
+    (force-only points unless ``cross_section`` says otherwise)."""
+    ib = {"delta": delta, "cross_section": cross_section} | ({"width": width} if width else {})
     return validate_scene({
         "domain": {"lx": 1.0, "ly": 0.5, "nx": nx, "ny": nx // 2}, "fluid": {"model": "stokes"},
         "flow": {"shear_rate": shear},
@@ -49,14 +50,17 @@ def total_turning_deg(X):
     return float(np.degrees(np.sum(np.abs(turning_angles(X)))))
 
 
-def test_buckling_filament_converges_in_h_at_fixed_width_and_a_grid_tied_one_does_not():
+@pytest.mark.parametrize("cross_section", ["rotlet", "none"])
+def test_buckling_filament_converges_in_h_at_fixed_width_and_a_grid_tied_one_does_not(cross_section):
     """L = 0.3, G = 16, Kb = 0.01 (mu G L^3 / Kb = 432: it buckles into a C by t = 0.4), width
-    0.0625 (sigma = 1, 1.5, 2 and 3 cells on 64x32 ... 192x96; 14 points). Errors against
-    192x96: 2.5e-3, 9.4e-4, 3.8e-4 of L (orders 2.5, 3.1); total turning 51.5, 53.6, 54.4,
-    54.9 deg. peskin4 (60 points) on 128x64 and 192x96 turns 27.5 and 18.5 deg: a thinner
-    filament each time."""
-    shapes = {nx: run(stokes_filament(nx, "gaussian", 0.0625, 0.3, 16.0, 0.01), 0.4, every=1000)[0]
-              for nx in (64, 96, 128, 192)}
+    0.0625 (sigma = 1, 1.5, 2 and 3 cells on 64x32 ... 192x96; 14 points), with the
+    cross-section and without. Without: errors against 192x96 2.5e-3, 9.4e-4, 3.8e-4 of L
+    (orders 2.5, 3.1); total turning 51.5, 53.6, 54.4, 54.9 deg. With: 3.7e-3, 1.3e-3, 5.5e-4
+    (orders 2.5, 3.1); 273.8, 273.8, 273.9, 274.0 deg (its cross-section turns it further
+    into the buckle). peskin4 (60 points) on 128x64 and 192x96 turns 27.5 and 18.5 deg: a
+    thinner filament each time."""
+    shapes = {nx: run(stokes_filament(nx, "gaussian", 0.0625, 0.3, 16.0, 0.01, cross_section=cross_section), 0.4,
+                      every=1000)[0] for nx in (64, 96, 128, 192)}
     ref = shapes[192]
     errors = {nx: np.max(np.linalg.norm(shapes[nx] - ref, axis=1)) / 0.3 for nx in (64, 96, 128)}
     orders = [np.log(errors[a] / errors[b]) / np.log(b / a) for a, b in ((64, 96), (96, 128))]

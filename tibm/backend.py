@@ -111,6 +111,11 @@ class prepared:
             self._templates = self._arrays = ()
         self._usable = bool(self._arrays)  # the key needs the array parameters' positions
 
+    def release(self) -> None:
+        """Drop the kept launch contexts and with them the arrays they hold (a caller done with
+        large arrays it will not pass again: the rigid bodies' grid responses)."""
+        self._entries.clear()
+
     def _key(self, args) -> tuple:
         return tuple([id(args[i]) for i in self._arrays] + [args[i] for i in self._templates])
 

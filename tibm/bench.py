@@ -51,6 +51,10 @@ Sections (all by default; ``--only`` picks some):
 * ``stability``: the largest stable dt of a ladder, default (implicit) scheme and explicit
   forces, for (L, G, Kb) cases at a grid (``--stability-grid``; ``--stability-cases all``
   for the whole 144-case sweep: long).
+* ``jeffery``: the filament with a cross-section against the bodies it claims to be (the
+  negative control, resolved ellipses against Jeffery, the rigid filament against the resolved
+  stadium and the grid-free line) and the paper channel's tumbling on it
+  (:mod:`tibm.benchmarks.jeffery`; long: not in the default sections).
 
 Writes ``bench.md``, ``bench.json`` and PNGs under ``renders/bench/`` (``--out``).
 """
@@ -70,6 +74,9 @@ from typing import Callable
 import numpy as np
 
 from .analysis.dataset import ARCHIVE_FILE, ARRANGEMENT_COLUMNS, DATASET_FILE, read_rows
+from .benchmarks import jeffery
+from .benchmarks.common import observed_order, paper_pair, richardson_limit, table as _table
+from .benchmarks.common import timed_run as _timed_run
 from .ib.support import WIDTH_PER_SIGMA, Kernel
 
 GRIDS = ((256, 64), (512, 128), (1024, 256))
@@ -77,28 +84,6 @@ SWEEP_L = (0.1, 0.2, 0.3)
 SWEEP_G = (8.0, 16.0, 32.0)
 SWEEP_KB = (1e-4, 2.5e-4, 5e-4, 1e-3, 2.5e-3, 5e-3, 7.5e-3, 0.01, 0.025, 0.05, 0.075, 0.1, 0.25, 0.5, 0.75, 1.0)
 DT_LADDER = (1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 2e-4, 4e-4)
-
-
-def paper_pair(nx: int, ny: int, length=0.3, shear=16.0, kb=0.01, dt=1e-4, coupling="implicit",
-               precision="f64", arch="cpu", t_end=1.0, solver=None, delta="peskin4", width=None, points=100):
-    """The paper's two-filament scene on an nx x ny grid of the 2 x 0.5 channel.
-
-    The filaments start at -5 deg, in the compressional quadrant, like the shipped scenes
-    (docs/scenes.md, "The initial angle"). ``width`` goes with ``delta="gaussian"``."""
-    from .config import validate_scene
-
-    fil = dict(length=length, angle=-5.0, points=points, bending=kb, stretching="auto")
-    return validate_scene({
-        "name": f"bench_{nx}x{ny}",
-        "domain": {"lx": 2.0, "ly": 0.5, "nx": nx, "ny": ny},
-        "flow": {"shear_rate": shear},
-        "filaments": [{"center": [0.85, 0.25], **fil}, {"center": [1.15, 0.25], **fil}],
-        "time": {"t_end": t_end, "dt": dt},
-        "ib": {"coupling": coupling, "delta": delta} | ({"width": width} if width is not None else {}),
-        "output": {"interval": 0.005, "field_interval": 0.1},
-        "backend": {"arch": arch, "precision": precision},
-        "solver": solver or {},
-    })
 
 
 def median_time(fn, repeats: int) -> float:
@@ -129,11 +114,13 @@ def numpy_laplacian_time(nx: int, ny: int, repeats: int = 200) -> float:
 # ------------------------------------------------------------------------------ step
 
 
-def bench_step(nx, ny, arch, precision, steps, warmup=20, delta="peskin4", width=None, points=100) -> dict:
+def bench_step(nx, ny, arch, precision, steps, warmup=20, delta="peskin4", width=None, points=100,
+               cross_section="rotlet") -> dict:
     from .fluid import operators
     from .simulation import Simulation
 
-    scene = paper_pair(nx, ny, precision=precision, arch=arch, delta=delta, width=width, points=points)
+    scene = paper_pair(nx, ny, precision=precision, arch=arch, delta=delta, width=width, points=points,
+                       cross_section=cross_section)
     sim = Simulation(scene, arch=arch)
     s = sim.stepper
     dt = sim.dt
@@ -156,28 +143,28 @@ def bench_step(nx, ny, arch, precision, steps, warmup=20, delta="peskin4", width
     S = fourier.slots.copy()
     scratch_u, scratch_v = s.u.copy(), s.v.copy()
     stages = 1.0 + solves  # stage 1 and the trial solves of stage 2
-    res, U = np.zeros_like(s.X), np.empty_like(s.X)
-    factor = t(lambda: coupling._factor(s, s.X))
+    res, U = np.zeros_like(s.Q), np.empty_like(s.Q)
+    factor = t(lambda: coupling._factor(s, s.Q))
     parts = {
         "advection": 2 * max(rhs - rhs_no_adv, 0.0),
         "momentum rhs, rest": 2 * rhs_no_adv,
         "FFTs (4 a stage)": stages * (t(lambda: fourier.forward(s._ru, s._rv, S))
                                       + t(lambda: fourier.inverse(S, scratch_u, scratch_v))),
         "viscous + pressure solve (Fourier space)": stages * t(lambda: fourier.solve_in_fourier(S, dt, 0.5)),
-        "IB spread + interpolation": stages * t(lambda: s.ib.spread_add(s.X, s._F, s._ru, s._rv, 0.0))
-        + t(lambda: s.interpolate(s.X, U))
-        + solves * t(lambda: s.ib.interpolate_mean(s.X, s._u_old, s._v_old, s.u, s.v, U)),
-        "filament forces": stages * t(lambda: s.forces.forces(s.X, s._F)),
+        "IB spread + interpolation": stages * t(lambda: s.ib.spread_add(s.Q, s._F, s._ru, s._rv, 0.0))
+        + t(lambda: s.interpolate(s.Q, U))
+        + solves * t(lambda: s.ib.interpolate_mean(s.Q, s._u_old, s._v_old, s.u, s.v, U)),
+        "filament forces": stages * t(lambda: s.forces.forces(s.Q, s._F)),
         "preconditioner: solves, factorisations, mobility (amortised)":
             max(solves - 1.0, 0.0) * t(lambda: coupling._precondition(res)) + factor_rate * factor
-            + measure_rate * t(lambda: coupling._responses.mobility(s, np.ascontiguousarray(s.X))),
+            + measure_rate * t(lambda: coupling._responses.mobility(s, np.ascontiguousarray(s.Q), 1.0)),
     }
     parts["other (Python, cache misses)"] = max(step - sum(parts.values()), 0.0)
     out_cost = median_time(lambda: sim.record(None), 20)
     parts["output (amortised)"] = out_cost / sim.output_every
     ref = numpy_laplacian_time(nx, ny)
     kernel = delta if width is None else f"{delta} {width:g}"
-    return {"grid": f"{nx}x{ny}", "kernel": kernel, "points": int(s.layout.count[0]),
+    return {"grid": f"{nx}x{ny}", "kernel": kernel, "cross_section": cross_section, "points": int(s.layout.count[0]),
             "ms_per_step": 1e3 * step, "numpy_laplacian_ms": 1e3 * ref,
             "solves_per_step": solves, "factorisations_per_step": factor_rate, "mobility_measurements_per_step": measure_rate,
             "ratio_to_laplacian": step / ref, "parts_ms": {k: 1e3 * v for k, v in parts.items()}}
@@ -279,21 +266,6 @@ def bench_couette(arch) -> list[dict]:
 
 
 # ------------------------------------------------------- filaments: speed against error
-
-
-def _timed_run(scene, arch, t_end, probe=None):
-    """Run ``scene`` to t_end; returns (wall seconds, stepper). probe(stepper) after every step."""
-    from .timestep import TwoStageIB
-
-    s = TwoStageIB(scene, arch=arch)
-    dt = float(scene.time.dt)
-    n = int(round(t_end / dt))
-    start = time.perf_counter()
-    for _ in range(n):
-        s.step(dt)
-        if probe is not None:
-            probe(s)
-    return time.perf_counter() - start, s
 
 
 def bench_rigid(arch) -> list[dict]:
@@ -404,29 +376,7 @@ DEFLECTION_T_END = 0.8
 DEFLECTION_DT = 6.25e-4
 
 
-def observed_order(n, v) -> float | None:
-    """The order p at which three values v on grids of n cells converge, v_i = v + C n_i^-p:
-    the root of (v2 - v1) / (v3 - v2) = (n1^-p - n2^-p) / (n2^-p - n3^-p); None where the
-    differences change sign or no p in [0.5, 8] fits (no convergence to speak of)."""
-    from scipy.optimize import brentq
 
-    n, v = np.asarray(n, dtype=np.float64), np.asarray(v, dtype=np.float64)
-    d1, d2 = v[1] - v[0], v[2] - v[1]
-    if d1 * d2 <= 0:
-        return None
-
-    def misfit(p):
-        a = n ** -p
-        return (a[0] - a[1]) / (a[1] - a[2]) - d1 / d2
-
-    lo, hi = 0.5, 8.0
-    return float(brentq(misfit, lo, hi)) if misfit(lo) * misfit(hi) < 0 else None
-
-
-def richardson_limit(n, v, p: float) -> float:
-    """The h -> 0 value from the two finest of grids n (cells) with values v at order p."""
-    a2, a3 = float(n[-2]) ** -p, float(n[-1]) ** -p
-    return float(v[-1] + (v[-1] - v[-2]) * a3 / (a2 - a3))
 
 
 def bench_deflection(arch, t_end: float = DEFLECTION_T_END, dt: float = DEFLECTION_DT) -> list[dict]:
@@ -548,7 +498,8 @@ def bench_coupling(arch, cases=WORK_PRECISION_CASES, ref_dt=WORK_PRECISION_REF_D
         refs = {}
 
         def run(coupling, delta, dt):
-            scene = paper_pair(nx, ny, length, shear, kb, dt, coupling, arch=arch, delta=delta)
+            # damped has no orientation unknowns: every scheme runs force-only points, as compared
+            scene = paper_pair(nx, ny, length, shear, kb, dt, coupling, arch=arch, delta=delta, cross_section="none")
             try:
                 wall, s = _timed_run(scene, arch, t_end)
             except CouplingNotConverged:
@@ -985,24 +936,16 @@ def _plot_stability(rows, path: Path, ny: int = 128, mu: float = 10.0):
             f"{len(rows)} cases at {4 * ny}x{ny}, 200-step probes")
 
 
-def _table(title: str, intro: str, columns: list[str], rows: list[str]) -> list[str]:
-    """A markdown section: heading, a sentence, a table."""
-    return [f"## {title}\n", f"{intro}\n", "| " + " | ".join(columns) + " |", "|---" * len(columns) + "|",
-            *rows, ""]
-
-
-# -------------------------------------------------------------------------- sections
-# Each section: how it runs (the record it returns goes into bench.json under its name, dated)
-# and how bench.md shows that record; the registry SECTIONS below ties them to a name.
-
 def _run_step(args) -> dict:
     rows = []
-    for (nx, ny), (delta, width, points) in ((g, k) for g in args.grid_sizes for k in STEP_KERNELS):
+    for (nx, ny), (delta, width, points), cross_section in ((g, k, c) for g in args.grid_sizes for k in STEP_KERNELS
+                                                           for c in ("rotlet", "none")):
         if width is not None and not Kernel(delta, width / WIDTH_PER_SIGMA).resolved_by(2.0 / nx, 0.5 / ny):
             continue  # a grid too coarse for the width (paper_pair's 2 x 0.5 channel)
-        r = bench_step(nx, ny, args.arch, args.precision, args.steps, delta=delta, width=width, points=points)
+        r = bench_step(nx, ny, args.arch, args.precision, args.steps, delta=delta, width=width, points=points,
+                       cross_section=cross_section)
         rows.append(r)
-        print(f"  step {r['grid']} {r['kernel']}: {r['ms_per_step']:.2f} ms (median of {args.steps}), "
+        print(f"  step {r['grid']} {r['kernel']} {cross_section}: {r['ms_per_step']:.2f} ms (median of {args.steps}), "
               f"{r['solves_per_step']:.2f} stage-2 fluid solves a step, "
               f"{r['ratio_to_laplacian']:.0f}x a NumPy Laplacian sweep", flush=True)
     return {"steps": args.steps, "rows": rows}
@@ -1099,12 +1042,14 @@ def _markdown_step(sec: dict) -> list[str]:
     md += [f"## Time per step ({sec['date']})\n",
            f"The paper's C-shape pair, dt = 1e-4, median of {sec['steps']} steps; parts in ms per step. "
            "Kernel: `peskin4` with 100 points a filament, or `gaussian` at the paper scenes' width with "
-           "points: auto.\n",
-           "| grid | kernel | points | ms / step | stage-2 fluid solves / step | NumPy Laplacian (ms) | "
+           "points: auto; with the cross-section (`rotlet`, the default) and without (`none`), one after the "
+           "other in the same run.\n",
+           "| grid | kernel | cross-section | points | ms / step | stage-2 fluid solves / step | NumPy Laplacian (ms) | "
            "step / Laplacian | " + " | ".join(names) + " |",
-           "|---" * (7 + len(names)) + "|"]
+           "|---" * (8 + len(names)) + "|"]
     for r in rows:
-        md.append(f"| {r['grid']} | {r.get('kernel', 'peskin4')} | {r.get('points', 100)} | {r['ms_per_step']:.2f} | "
+        md.append(f"| {r['grid']} | {r.get('kernel', 'peskin4')} | {r.get('cross_section', 'none')} | "
+                  f"{r.get('points', 100)} | {r['ms_per_step']:.2f} | "
                   f"{r['solves_per_step']:.2f} | {r['numpy_laplacian_ms']:.3f} | "
                   f"{r['ratio_to_laplacian']:.0f} | " + " | ".join(f"{r['parts_ms'][k]:.2f}" for k in names) + " |")
     md.append("")
@@ -1345,6 +1290,8 @@ SECTIONS = {  # in bench.md's order; the module docstring has the details
                          "committed sweeps)", _run_agreement, _markdown_agreement, default=False),
     "stability": Section("the largest stable dt of each sweep case (--stability-cases)", _run_stability,
                          _markdown_stability),
+    "jeffery": Section("the filament with a cross-section against resolved bodies, Jeffery and the grid-free "
+                       "line; the paper channel's tumbling (long)", jeffery.run, jeffery.markdown, default=False),
 }
 
 

@@ -169,7 +169,7 @@ class IB(_Section):
                           f"(h <= {MIN_SIGMA_CELLS:g} sigma)"
     )
     cross_section: Literal["rotlet", "none"] = Field(
-        "none", description="rotlet: each point carries its orientation and exchanges torque with the fluid "
+        "rotlet", description="rotlet: each point carries its orientation and exchanges torque with the fluid "
                             "through the same envelope as its force, tied to the tangent (a rod of width ib.width "
                             "that tumbles as a body does); none: force-only points (a line that turns as a material "
                             "line does when straight; docs/method.md)"

@@ -18,8 +18,9 @@ For each run scene (sweep files are listed on the page, not run) it
 
 ``tests/test_gallery.py`` checks that the committed page is :func:`page` of the committed
 gallery.json, that it holds every shipped scene, and that each entry was made from the scene
-file as it is now (``scene_sha256``): a scene edited since its gallery entry fails the suite
-until ``python -m tibm gallery --only NAME`` is run.
+file as it is now (``scene_sha256``) and of the scene as it resolves now, defaults filled in
+(``resolved_sha256``): a scene edited, or a default changed, since its gallery entry fails the
+suite until ``python -m tibm gallery --only NAME`` is run.
 """
 
 from __future__ import annotations
@@ -82,6 +83,14 @@ def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+def resolved_sha256(sc) -> str:
+    """SHA-256 of the resolved scene (every default filled in): it changes with a default, which
+    the file's own hash does not see."""
+    from .config import scene_to_yaml
+
+    return hashlib.sha256(scene_to_yaml(sc).encode()).hexdigest()
+
+
 def strip_times(t_end: float) -> list[float]:
     return [round(f * t_end, 6) for f in STRIP_FRACTIONS]
 
@@ -130,7 +139,8 @@ def make_entry(path: Path, scenes: Path, runs: Path, images: Path, overrides: li
     written, analysis = _images(loaded, out, target)
     summary = loaded.summary
     entry = {
-        "name": name, "file": path.as_posix(), "scene_sha256": sha256(path), "description": description(path),
+        "name": name, "file": path.as_posix(), "scene_sha256": sha256(path), "resolved_sha256": resolved_sha256(sc),
+        "description": description(path),
         "overrides": list(overrides), "run": out.as_posix(), "images": written,
         "status": summary.get("status"), "message": summary.get("message", ""),
         "grid": summary.get("grid"), "steps": summary.get("steps"), "final_time": summary.get("final_time"),

@@ -119,10 +119,17 @@ class StokesChannel:
         hi = min(g.v_shape[1], int(math.ceil((self.centre[1] + reach) / g.dy)) + 1)
         if lo == 0 or hi == g.v_shape[1]:
             raise ValueError(f"{body.name}: the body reaches the walls of a channel {ly:g} high")
-        self.responses = GridResponses(self, STEADY_TAU, 1.0, window=(lo, hi))
+        self._window = (lo, hi)
+        self.responses = None  # made at the first rotation, let go by release()
         xu, yu = g.u_coords()
         self._shear_u = (yu - 0.5 * ly).astype(self.dtype)  # u_s / G on the u faces
         self._zero_v = np.zeros(g.v_shape, self.dtype)
+
+    def release(self) -> None:
+        """Let the responses go (the mobility kernel's launch cache no longer holds them); a later
+        rotation solves them again."""
+        self.ib.mobility.release()
+        self.responses = None
 
     @property
     def X(self):  # GridResponses reads the point count for its cost estimate only
@@ -132,6 +139,8 @@ class StokesChannel:
         """(Omega, V) of the body at orientation phi in the shear G (y - ly / 2)."""
         g, body = self.grid, self.body
         Q = body.placed(self.centre, phi)
+        if self.responses is None:
+            self.responses = GridResponses(self, STEADY_TAU, 1.0, window=self._window)
         self.responses.ensure(self, Q)
         M = self.responses.mobility(self, Q, STEADY_TAU / (self.rho * g.dx * g.dy))
         Ub = np.zeros_like(Q)
@@ -228,7 +237,10 @@ class Orbit:
 
 def orbit(channel: StokesChannel, samples: int = 16, shear_rate: float = 1.0) -> Orbit:
     """Omega at ``samples`` orientations evenly spaced over [0, pi) (turning clockwise: the
-    angle decreases; the orbit is reported in |phi|)."""
+    angle decreases; the orbit is reported in |phi|). The channel's responses are released
+    after: the mobility kernel's launch cache would otherwise hold them (gigabytes for a fine,
+    tall channel) for the life of the process."""
     angles = np.arange(samples) * math.pi / samples
     omega = np.array([channel.rotation(-phi, shear_rate)[0] for phi in angles])
+    channel.release()
     return Orbit(angles, omega, shear_rate)

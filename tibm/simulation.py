@@ -128,10 +128,15 @@ class Simulation:
 
     def _check_walls(self, margin: float) -> None:
         """Stop when a point comes nearer a wall than the kernel's reach: nearer, its stencil
-        would miss the wall's nodes and the force and velocity there would be wrong."""
+        would miss the wall's nodes and the force and velocity there would be wrong. A point
+        beyond a wall, or not finite, has not met the wall: the step diverged."""
         s = self.stepper
         y = s.X[:, 1]
         ly = self.scene.domain.ly
+        if not np.all(np.isfinite(y)) or np.any(y <= 0.0) or np.any(y >= ly):
+            raise Diverged(f"diverged at step {s.step_count}, t = {s.t:.6g}: filament points left the channel "
+                           f"(y from {np.nanmin(y):.4g} to {np.nanmax(y):.4g}, walls at 0 and {ly:g}); try a smaller "
+                           f"time.dt (now {self.dt:g})")
         near = np.minimum(y, ly - y)
         k = int(np.argmin(near))
         if near[k] < margin:

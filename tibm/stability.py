@@ -5,8 +5,9 @@ Estimates (forward-Euler structure forces, 2-D line mobility
 1/(4 mu |k|), cut off at k = pi/h by the delta kernel):
 
     advection (Navier-Stokes only)   dt < CFL h / u_max
-    stretching, explicit coupling    dt < 8 mu h / (pi Ks)
-    bending, explicit coupling       dt < 8 mu h^3 / (pi^3 Kb)
+    each force term, explicit        its ForceTerm.explicit_limit (tibm.ib.forces): stretching
+                                     8 mu h / (pi Ks), bending 8 mu h^3 / (pi^3 Kb), the
+                                     orientation tie min(2 / (Kt ds M_r), 8 mu h / (pi Kt))
 
 The viscous terms are implicit (no limit). With the implicit and damped couplings the filament
 limits do not apply (:mod:`tibm.coupling`); the advective limit remains, and so does a
@@ -27,6 +28,7 @@ import numpy as np
 
 from .config import Scene
 from .grid import Grid
+from .ib.support import Kernel
 
 AUTO_CFL = 0.5  # fraction of a cell a fluid parcel or filament point may cross per step
 EXPLICIT_SAFETY = 0.5  # fraction of the explicit filament estimates used by dt: auto
@@ -42,15 +44,32 @@ def u_max(scene: Scene) -> float:
 def limits(scene: Scene) -> dict[str, float]:
     """Each active term's step limit (seconds of simulated time); inf where none applies."""
     h = Grid.from_scene(scene).h
-    mu = scene.fluid.mu
     out = {}
     um = u_max(scene)
     out["advection (CFL)"] = AUTO_CFL * h / um if um > 0 else math.inf
     if scene.filaments and scene.ib.coupling == "explicit":
-        ks = max(f.stretching for f in scene.filaments)
-        kb = max(f.bending for f in scene.filaments)
-        out["stretching (explicit)"] = EXPLICIT_SAFETY * 8 * mu * h / (math.pi * ks)
-        out["bending (explicit)"] = EXPLICIT_SAFETY * 8 * mu * h**3 / (math.pi**3 * kb) if kb > 0 else math.inf
+        out.update({name: EXPLICIT_SAFETY * dt for name, dt in explicit_force_limits(scene).items()})
+    return out
+
+
+def explicit_force_limits(scene: Scene) -> dict[str, float]:
+    """Each force term's explicit step limit (its ForceTerm.explicit_limit, the smallest over
+    the filaments), named 'term (explicit)'; inf for a term no filament uses."""
+    from .ib.forces import TERMS  # Taichi: the terms' modules hold their kernels
+
+    h = Grid.from_scene(scene).h
+    mu = scene.fluid.mu
+    kernel = Kernel.from_ib(scene.ib)
+    sigma = 0.5 * h if kernel.grid_tied else kernel.sigma  # a 4-point kernel: about half a cell
+    coefficient = {"ks": lambda f: f.stretching, "kb": lambda f: f.bending,
+                   "kt": lambda f: f.tie if scene.ib.cross_section == "rotlet" else 0.0}
+    out = {}
+    for name, term in TERMS.items():
+        if name == "tie" and scene.ib.cross_section != "rotlet":
+            continue
+        limits = [term.explicit_limit(float(coefficient[term.coefficient](f)), f.length / (f.points - 1), mu, h, sigma)
+                  for f in scene.filaments if coefficient[term.coefficient](f) > 0]
+        out[f"{name} (explicit)"] = min(limits, default=math.inf)
     return out
 
 
@@ -118,11 +137,7 @@ def stability_estimates(scene: Scene) -> dict[str, float]:
     if scene.fluid.model == "navier-stokes" and um > 0:
         out["advection (two-stage step)"] = advection_stability_limit(um, scene.fluid.mu / scene.fluid.rho, h)
     if scene.filaments and scene.ib.coupling == "explicit":
-        mu = scene.fluid.mu
-        ks = max(f.stretching for f in scene.filaments)
-        kb = max(f.bending for f in scene.filaments)
-        out["stretching (explicit)"] = 8 * mu * h / (math.pi * ks)
-        out["bending (explicit)"] = 8 * mu * h**3 / (math.pi**3 * kb) if kb > 0 else math.inf
+        out.update(explicit_force_limits(scene))
     return out
 
 

@@ -34,7 +34,6 @@ class ForceSet:
         self._prm = np.ascontiguousarray(np.stack(columns, axis=1))
         self._prm64 = self._prm.astype(np.float64)
         self._K = np.zeros((self.dofs * layout.n_points, 2 * self.band + 1))
-        self._energy = None
 
     def _kernels(self, full_geometric: bool = True):
         return _kernels(self.terms, self.dofs, full_geometric)
