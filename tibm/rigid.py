@@ -129,6 +129,7 @@ class StokesChannel:
         """Let the responses go (the mobility kernel's launch cache no longer holds them); a later
         rotation solves them again."""
         self.ib.mobility.release()
+        self.fluid.release()
         self.responses = None
 
     @property

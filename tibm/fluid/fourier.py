@@ -188,6 +188,11 @@ class FourierChannelSolver:
         """Keep the pressure of the last :meth:`solve_trial` (the trial slots become the slots)."""
         self.slots, self._trial = self._trial, self.slots
 
+    def release(self) -> None:
+        """Let the stage kernel's launch cache drop this solver's arrays (it is shared by every
+        solver of the grid, and keeps the last few sets it was called with)."""
+        self._kernel.release()
+
     def response(self, ru: np.ndarray, rv: np.ndarray, tau: float, u: np.ndarray, v: np.ndarray,
                  theta: float = 1.0) -> None:
         """One stage from rest with zero pressure (the local mobility)."""
