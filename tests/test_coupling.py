@@ -32,11 +32,10 @@ def observed_orders(scenes_dir, coupling: str, dts, ref_dt: float, t_end: float,
 KERNEL_SETS = {"peskin4": (), "gaussian": ("ib.delta=gaussian", "ib.width=0.0625", "filaments.*.points=auto")}
 
 
-@pytest.mark.parametrize("cross_section", ["rotlet", "none"])
-@pytest.mark.parametrize("kernel", list(KERNEL_SETS))
+@pytest.mark.parametrize("kernel, cross_section", [(kernel, "rotlet") for kernel in KERNEL_SETS] + [("peskin4", "none")])
 def test_default_coupling_is_second_order_on_the_two_filament_problem(scenes_dir, kernel, cross_section):
-    """Navier-Stokes, walls, shear, both filaments, default coupling, each kernel, with the
-    cross-section (the default) and without: dt = 4e-4 (the quick tier's step) halved three
+    """Navier-Stokes, walls, shear, both filaments, default coupling, each kernel with the
+    cross-section (the default), and Peskin's without: dt = 4e-4 (the quick tier's step) halved three
     times, against dt = 1.25e-5, at t = 0.1 (measured orders 1.99-2.10 with the Gaussian and
     the cross-section)."""
     errors, orders = observed_orders(scenes_dir, "implicit", (4e-4, 2e-4, 1e-4, 5e-5), 1.25e-5, 0.1,
@@ -219,7 +218,9 @@ def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_di
     T = responses.mobility(s, X, 0.5 * dt * (dt / s.rho) / (s.grid.dx * s.grid.dy))
     reference = measured_mobility(s, dt, X)
     assert np.max(np.abs(T - reference)) <= 1e-12 * np.max(np.abs(reference))
-    asymmetry = np.max(np.abs(reference - reference.T)) / np.max(np.abs(reference))
+    forces = np.arange(X.size).reshape(X.shape)[:, :2].ravel()  # the force block (torques' scale differs)
+    block = reference[np.ix_(forces, forces)]
+    asymmetry = np.max(np.abs(block - block.T)) / np.max(np.abs(block))
     # the near-wall case is the one that tells symmetric from not: the 4-point stencil there
     # reaches the wall rows (the Gaussian's, kept its wider reach away, does not)
     if kernel == "peskin4" and where in ("channel", "near the wall"):

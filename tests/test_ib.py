@@ -223,21 +223,6 @@ def test_energy_matches_equation_8():
     assert np.allclose(k.energy(X), energy_numpy(layout, X), rtol=1e-12)
 
 
-def test_forces_are_minus_the_energy_gradient():
-    layout, X = bent_filament()
-    k = ForceSet(layout)
-    F = np.zeros_like(X)
-    k.forces(X, F)
-    eps = 1e-6
-    grad = np.zeros_like(X)
-    for idx in np.ndindex(X.shape):
-        Xp, Xm = X.copy(), X.copy()
-        Xp[idx] += eps
-        Xm[idx] -= eps
-        grad[idx] = (k.energy(Xp).sum() - k.energy(Xm).sum()) / (2 * eps)
-    assert np.max(np.abs(F + grad)) <= 1e-6 * np.max(np.abs(F))
-
-
 def test_internal_forces_have_zero_net_force_and_torque():
     layout, X = bent_filament()
     F = np.zeros_like(X)

@@ -53,8 +53,9 @@ Sections (all by default; ``--only`` picks some):
   for the whole 144-case sweep: long).
 * ``jeffery``: the filament with a cross-section against the bodies it claims to be (the
   negative control, resolved ellipses against Jeffery, the rigid filament against the resolved
-  stadium and the grid-free line) and the paper channel's tumbling on it
-  (:mod:`tibm.benchmarks.jeffery`; long: not in the default sections).
+  stadium and the grid-free line); ``tumbling``: the paper channel's tumbling on it on two
+  grids, and the paper's counts (:mod:`tibm.benchmarks.jeffery`; both long: not in the default
+  sections).
 
 Writes ``bench.md``, ``bench.json`` and PNGs under ``renders/bench/`` (``--out``).
 """
@@ -1291,7 +1292,9 @@ SECTIONS = {  # in bench.md's order; the module docstring has the details
     "stability": Section("the largest stable dt of each sweep case (--stability-cases)", _run_stability,
                          _markdown_stability),
     "jeffery": Section("the filament with a cross-section against resolved bodies, Jeffery and the grid-free "
-                       "line; the paper channel's tumbling (long)", jeffery.run, jeffery.markdown, default=False),
+                       "line (long)", jeffery.run, jeffery.markdown, default=False),
+    "tumbling": Section("the paper channel's rigid and springy pairs on two grids, and the paper's tumble counts "
+                        "(long)", jeffery.run_tumbling, jeffery.markdown_tumbling, default=False),
 }
 
 

@@ -1,7 +1,9 @@
-"""``python -m tibm bench --only jeffery``: the filament with a cross-section against the bodies
-it claims to be, and the paper channel's tumbling on it.
+"""``python -m tibm bench --only jeffery,tumbling``: the filament with a cross-section against the
+bodies it claims to be (section ``jeffery``: tables a-c), and the paper channel's tumbling on it
+(section ``tumbling``: table d and the paper's counts). The two are independent and may run as
+two processes writing the same OUT (each keeps the other's section).
 
-Four tables (docs/validation.md, "The filament's cross-section"):
+The tables (docs/validation.md, "The filament's cross-section"):
 
 a. Negative control: a rigid straight line of force-only points turns as a material line,
    1 - B = 0 (Bretherton's constant B; tibm.rigid, two orientations), grid-free and on the
@@ -20,8 +22,8 @@ d. The paper channel (512x128 and 1024x256, width 0.016, the default model): rig
    and springy (phi = 8) pairs of L = 0.1, 0.2, 0.3 at G = 32 to t = 3, F1's half period and
    fitted r_e; and the paper's Fig. 9 and Fig. 11 tumble counts beside ours.
 
-(a)-(c) are quasi-steady (tibm.rigid: the orbit from Omega at 16 orientations); (d) is the
-time-dependent run. Long: about 40 minutes on the 2-core development machine.
+(a)-(c) are quasi-steady (tibm.rigid: the orbit from Omega at 16 orientations), about an hour
+on one core of the 2-core development machine; (d) is the time-dependent run, about 50 minutes.
 """
 
 from __future__ import annotations
@@ -265,8 +267,13 @@ def paper_channel(arch: str) -> dict:
 
 
 def run(args) -> dict:
-    return {"negative": negative_control(), "ellipses": ellipses(), "filaments": filaments(),
-            "paper": paper_channel(args.arch)}
+    """Section ``jeffery``: tables a-c."""
+    return {"negative": negative_control(), "ellipses": ellipses(), "filaments": filaments()}
+
+
+def run_tumbling(args) -> dict:
+    """Section ``tumbling``: table d and the paper's counts."""
+    return paper_channel(args.arch)
 
 
 def _fmt(x, spec=".4g") -> str:
@@ -318,7 +325,12 @@ def markdown(sec: dict) -> list[str]:
                  "difference from the finest stadium and from the limit; r_e of each (the calibration).",
                  ["L / w", "points", "filament, 3 grids", "largest change", "grid-free", "stadium, grids", "limit",
                   "vs finest", "vs limit", "r_e filament", "r_e stadium"], rows)
-    p = sec["paper"]
+    return md
+
+
+def markdown_tumbling(p: dict) -> list[str]:
+    from .common import table as _table
+
     rows = []
     for c in p["tumbling"]:
         a, b = c["runs"]
@@ -327,11 +339,12 @@ def markdown(sec: dict) -> list[str]:
                     f"{_fmt(a['F1']['mean_half_period'], '.4f')} / {_fmt(b['F1']['mean_half_period'], '.4f')} "
                     f"({_fmt(ratio('mean_half_period'), '+.1f')} %) | {_fmt(a['F1']['aspect'], '.3f')} / "
                     f"{_fmt(b['F1']['aspect'], '.3f')} ({_fmt(ratio('aspect'), '+.1f')} %) | "
-                    f"{a['F1']['class']} / {b['F1']['class']} |")
-    md += _table("Cross-section: the paper channel",
+                    f"{a['F1']['class']} / {b['F1']['class']} | "
+                    f"{max(a['F1']['link_spread'], b['F1']['link_spread']) * 100:.2f} % |")
+    md = _table(f"Cross-section: the paper channel ({p['date']})",
                  f"The paper's pair at G = {PAPER_SHEAR:g}, width {PAPER_WIDTH:g}, the default model, to t = "
                  f"{PAPER_T_END:g}: F1 on 512x128 / 1024x256 (mean time between tumbles, the fitted r_e).",
-                 ["kind (phi)", "L", "Kb", "tumbles", "half period", "r_e", "class"], rows)
+                 ["kind (phi)", "L", "Kb", "tumbles", "half period", "r_e", "class", "link spread (larger)"], rows)
     md += _table("Cross-section: the paper's tumble counts beside ours",
                  "F1's tumbles (half turns) to the paper's t_end on 512x128 (the paper's Figs. 9 and 11), and F2's.",
                  ["figure", "L", "G", "Kb", "t_end", "paper F1", "ours F1", "ours F2", "class F1", "r_e F1"],
