@@ -1,9 +1,6 @@
 # The paper's Fig. 2 case "rigid": L = 0.3, G = 8, Kb = 0.5 (phi = mu G L^3 / Kb), two filaments
 # side by side on the centre line, midpoints D = 0.3 apart, both inclined 5 degrees against the shear
-# (angle -5: into the compressional quadrant, see docs/scenes.md, "The initial angle"); 512x128.
-# t = 10, where the paper's Fig. 2a ends at t = 3: a rigid filament of this length and width
-# (r_e about 10) turns half a Jeffery orbit in about 4 at G = 8, so it tumbles near t = 1.1 and
-# again after t = 3 (docs/validation.md, "The filament's cross-section").
+# (angle -5: into the compressional quadrant, see docs/scenes.md, "The initial angle"); 512x128, t = 3.
 domain: {lx: 2.0, ly: 0.5, nx: 512, ny: 128}
 boundary: {y: walls}
 fluid: {rho: 1.0, mu: 10.0, model: navier-stokes}
@@ -13,7 +10,7 @@ filaments:
   - {center: [1.15, 0.25], length: 0.3, angle: -5.0, points: auto, bending: 0.5, stretching: 1.0e4}
 # dt = 6.25e-4: a time error under 1e-4 of L at t = 0.3 on the paper cases and the stiffest sweep case
 # (docs/performance.md, "Speed at a stated error"); 8 steps an output.
-time: {t_end: 10.0, dt: 6.25e-4}
+time: {t_end: 3.0, dt: 6.25e-4}
 solver: {pressure: fft}
 # A filament 0.016 wide (ib.delta: gaussian, the default): an envelope of sigma = 0.004, resolved by
 # the grid, so that refining the grid converges to the same filament (docs/method.md, "The width

@@ -54,8 +54,9 @@ Sections (all by default; ``--only`` picks some):
 * ``jeffery``: the filament with a cross-section against the bodies it claims to be (the
   negative control, resolved ellipses against Jeffery, the rigid filament against the resolved
   stadium and the grid-free line); ``tumbling``: the paper channel's tumbling on it on two
-  grids, and the paper's counts (:mod:`tibm.benchmarks.jeffery`; both long: not in the default
-  sections).
+  grids, and the paper's counts; ``confinement``: the paper channel's walls against a tall
+  channel for a lone rigid filament (:mod:`tibm.benchmarks.jeffery`; not in the default
+  sections, the first two long).
 
 Writes ``bench.md``, ``bench.json`` and PNGs under ``renders/bench/`` (``--out``).
 """
@@ -1295,6 +1296,8 @@ SECTIONS = {  # in bench.md's order; the module docstring has the details
                        "line (long)", jeffery.run, jeffery.markdown, default=False),
     "tumbling": Section("the paper channel's rigid and springy pairs on two grids, and the paper's tumble counts "
                         "(long)", jeffery.run_tumbling, jeffery.markdown_tumbling, default=False),
+    "confinement": Section("a lone rigid filament's orbit in the paper channel against a tall one (quasi-steady)",
+                           jeffery.confinement, jeffery.markdown_confinement, default=False),
 }
 
 

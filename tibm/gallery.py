@@ -7,7 +7,8 @@ frame of its movie, its figures and the commands that made them.
 For each run scene (sweep files are listed on the page, not run) it
 
 1. runs the scene into ``RUNS/SLUG`` (``hard/drift.yaml`` -> ``hard-drift``); a folder that holds
-   a finished run of the same resolved scene is kept, so the command picks up where it stopped;
+   a run of the same resolved scene that ended by itself (finished, or stopped by a guard) is
+   kept, so the command picks up where it stopped;
 2. for a scene with filaments, analyses the run (``python -m tibm analyze``: angle.png,
    shape.png) and draws the shape strip at a quarter, half and three quarters of t_end
    (``python -m tibm figures``: shapes.png);
@@ -95,8 +96,12 @@ def strip_times(t_end: float) -> list[float]:
     return [round(f * t_end, 6) for f in STRIP_FRACTIONS]
 
 
+ENDED = ("finished", "diverged", "stopped")  # a run that ended by itself (not interrupted): kept
+
+
 def _finished_run_of(sc, out: Path) -> bool:
-    """``out`` holds a finished run of exactly this resolved scene."""
+    """``out`` holds a run of exactly this resolved scene that ended by itself (a guard's stop is
+    where the scene ends: running it again stops there again)."""
     from .config import load_scene
     from .io import SCENE_FILE, SUMMARY_FILE
 
@@ -105,7 +110,7 @@ def _finished_run_of(sc, out: Path) -> bool:
         kept = load_scene(out / SCENE_FILE)
     except (OSError, ValueError):
         return False
-    return summary.get("status") == "finished" and kept.model_dump() == sc.model_dump()
+    return summary.get("status") in ENDED and kept.model_dump() == sc.model_dump()
 
 
 def last_frame(movie: Path):
