@@ -164,6 +164,14 @@ def test_spread_and_interpolate_are_adjoint(walls, kernel, dofs):
     assert abs(lagrangian - eulerian) <= 1e-12 * max(1.0, np.sum(np.abs(U * F)))
     if walls:  # nothing lands on the wall rows of v (not unknowns)
         assert np.all(fv[:, 0] == 0) and np.all(fv[:, -1] == 0)
+    if dofs == 3:  # the torques' share alone: the curl of the torque density against the spin
+        torques = np.zeros_like(F)
+        torques[:, 2] = F[:, 2]
+        fu[...], fv[...] = 0.0, 0.0
+        ib.spread(X, torques, fu, fv)
+        share = (np.sum(u * fu) + np.sum(v * fv)) * g.dx * g.dy
+        spin_work = np.sum(U[:, 2] * F[:, 2])
+        assert abs(spin_work - share) <= 1e-12 * max(1.0, np.sum(np.abs(U[:, 2] * F[:, 2])))
 
 
 @pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)

@@ -378,9 +378,6 @@ DEFLECTION_T_END = 0.8
 DEFLECTION_DT = 6.25e-4
 
 
-
-
-
 def bench_deflection(arch, t_end: float = DEFLECTION_T_END, dt: float = DEFLECTION_DT) -> list[dict]:
     """Peak total turning of F1 (the analysis's measure, taken every step rather than every
     output) in DEFLECTION_CASES: each grid's value, the observed order of each grid with the two
@@ -937,6 +934,10 @@ def _plot_stability(rows, path: Path, ny: int = 128, mu: float = 10.0):
     _loglog(path, series, "Kb (all L and G of the sweep)", "largest stable dt of the ladder",
             f"{len(rows)} cases at {4 * ny}x{ny}, 200-step probes")
 
+
+# -------------------------------------------------------------------------- sections
+# Each section: how it runs (the record it returns goes into bench.json under its name, dated)
+# and how bench.md shows that record; the registry SECTIONS below ties them to a name.
 
 def _run_step(args) -> dict:
     rows = []

@@ -62,11 +62,11 @@ def explicit_force_limits(scene: Scene) -> dict[str, float]:
     kernel = Kernel.from_ib(scene.ib)
     sigma = 0.5 * h if kernel.grid_tied else kernel.sigma  # a 4-point kernel: about half a cell
     coefficient = {"ks": lambda f: f.stretching, "kb": lambda f: f.bending,
-                   "kt": lambda f: f.tie if scene.ib.cross_section == "rotlet" else 0.0}
+                   "kt": lambda f: f.tie}
     out = {}
     for name, term in TERMS.items():
         if name == "tie" and scene.ib.cross_section != "rotlet":
-            continue
+            continue  # force-only points have no orientation to tie (and their tie is unresolved)
         limits = [term.explicit_limit(float(coefficient[term.coefficient](f)), f.length / (f.points - 1), mu, h, sigma)
                   for f in scene.filaments if coefficient[term.coefficient](f) > 0]
         out[f"{name} (explicit)"] = min(limits, default=math.inf)
