@@ -73,7 +73,7 @@ def test_force_only_line_on_the_grid_turns_as_a_material_line():
 def test_rotlet_line_on_the_grid_converges_in_h_and_matches_the_grid_free_line():
     """L / w = 5: half period on grids with sigma = h and 1.5 h within 2 % of each other
     (measured 0.17 %), and within 3 % of the grid-free line with the same envelope and points
-    (measured 0.07 %)."""
+    (measured 0.8 % longer: the walls 5 lengths away, which the unbounded grid-free line lacks)."""
     width = 0.2
     sigma, n = width / 4, 15
     halves = []
@@ -88,9 +88,9 @@ def test_rotlet_line_on_the_grid_converges_in_h_and_matches_the_grid_free_line()
 
 def test_resolved_ellipse_converges_to_jefferys_period():
     """An ellipse of aspect ratio 5 as boundary markers (peskin4, 2 h apart) with 8 and 16 cells
-    across: the half period's error against Jeffery's pi (r + 1/r) / G halves (measured 6.1 %,
-    3.0 %; 2.0 % with 32 cells, python -m tibm bench --only jeffery), and Omega at 45 degrees is
-    G / 2 as Bretherton's form says (measured to 0.09 %)."""
+    across: the half period's error against Jeffery's pi (r + 1/r) / G falls by more than half
+    (measured 5.1 %, 1.8 %; 0.7 % with 32 cells, python -m tibm bench --only jeffery), and Omega
+    at 45 degrees is G / 2 as Bretherton's form says (measured to 0.2 %)."""
     r, errors = 5.0, []
     for across in (8, 16):
         h = 0.2 / across

@@ -15,8 +15,9 @@ force on each point in turn, M took D x points solves.)
 
 Two users: the implicit coupling's preconditioner (:mod:`tibm.coupling.implicit`: tau = dt,
 theta = 1/2, every row of the channel allowed) and the quasi-steady rigid bodies of
-:mod:`tibm.rigid` (tau -> infinity, theta = 1: steady Stokes flow; a window of rows around the
-body, so that a fine, tall channel needs memory for the body's rows only).
+:mod:`tibm.rigid` (the exact steady Stokes solve of :mod:`tibm.fluid.stokes` in place of the
+stage, tau = theta = 1; a window of rows around the body, so that a fine, tall channel needs
+memory for the body's rows only).
 
 Memory: the solved rows only (the arrays are allocated untouched), (nx x rows) numbers a
 source row and target kind: 1 MB a row at 512x128 in f64.

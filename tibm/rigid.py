@@ -4,8 +4,9 @@ A rigid body is a set of points on the MAC grid of :mod:`tibm.ib.transfer`: boun
 a resolved body (a 4-point kernel and a grid fine across it), or the points of a straight
 filament of width w (the Gaussian envelope, with a cross-section or without). In Stokes flow
 its motion at orientation phi is instantaneous and linear in the shear: with M = J A S the
-points' mobility in steady Stokes flow (:class:`tibm.mobility.GridResponses`, the channel's
-fluid stage with tau -> infinity and theta = 1, the walls at rest for the disturbance),
+points' mobility in steady Stokes flow (:class:`tibm.mobility.GridResponses` on the exact
+discrete steady Stokes solve of :mod:`tibm.fluid.stokes`, the walls at rest for the
+disturbance),
 u_s = G (y - ly / 2) the channel's shear and r_a = X_a - X_c, the generalized forces Lambda
 (forces, and torques with a cross-section) and the rigid motion (V, Omega) solve
 
@@ -30,13 +31,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fluid.fourier import FourierChannelSolver
+from .fluid.stokes import SteadyStokesChannel
 from .grid import Grid
 from .ib import transfer
 from .ib.support import Kernel
 from .mobility import GridResponses
-
-STEADY_TAU = 1.0e12  # the stage's step for steady Stokes flow: (I - tau nu L) ~ -tau nu L to 1e-12
 
 
 @dataclass(frozen=True)
@@ -112,7 +111,7 @@ class StokesChannel:
         self.rho, self.mu = 1.0, mu
         self.body = body
         self.centre = (0.5 * lx + 0.3 * g.dx, 0.5 * ly + 0.2 * g.dy)  # off the nodes' symmetry
-        self.fluid = FourierChannelSolver(g, mu / self.rho, self.rho)
+        self.fluid = SteadyStokesChannel(g, mu / self.rho, self.rho)
         self.ib = transfer.build(g, body.kernel, body.dofs)
         reach = body.radius + body.kernel.reach(g.dx, g.dy) + 2 * g.dy
         lo = max(0, int(math.floor((self.centre[1] - reach) / g.dy)))
@@ -141,9 +140,9 @@ class StokesChannel:
         g, body = self.grid, self.body
         Q = body.placed(self.centre, phi)
         if self.responses is None:
-            self.responses = GridResponses(self, STEADY_TAU, 1.0, window=self._window)
+            self.responses = GridResponses(self, 1.0, 1.0, window=self._window)
         self.responses.ensure(self, Q)
-        M = self.responses.mobility(self, Q, STEADY_TAU / (self.rho * g.dx * g.dy))
+        M = self.responses.mobility(self, Q, 1.0 / (self.rho * g.dx * g.dy))
         Ub = np.zeros_like(Q)
         self.ib.interpolate(Q, shear_rate * self._shear_u, self._zero_v, Ub)
         P, D = len(Q), body.dofs

@@ -51,6 +51,7 @@ PAPER_PHI = {"rigid": 1.0, "springy": 8.0}
 PAPER_SHEAR = 32.0
 PAPER_T_END = 3.0
 CONFINED_STADIUM = (8, 16)  # cells across the stadium in the paper channel
+CONFINED_ORIENTATIONS = 64
 # the paper's counts (its Figs. 9 and 11, F1): (L, G, Kb, t_end) -> tumbles
 PAPER_FIG9 = {(0.1, 32.0, 0.05, 2.0): 4, (0.2, 32.0, 0.05, 2.0): 2, (0.3, 32.0, 0.05, 2.0): 1}
 PAPER_FIG11 = {(0.1, 8.0, 0.025, 3.0): 1, (0.1, 16.0, 0.025, 3.0): 2, (0.1, 32.0, 0.025, 3.0): 4}
@@ -269,8 +270,11 @@ def paper_channel(arch: str) -> dict:
 
 def confinement(args) -> dict:
     """Section ``confinement``: the paper's lone rigid filament (width 0.016, points auto) at the
-    centre of the paper's channel (2 x 0.5, 512x128), quasi-steady: Omega at alignment and the
-    half period, against the same filament in a channel 10 lengths high (sigma = h)."""
+    centre of the paper's channel (2 x 0.5) on 512x128 and 1024x256, quasi-steady, against the
+    resolved stadium of its width in the same channel (8 and 16 cells across) and the same
+    filament in a channel 10 lengths high (sigma = h). 64 orientations: walls within a body
+    length slow the turning near alignment to a few thousandths of G, where 16 samples
+    would not resolve Omega's dip."""
     from .. import rigid
 
     sigma = PAPER_WIDTH / 4.0
@@ -278,21 +282,24 @@ def confinement(args) -> dict:
     for length in PAPER_LENGTHS:
         points = math.ceil(length / (1.5 * sigma) - 1e-9) + 1
         body = rigid.filament(length, PAPER_WIDTH, points, True)
-        paper = rigid.orbit(rigid.StokesChannel(2.0, 0.5, 512, 128, body, mu=10.0), ORIENTATIONS)
+        paper = [rigid.orbit(rigid.StokesChannel(2.0, 0.5, nx, ny, body, mu=10.0), CONFINED_ORIENTATIONS)
+                 for nx, ny in PAPER_GRIDS]
         tall, n, _ = _orbit(body, CHANNEL_LENGTHS * length, sigma)
         stadium = {}
         for across in CONFINED_STADIUM:  # the body of its width, resolved, in the same channel
             h = PAPER_WIDTH / across
             shape = rigid.stadium(length + PAPER_WIDTH, PAPER_WIDTH, MARKER_SPACING * h)
             stadium[across] = rigid.orbit(rigid.StokesChannel(2.0, 0.5, _cells(2.0, h), _cells(0.5, h), shape, mu=10.0),
-                                          ORIENTATIONS)
+                                          CONFINED_ORIENTATIONS)
         rows.append({"L": length, "points": points, "confinement": length / 0.5,
-                     "omega_aligned": float(abs(paper.omega[0])), "omega_aligned_tall": float(abs(tall.omega[0])),
-                     "half_period": paper.half_period, "half_period_tall": tall.half_period, "tall_grid": n,
+                     "filament": [{"grid": f"{nx}x{ny}", "omega_aligned": float(abs(o.omega[0])),
+                                   "half_period": o.half_period} for (nx, ny), o in zip(PAPER_GRIDS, paper)],
+                     "omega_aligned_tall": float(abs(tall.omega[0])), "half_period_tall": tall.half_period,
+                     "tall_grid": n,
                      "stadium": [{"across": a, "omega_aligned": float(abs(o.omega[0])), "half_period": o.half_period}
                                  for a, o in stadium.items()]})
-        print(f"[bench confinement] L = {length:g}: G t_half {paper.half_period:.2f} in the paper channel "
-              f"(the stadium: " + ", ".join(f"{o.half_period:.2f}" for o in stadium.values())
+        print(f"[bench confinement] L = {length:g}: G t_half " + " / ".join(f"{o.half_period:.2f}" for o in paper)
+              + " in the paper channel (the stadium: " + " / ".join(f"{o.half_period:.2f}" for o in stadium.values())
               + f"), {tall.half_period:.2f} in a channel 10 L high", flush=True)
     return {"rows": rows}
 
@@ -300,18 +307,25 @@ def confinement(args) -> dict:
 def markdown_confinement(sec: dict) -> list[str]:
     from .common import table as _table
 
+    def both(items, key, spec):
+        return " / ".join(format(x[key], spec) for x in items)
+
     return _table(f"Cross-section: the paper channel's confinement ({sec['date']})",
                   "A lone rigid filament of the paper's width at the centre of the paper's channel (2 x 0.5, "
-                  "512x128), quasi-steady in Stokes shear, beside the resolved stadium of its width in the same "
-                  "channel (8 and 16 cells across) and the same filament in a channel 10 lengths high "
-                  "(sigma = h): the magnitude of Omega / G at alignment, G t_half, and the filament's t_half at G = 8 and 32.",
-                  ["L", "L / channel height", "points", "Omega / G aligned (magnitude)", "stadium", "tall channel",
-                   "G t_half", "stadium", "tall channel", "t_half at G = 8", "at G = 32"],
-                  [f"| {r['L']:g} | {r['confinement']:.1f} | {r['points']} | {r['omega_aligned']:.4f} | "
-                   + " / ".join(f"{x['omega_aligned']:.4f}" for x in r["stadium"])
-                   + f" | {r['omega_aligned_tall']:.4f} | {r['half_period']:.1f} | "
-                   + " / ".join(f"{x['half_period']:.1f}" for x in r["stadium"])
-                   + f" | {r['half_period_tall']:.1f} | {r['half_period'] / 8:.2f} | {r['half_period'] / 32:.3f} |"
+                  "512x128 / 1024x256), quasi-steady in Stokes shear (64 orientations), beside the resolved stadium "
+                  "of its width in the same channel (8 / 16 cells across) and the same filament in a channel 10 "
+                  "lengths high (sigma = h): the magnitude of Omega / G at alignment, G t_half, the filament's "
+                  "against the stadium's finer grid, and the filament's t_half at G = 8 and 32 "
+                  "(`python -m tibm bench --only confinement`).",
+                  ["L", "L / channel height", "points", "Omega / G aligned: filament", "stadium", "tall channel",
+                   "G t_half: filament", "stadium", "filament / stadium", "tall channel", "t_half at G = 8",
+                   "at G = 32"],
+                  [f"| {r['L']:g} | {r['confinement']:.1f} | {r['points']} | {both(r['filament'], 'omega_aligned', '.4f')} | "
+                   f"{both(r['stadium'], 'omega_aligned', '.4f')} | {r['omega_aligned_tall']:.4f} | "
+                   f"{both(r['filament'], 'half_period', '.2f')} | {both(r['stadium'], 'half_period', '.2f')} | "
+                   f"{r['filament'][-1]['half_period'] / r['stadium'][-1]['half_period'] - 1.0:+.1%} | "
+                   f"{r['half_period_tall']:.2f} | {r['filament'][0]['half_period'] / 8:.2f} | "
+                   f"{r['filament'][0]['half_period'] / 32:.3f} |"
                    for r in sec["rows"]])
 
 
