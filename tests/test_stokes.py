@@ -111,3 +111,18 @@ def test_resolved_bodys_rotation_does_not_depend_on_its_marker_spacing():
         ch = rigid.StokesChannel(1.0, 0.5, round(1.0 / h), round(0.5 / h), rigid.stadium(0.3, 0.04, spacing * h))
         omegas.append(ch.rotation(-math.pi / 16)[0])
     assert np.ptp(omegas) < 0.01 * abs(np.mean(omegas)), omegas
+
+
+def test_orbit_finds_where_a_body_stops_and_none_where_it_tumbles():
+    """Omega = -(G / 2)(1 - cos 2 phi) + c (a material line with a counter-turning c, as walls
+    give near alignment): it stops where sin^2 phi = c / G, at +asin(sqrt(c / G)) (approached
+    from both sides), and its half period is infinite; Jeffery's r = 5 turns through."""
+    G, c = 2.0, 0.02
+    angles = np.arange(64) * math.pi / 64  # clockwise angles psi, Omega sampled at phi = -psi
+    stops = rigid.Orbit(angles, -0.5 * G * (1.0 - np.cos(2 * angles)) + c, G)
+    assert stops.stationary_angle == pytest.approx(math.asin(math.sqrt(c / G)), abs=1e-4)
+    assert stops.half_period == math.inf
+    B = (25.0 - 1.0) / (25.0 + 1.0)
+    tumbles = rigid.Orbit(angles, -0.5 * G * (1.0 - B * np.cos(2 * angles)), G)
+    assert tumbles.stationary_angle is None
+    assert tumbles.half_period == pytest.approx(math.pi * (5.0 + 0.2) / G, rel=1e-6)

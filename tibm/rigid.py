@@ -221,6 +221,24 @@ class Orbit:
         return float(self._times()[1][-1])
 
     @property
+    def stationary_angle(self) -> float | None:
+        """The orientation at which the body stops and stays, counter-clockwise from the flow's
+        direction in (-pi/2, pi/2] (radians), or None if it turns through every orientation.
+
+        With psi = -phi the clockwise angle, d psi / dt = -Omega: the body comes to rest where
+        -Omega falls through zero as psi grows (turning towards it from both sides); walls
+        within a body length can make Omega vanish near alignment (a confined body stops)."""
+        fine, omega = self._fine()
+        rate = -omega  # d psi / dt on psi = fine
+        falls = np.nonzero((rate[:-1] > 0.0) & (rate[1:] <= 0.0))[0]
+        if len(falls) == 0:
+            return None
+        k = falls[0]
+        psi = fine[k] + (fine[k + 1] - fine[k]) * rate[k] / (rate[k] - rate[k + 1])
+        phi = -psi
+        return float(phi + math.pi if phi <= -0.5 * math.pi else phi)
+
+    @property
     def aspect(self) -> float:
         """r_e from the half period: pi (r + 1/r) / G = t_half."""
         q = self.half_period * self.shear_rate / math.pi

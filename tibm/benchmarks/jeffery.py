@@ -292,16 +292,30 @@ def confinement(args) -> dict:
             stadium[across] = rigid.orbit(rigid.StokesChannel(2.0, 0.5, _cells(2.0, h), _cells(0.5, h), shape, mu=10.0),
                                           CONFINED_ORIENTATIONS)
         rows.append({"L": length, "points": points, "confinement": length / 0.5,
-                     "filament": [{"grid": f"{nx}x{ny}", "omega_aligned": float(abs(o.omega[0])),
-                                   "half_period": o.half_period} for (nx, ny), o in zip(PAPER_GRIDS, paper)],
-                     "omega_aligned_tall": float(abs(tall.omega[0])), "half_period_tall": tall.half_period,
+                     "filament": [{"grid": f"{nx}x{ny}", **_confined(o)} for (nx, ny), o in zip(PAPER_GRIDS, paper)],
+                     "omega_aligned_tall": float(-tall.omega[0] / tall.shear_rate), "half_period_tall": tall.half_period,
                      "tall_grid": n,
-                     "stadium": [{"across": a, "omega_aligned": float(abs(o.omega[0])), "half_period": o.half_period}
-                                 for a, o in stadium.items()]})
-        print(f"[bench confinement] L = {length:g}: G t_half " + " / ".join(f"{o.half_period:.2f}" for o in paper)
-              + " in the paper channel (the stadium: " + " / ".join(f"{o.half_period:.2f}" for o in stadium.values())
+                     "stadium": [{"across": a, **_confined(o)} for a, o in stadium.items()]})
+        print(f"[bench confinement] L = {length:g}: G t_half " + " / ".join(_turning(_confined(o)) for o in paper)
+              + " in the paper channel (the stadium: " + " / ".join(_turning(_confined(o)) for o in stadium.values())
               + f"), {tall.half_period:.2f} in a channel 10 L high", flush=True)
     return {"rows": rows}
+
+
+def _confined(orbit) -> dict:
+    """A confined orbit's record: Omega / G at alignment (signed: positive turns with the shear,
+    clockwise), the half period (None if the body stops) and where it stops (deg, or None)."""
+    stops = orbit.stationary_angle
+    return {"omega_aligned": float(-orbit.omega[0] / orbit.shear_rate),
+            "half_period": None if stops is not None else orbit.half_period,
+            "stops_deg": None if stops is None else math.degrees(stops)}
+
+
+def _turning(record: dict) -> str:
+    """G t_half, or where the body stops."""
+    if record["stops_deg"] is not None:
+        return f"stops at {record['stops_deg']:+.2f} deg"
+    return f"{record['half_period']:.2f}"
 
 
 def markdown_confinement(sec: dict) -> list[str]:
@@ -314,18 +328,22 @@ def markdown_confinement(sec: dict) -> list[str]:
                   "A lone rigid filament of the paper's width at the centre of the paper's channel (2 x 0.5, "
                   "512x128 / 1024x256), quasi-steady in Stokes shear (64 orientations), beside the resolved stadium "
                   "of its width in the same channel (8 / 16 cells across) and the same filament in a channel 10 "
-                  "lengths high (sigma = h): the magnitude of Omega / G at alignment, G t_half, the filament's "
-                  "against the stadium's finer grid, and the filament's t_half at G = 8 and 32 "
-                  "(`python -m tibm bench --only confinement`).",
+                  "lengths high (sigma = h): Omega / G at alignment (clockwise, with the shear, positive), "
+                  "G t_half or the orientation at which the body stops (counter-clockwise from the flow), the "
+                  "filament's half period against the stadium's on its finer grid, and the filament's t_half at "
+                  "G = 8 and 32 (`python -m tibm bench --only confinement`).",
                   ["L", "L / channel height", "points", "Omega / G aligned: filament", "stadium", "tall channel",
                    "G t_half: filament", "stadium", "filament / stadium", "tall channel", "t_half at G = 8",
                    "at G = 32"],
-                  [f"| {r['L']:g} | {r['confinement']:.1f} | {r['points']} | {both(r['filament'], 'omega_aligned', '.4f')} | "
-                   f"{both(r['stadium'], 'omega_aligned', '.4f')} | {r['omega_aligned_tall']:.4f} | "
-                   f"{both(r['filament'], 'half_period', '.2f')} | {both(r['stadium'], 'half_period', '.2f')} | "
-                   f"{r['filament'][-1]['half_period'] / r['stadium'][-1]['half_period'] - 1.0:+.1%} | "
-                   f"{r['half_period_tall']:.2f} | {r['filament'][0]['half_period'] / 8:.2f} | "
-                   f"{r['filament'][0]['half_period'] / 32:.3f} |"
+                  [f"| {r['L']:g} | {r['confinement']:.1f} | {r['points']} | {both(r['filament'], 'omega_aligned', '+.5f')} | "
+                   f"{both(r['stadium'], 'omega_aligned', '+.5f')} | {r['omega_aligned_tall']:+.5f} | "
+                   + " / ".join(_turning(x) for x in r["filament"]) + " | "
+                   + " / ".join(_turning(x) for x in r["stadium"]) + " | "
+                   + (f"{r['filament'][-1]['half_period'] / r['stadium'][-1]['half_period'] - 1.0:+.1%}"
+                      if r["filament"][-1]["half_period"] and r["stadium"][-1]["half_period"] else "-")
+                   + f" | {r['half_period_tall']:.2f} | "
+                   + (f"{r['filament'][0]['half_period'] / 8:.2f} | {r['filament'][0]['half_period'] / 32:.3f} |"
+                      if r["filament"][0]["half_period"] else "- | - |")
                    for r in sec["rows"]])
 
 

@@ -16,8 +16,9 @@ have the error: their incremental pressure makes the stage's steady state this p
 The real FFT in x splits the problem into nx/2 + 1 independent problems in y, one per
 wavenumber m (the x-difference d_m and the x-gradient g_m = -conj(d_m) of
 :mod:`tibm.fluid.fourier`; the x-Laplacian d_m g_m). Each is a sparse saddle-point system in
-(u_j, v_j, p_j), interleaved row by row so that it is banded; it is factored once (SuperLU,
-scipy.sparse.linalg.splu) and each response is one solve a wavenumber. For m = 0 the
+(u_j, v_j, p_j), interleaved row by row so that it is banded (3 diagonals each side); it is
+factored once (LAPACK's banded LU with partial pivoting, zgbtrf, held in NumPy arrays that a
+release frees) and each response is one banded solve (zgbtrs) a wavenumber. For m = 0 the
 pressure is fixed by p_{ny-1} = 0 in place of the divergence of the last row (implied by
 the others with v = 0 on both walls). The discrete operator is symmetric (D = -G^T), so the
 responses are: tests/test_stokes.py checks it, and that the time-stepped stage's steady
@@ -27,8 +28,7 @@ state is this solution (to 3e-15).
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.linalg
+from scipy.linalg import lapack
 
 from ..grid import Grid
 from .fourier import irfft_x, rfft_x
@@ -50,9 +50,12 @@ class SteadyStokesChannel:
         self.lam = -4.0 / grid.dx**2 * np.sin(0.5 * theta) ** 2
         self._lu: dict[tuple[float, float], list] = {}
 
-    def _system(self, m: int, c: float, a: float) -> scipy.sparse.csc_matrix:
-        """The wavenumber m's matrix: unknowns (u_j, v_j, p_j) at 3 j, 3 j + 1, 3 j + 2; v_0 (the
-        wall) carries the identity. c = tau theta nu, a = tau / rho."""
+    BAND = 3  # sub- and super-diagonals of the interleaved ordering
+
+    def _system(self, m: int, c: float, a: float) -> np.ndarray:
+        """The wavenumber m's matrix in LAPACK's banded storage for zgbtrf (2 BAND + BAND + 1
+        rows; A[i, j] at row 2 BAND + i - j): unknowns (u_j, v_j, p_j) at 3 j, 3 j + 1, 3 j + 2;
+        v_0 (the wall) carries the identity. c = tau theta nu, a = tau / rho."""
         ny, idy2, idy = self.grid.ny, 1.0 / self.grid.dy**2, 1.0 / self.grid.dy
         d, lam = self.d[m], self.lam[m]
         rows, cols, vals = [], [], []
@@ -92,12 +95,22 @@ class SteadyStokesChannel:
                 put(P, V + 3, idy)
             if j > 0:
                 put(P, V, -idy)
-        n = 3 * ny
-        return scipy.sparse.csc_matrix((np.array(vals, complex), (rows, cols)), shape=(n, n))
+        k = self.BAND
+        ab = np.zeros((3 * k + 1, 3 * ny), complex)
+        rows, cols = np.array(rows), np.array(cols)
+        ab[2 * k + rows - cols, cols] = vals
+        return ab
 
     def _factors(self, c: float, a: float) -> list:
+        """(LU, pivots) a wavenumber."""
         if (c, a) not in self._lu:
-            self._lu[(c, a)] = [scipy.sparse.linalg.splu(self._system(m, c, a)) for m in range(self.n_modes)]
+            factors = []
+            for m in range(self.n_modes):
+                lu, piv, info = lapack.zgbtrf(self._system(m, c, a), self.BAND, self.BAND)
+                if info != 0:
+                    raise ArithmeticError(f"steady Stokes: singular system at wavenumber {m} (zgbtrf info {info})")
+                factors.append((lu, piv))
+            self._lu[(c, a)] = factors
         return self._lu[(c, a)]
 
     def response(self, ru: np.ndarray, rv: np.ndarray, tau: float, u: np.ndarray, v: np.ndarray,
@@ -118,7 +131,7 @@ class SteadyStokesChannel:
             rhs[1::3] = rv_hat[m, :ny]
             rhs[1] = 0.0  # the wall row v_0
             rhs[2::3] = 0.0
-            x = lu[m].solve(rhs)
+            x, info = lapack.zgbtrs(lu[m][0], self.BAND, self.BAND, rhs, lu[m][1])
             u_hat[m] = x[0::3]
             v_hat[m, :ny] = x[1::3]
         irfft_x(u_hat, g.nx, u)
