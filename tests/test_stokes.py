@@ -17,7 +17,6 @@ from tibm import rigid
 from tibm.fluid.fourier import FourierChannelSolver
 from tibm.fluid.stokes import SteadyStokesChannel
 from tibm.grid import Grid
-from tibm.mobility import GridResponses
 
 
 def random_rhs(g, seed):
@@ -93,10 +92,7 @@ def test_rigid_bodys_mobility_is_symmetric_in_the_confined_channel():
     steady solve is symmetric (forces, torques and their cross terms) to round-off."""
     body = rigid.filament(0.3, 0.04, 24, cross_section=True)
     ch = rigid.StokesChannel(1.0, 0.5, 100, 50, body, mu=10.0)
-    Q = body.placed(ch.centre, -0.4)
-    ch.responses = GridResponses(ch, 1.0, 1.0, window=ch._window)
-    ch.responses.ensure(ch, Q)
-    M = ch.responses.mobility(ch, Q, 1.0 / (ch.rho * ch.grid.dx * ch.grid.dy))
+    _, M = ch.mobility(-0.4)
     assert np.max(np.abs(M - M.T)) < 1e-10 * np.max(np.abs(M))
 
 

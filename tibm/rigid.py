@@ -135,14 +135,20 @@ class StokesChannel:
     def X(self):  # GridResponses reads the point count for its cost estimate only
         return self.body.points
 
-    def rotation(self, phi: float, shear_rate: float = 1.0) -> tuple[float, np.ndarray]:
-        """(Omega, V) of the body at orientation phi in the shear G (y - ly / 2)."""
-        g, body = self.grid, self.body
-        Q = body.placed(self.centre, phi)
+    def mobility(self, phi: float) -> tuple[np.ndarray, np.ndarray]:
+        """(Q, M): the body's generalized coordinates at orientation phi and their steady Stokes
+        mobility (velocity, and spin, per unit force and torque; (D P x D P), interleaved)."""
+        g = self.grid
+        Q = self.body.placed(self.centre, phi)
         if self.responses is None:
             self.responses = GridResponses(self, 1.0, 1.0, window=self._window)
         self.responses.ensure(self, Q)
-        M = self.responses.mobility(self, Q, 1.0 / (self.rho * g.dx * g.dy))
+        return Q, self.responses.mobility(self, Q, 1.0 / (self.rho * g.dx * g.dy))
+
+    def rotation(self, phi: float, shear_rate: float = 1.0) -> tuple[float, np.ndarray]:
+        """(Omega, V) of the body at orientation phi in the shear G (y - ly / 2)."""
+        body = self.body
+        Q, M = self.mobility(phi)
         Ub = np.zeros_like(Q)
         self.ib.interpolate(Q, shear_rate * self._shear_u, self._zero_v, Ub)
         P, D = len(Q), body.dofs

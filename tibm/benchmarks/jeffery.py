@@ -291,13 +291,14 @@ def confinement(args) -> dict:
             shape = rigid.stadium(length + PAPER_WIDTH, PAPER_WIDTH, MARKER_SPACING * h)
             stadium[across] = rigid.orbit(rigid.StokesChannel(2.0, 0.5, _cells(2.0, h), _cells(0.5, h), shape, mu=10.0),
                                           CONFINED_ORIENTATIONS)
-        rows.append({"L": length, "points": points, "confinement": length / 0.5,
-                     "filament": [{"grid": f"{nx}x{ny}", **_confined(o)} for (nx, ny), o in zip(PAPER_GRIDS, paper)],
+        filament = [{"grid": f"{nx}x{ny}", **_confined(o)} for (nx, ny), o in zip(PAPER_GRIDS, paper)]
+        resolved = [{"across": a, **_confined(o)} for a, o in stadium.items()]
+        rows.append({"L": length, "points": points, "confinement": length / 0.5, "filament": filament,
                      "omega_aligned_tall": float(-tall.omega[0] / tall.shear_rate), "half_period_tall": tall.half_period,
                      "tall_grid": n,
-                     "stadium": [{"across": a, **_confined(o)} for a, o in stadium.items()]})
-        print(f"[bench confinement] L = {length:g}: G t_half " + " / ".join(_turning(_confined(o)) for o in paper)
-              + " in the paper channel (the stadium: " + " / ".join(_turning(_confined(o)) for o in stadium.values())
+                     "stadium": resolved})
+        print(f"[bench confinement] L = {length:g}: G t_half " + " / ".join(map(_turning, filament))
+              + " in the paper channel (the stadium: " + " / ".join(map(_turning, resolved))
               + f"), {tall.half_period:.2f} in a channel 10 L high", flush=True)
     return {"rows": rows}
 
