@@ -64,11 +64,11 @@ def test_render_and_figures_draw_what_the_command_line_draws(scenes_dir, tmp_pat
     run = tmp_path / "run"
     tibm.run(tibm.scene(scenes_dir / "demo.yaml", TINY), run, progress=False)
     movies = tibm.render_movie(run, tmp_path / "api", field="speed", formats=["gif"], progress=False)
-    assert movies == {"gif": tmp_path / "api/movie.gif"}
+    assert movies == {"gif": tmp_path / "api/movie-speed.gif"}
     assert main(["render", str(run), "--out", str(tmp_path / "cli"), "--field", "speed", "--formats", "gif",
                  "--quiet"]) == 0
     frames = iio.imread(movies["gif"], index=None)
-    assert len(frames) == 3 and np.array_equal(frames, iio.imread(tmp_path / "cli/movie.gif", index=None))
+    assert len(frames) == 3 and np.array_equal(frames, iio.imread(tmp_path / "cli/movie-speed.gif", index=None))
     with pytest.raises(ValueError, match=r"zoom \(--zoom\): got F3; the run has 2 filament\(s\)"):
         tibm.render_movie(run, zoom="F3", progress=False)
     assert [p.name for p in tibm.figures(run, [0.002, 0.004])] == ["shapes.png", "streamlines.png"]

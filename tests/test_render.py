@@ -109,7 +109,15 @@ def test_run_then_render_and_figures_from_the_saved_run(tmp_path, scenes_dir, ca
     out = tmp_path / "redrawn"
     assert main(["render", str(run_dir), "--out", str(out), "--formats", "gif", "--zoom", "auto", "--quiet"]) == 0
     n_fields = len(tibm.load_run(run_dir).field_time)
-    assert iio.imread(out / "movie.gif", index=None).shape[0] == n_fields == 5
+    assert iio.imread(out / "movie-vorticity.gif", index=None).shape[0] == n_fields == 5
+    # into the run folder: beside the run's own movie, never over it, and never over itself without --force
+    live_movie = (run_dir / "movie.mp4").read_bytes()
+    assert main(["render", str(run_dir), "--field", "speed", "--formats", "mp4", "--quiet"]) == 0
+    assert (run_dir / "movie-speed.mp4").exists() and (run_dir / "movie.mp4").read_bytes() == live_movie
+    capsys.readouterr()
+    assert main(["render", str(run_dir), "--field", "speed", "--formats", "mp4", "--quiet"]) == 2
+    assert f"error: {run_dir} holds movie-speed.mp4 already; pass --force to replace it" in capsys.readouterr().err
+    assert main(["render", str(run_dir), "--field", "speed", "--formats", "mp4", "--quiet", "--force"]) == 0
     assert main(["figures", str(run_dir), "--times", "0,0.01,0.02", "--out", str(out)]) == 0
     assert (out / "shapes.png").exists() and (out / "streamlines.png").exists()
     assert iio.imread(out / "streamlines.png").shape[0] == 3 * 320  # three close-ups stacked

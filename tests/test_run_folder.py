@@ -140,3 +140,28 @@ def test_a_write_that_fails_in_hdf5_ends_with_exit_4_and_no_crash(tmp_path, scen
     assert f"writing {out / 'run.h5'} failed (No space left on device)" in proc.stderr
     assert "Traceback" not in proc.stderr
     assert len(load_run(out).time) >= 2  # the outputs flushed before the failure
+
+
+def test_a_forced_rerun_leaves_nothing_of_the_old_run_and_says_what_it_removed(tmp_path, scenes_dir, capsys):
+    from tibm.io import run_folder_files
+
+    out = tmp_path / "run"
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), "--quiet", "--set", "time.t_end=0.004",
+                 "--set", "output.interval=0.001", "--set", "output.field_interval=0.002",
+                 "--set", "render.interval=0.002", "--set", "render.formats=[mp4,gif,png]"]) == 0
+    assert main(["analyze", str(out)]) == 0
+    assert main(["render", str(out), "--field", "speed", "--formats", "gif,png", "--quiet"]) == 0
+    assert main(["figures", str(out), "--times", "0,0.004"]) == 0
+    (out / "notes.txt").write_text("the user's own")
+    # every file the run, its analysis and its drawings wrote is one the forced rerun knows of
+    written = {p.name for p in out.iterdir()} - {"notes.txt"}
+    assert {"analysis.json", "angle.png", "movie.gif", "frames", "movie-speed.gif", "frames-speed",
+            "shapes.png", "streamlines.png", "grid.h5"} <= written
+    assert {p.name for p in run_folder_files(out)} == written
+    capsys.readouterr()
+
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), "--quiet", "--force", *SHORT]) == 0
+    err = capsys.readouterr().err
+    assert f"--force: removed the old run's analysis.json, angle.png, checkpoint.npz, frames/, frames-speed/," in err
+    assert {p.name for p in out.iterdir()} == {"scene.yaml", "run.h5", "summary.json", "checkpoint.npz", "run.xdmf",
+                                             "notes.txt"}

@@ -110,9 +110,11 @@ def held_run(out: Path) -> list[str]:
     return [name for name in (RUN_FILE, SUMMARY_FILE) if (out / name).exists()]
 
 
-def prepare_folder(out: Path, force: bool = False) -> None:
+def prepare_folder(out: Path, force: bool = False) -> list[str]:
     """Make ``out`` ready for a new run; SceneError if it cannot be made, or (without ``force``)
-    if it holds a run already: a run is never replaced silently."""
+    if it holds a run already: a run is never replaced silently. With ``force`` everything the
+    old run, its analysis and its drawings wrote is removed (:func:`tibm.io.run_folder_files`),
+    so that no result of it survives beside the new run's; returns the names removed."""
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -122,6 +124,21 @@ def prepare_folder(out: Path, force: bool = False) -> None:
     if held and not force:
         raise SceneError([f"{out} holds a run already ({', '.join(held)}); pass --force to replace it, --out for "
                           f"another folder, or carry it on with: python -m tibm continue {out} --t-end T"])
+    if not force:
+        return []
+    import shutil
+
+    from .io import run_folder_files
+
+    removed = []
+    for path in run_folder_files(out):
+        if path.is_dir():
+            removed.append(path.name + "/")
+            shutil.rmtree(path)
+        else:
+            removed.append(path.name)
+            path.unlink()
+    return removed
 
 
 def start(scene: Scene, out: Path, progress: bool, continue_from: Path | None = None, warn=None):
@@ -209,14 +226,17 @@ def analyze(run_dir: str | Path, *, partial: bool = False, figures: bool = False
 
 def render_movie(run_dir: str | Path, out: str | Path | None = None, *, field: str | None = None, zoom=None,
                  formats: Sequence[str] | None = None, size: Sequence[int] | None = None,
-                 progress: bool = True) -> dict:
+                 progress: bool = True, force: bool = False) -> dict:
     """Redraw a run folder's frames and movie (``python -m tibm render``), one frame per field
-    output, into ``out`` (default: the run folder); ``field``, ``zoom`` (auto, F1, F2, ... or
-    [x0, x1, y0, y1]), ``formats`` and ``size`` override the scene's render section. Returns the
-    path written per format. ValueError (one line, the command line's) for a folder it cannot draw."""
+    output, into ``out`` (default: the run folder) as movie-<field>.<format> (frames-<field>/
+    for PNGs); ``field``, ``zoom`` (auto, F1, F2, ... or [x0, x1, y0, y1]), ``formats`` and
+    ``size`` override the scene's render section. Returns the path written per format.
+    ValueError (one line, the command line's) for a folder it cannot draw, or (without
+    ``force``) one that holds that movie already."""
     from .render.cli import rerender
 
-    writer = rerender(run_dir, out, field=field, zoom=zoom, formats=formats, size=size, progress=progress)
+    writer = rerender(run_dir, out, field=field, zoom=zoom, formats=formats, size=size, progress=progress,
+                      force=force)
     return {f: path for f, path in writer.paths.items() if f in writer.formats}
 
 

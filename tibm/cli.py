@@ -130,10 +130,12 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out or DEFAULT_ROOT / scene.name
 
     try:
-        prepare_folder(out, args.force)
+        removed = prepare_folder(out, args.force)
     except SceneError as exc:
         print(f"error: {exc.problems[0]}", file=sys.stderr)
         return EXIT_SCENE
+    if removed:  # printed with --quiet too: files went
+        print(f"[tibm] --force: removed the old run's {', '.join(removed)} from {out}", file=sys.stderr)
     return _execute(scene, out, args.quiet)
 
 

@@ -57,6 +57,22 @@ from . import __version__
 from .config import Scene, load_scene, scene_to_yaml
 
 SCENE_FILE, RUN_FILE, SUMMARY_FILE = "scene.yaml", "run.h5", "summary.json"
+# Everything a run folder gets from tibm: the run (these three, checkpoint.npz, run.xdmf, grid.h5),
+# its movie and frames (movie-<field>.* and frames-<field>/ from ``python -m tibm render``,
+# movie.old.mp4 while a continued run re-encodes), the analysis (analysis.json and its figures)
+# and ``python -m tibm figures``'s. A forced rerun removes them all (:func:`run_folder_files`),
+# so that nothing of the old run outlives it; other files in the folder are the user's.
+RUN_FOLDER_PATTERNS = (SCENE_FILE, RUN_FILE, SUMMARY_FILE, "checkpoint.npz", "run.xdmf", "grid.h5",
+                       "movie.mp4", "movie.gif", "movie.old.mp4", "movie-*.mp4", "movie-*.gif", "frames", "frames-*",
+                       "analysis.json", "angle.png", "time_at_angle.png", "spectra.png", "shape.png",
+                       "shapes.png", "streamlines.png")
+
+
+def run_folder_files(folder: Path) -> list[Path]:
+    """The files and folders in ``folder`` that a run, its analysis and its drawings wrote
+    (:data:`RUN_FOLDER_PATTERNS`), sorted by name."""
+    folder = Path(folder)
+    return sorted({p for pattern in RUN_FOLDER_PATTERNS for p in folder.glob(pattern)})
 
 
 class OutputError(OSError):

@@ -22,12 +22,14 @@ def _load(run_dir: Path):
     return open_run_folder(run_dir)
 
 
-def rerender(run_dir, out=None, *, field=None, zoom=None, formats=None, size=None, progress=True):
+def rerender(run_dir, out=None, *, field=None, zoom=None, formats=None, size=None, progress=True, force=False):
     """Redraw the run in ``run_dir`` (one frame per field output) into ``out`` (default: the run
     folder), its scene's render section overridden by field (vorticity | speed | pressure), zoom
-    (auto, F1, F2, ... or [x0, x1, y0, y1]), formats (png, mp4, gif) and size ([width, height]).
+    (auto, F1, F2, ... or [x0, x1, y0, y1]), formats (png, mp4, gif) and size ([width, height]),
+    as movie-<field>.<format> and frames-<field>/ (the run's own movie.* is never touched).
     Returns the MovieWriter (``count`` frames, ``paths`` per format). ValueError (one line) for a
-    folder that is not a readable run, or an option it cannot take."""
+    folder that is not a readable run, an option it cannot take, or (without ``force``) a movie
+    of that name there already."""
     from ..config import Render
     from .live import render_run
 
@@ -39,7 +41,7 @@ def rerender(run_dir, out=None, *, field=None, zoom=None, formats=None, size=Non
         raise ValueError(f"zoom (--zoom): got {render.zoom}; the run has {n} filament(s): allowed are auto, "
                          f"F1 ... F{n} or x0,x1,y0,y1")
     run.scene = run.scene.model_copy(update={"render": render})
-    return render_run(run, None if out is None else Path(out), progress=progress)
+    return render_run(run, None if out is None else Path(out), progress=progress, force=force)
 
 
 def render_main(argv: list[str]) -> int:
@@ -50,6 +52,7 @@ def render_main(argv: list[str]) -> int:
     p.add_argument("--zoom", help="auto (all filaments), F1, F2, ... (one filament), or x0,x1,y0,y1")
     p.add_argument("--formats", help="comma-separated: png,mp4,gif")
     p.add_argument("--size", help="WIDTHxHEIGHT in pixels")
+    p.add_argument("--force", action="store_true", help="replace a redrawn movie of the same field there")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
     try:
@@ -57,7 +60,7 @@ def render_main(argv: list[str]) -> int:
         size = [int(v) for v in args.size.lower().split("x")] if args.size else None
         writer = rerender(args.run_dir, args.out, field=args.field, zoom=zoom,
                           formats=args.formats.split(",") if args.formats else None, size=size,
-                          progress=not args.quiet)
+                          progress=not args.quiet, force=args.force)
     except ValueError as exc:
         print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -50,8 +50,18 @@ class LiveRenderer:
         self.drawer.close()
 
 
-def render_run(run, out_dir: Path | None = None, progress: bool = True) -> MovieWriter:
-    """Redraw a saved run's frames (one per field output) into ``out_dir`` (default: the run)."""
+def redrawn_names(field: str) -> tuple[str, str]:
+    """(movie stem, frames folder) of a redrawn movie of ``field``: ``movie-<field>`` and
+    ``frames-<field>``, beside (never over) the movie the run drew as it went (movie.*, frames/)."""
+    return f"movie-{field}", f"frames-{field}"
+
+
+def render_run(run, out_dir: Path | None = None, progress: bool = True, force: bool = False) -> MovieWriter:
+    """Redraw a saved run's frames (one per field output) into ``out_dir`` (default: the run),
+    as movie-<field>.<format> and frames-<field>/ (:func:`redrawn_names`). ValueError if those
+    exist already, unless ``force`` (then they are replaced)."""
+    import shutil
+
     from tqdm import tqdm
 
     scene = run.scene
@@ -59,8 +69,17 @@ def render_run(run, out_dir: Path | None = None, progress: bool = True) -> Movie
         scene = scene.model_copy(update={"render": type(scene).model_fields["render"].default})
     if run.field_time is None or len(run.field_time) == 0:
         raise ValueError(f"{run.path}: run.h5 holds no flow fields (output.field_interval was 0)")
+    out_dir = Path(out_dir or run.path)
+    stem, frames_dir = redrawn_names(scene.render.field)
+    targets = {"mp4": out_dir / f"{stem}.mp4", "gif": out_dir / f"{stem}.gif", "png": out_dir / frames_dir}
+    there = [targets[f] for f in sorted(scene.render.formats) if targets[f].exists()]
+    if there and not force:
+        raise ValueError(f"{out_dir} holds {', '.join(p.name for p in there)} already; pass --force to replace "
+                         f"{'it' if len(there) == 1 else 'them'}, or --out for another folder")
+    for path in there:
+        shutil.rmtree(path) if path.is_dir() else path.unlink()
     drawer = drawer_for(scene)
-    writer = MovieWriter(out_dir or run.path, scene.render.formats, scene.render.fps)
+    writer = MovieWriter(out_dir, scene.render.formats, scene.render.fps, stem=stem, frames_dir=frames_dir)
     try:
         for k in tqdm(range(len(run.field_time)), desc="frames", disable=not progress, unit="frame"):
             t = float(run.field_time[k])

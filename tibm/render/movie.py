@@ -33,20 +33,22 @@ def write_gif(path: Path, frames: list[np.ndarray], fps: int) -> None:
 
 
 class MovieWriter:
-    """Appends frames to the requested formats under ``out_dir`` (movie.mp4, movie.gif, frames/)."""
+    """Appends frames to the requested formats under ``out_dir``: ``<stem>.mp4``, ``<stem>.gif``
+    and the folder ``frames_dir`` of PNGs (movie.mp4, movie.gif, frames/ by default)."""
 
-    def __init__(self, out_dir: Path, formats, fps: int, stem: str = "movie", keep: int = 0):
+    def __init__(self, out_dir: Path, formats, fps: int, stem: str = "movie", keep: int = 0,
+                 frames_dir: str = "frames"):
         """keep: go on with the folder's movie after its first ``keep`` frames (a continued run;
         frames past them, drawn after its checkpoint, are dropped)."""
         self.dir = Path(out_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
-        self.formats, self.fps, self.stem = set(formats), int(fps), stem
+        self.formats, self.fps, self.stem, self.frames_dir = set(formats), int(fps), stem, frames_dir
         self.count = 0
         self._mp4 = None
         self._gif: list[np.ndarray] = []
         self.warnings: list[str] = []
         if "png" in self.formats:
-            (self.dir / "frames").mkdir(exist_ok=True)
+            (self.dir / frames_dir).mkdir(exist_ok=True)
         if keep:
             self._keep(keep)
 
@@ -93,13 +95,13 @@ class MovieWriter:
 
     @property
     def paths(self) -> dict[str, Path]:
-        return {"mp4": self.dir / f"{self.stem}.mp4", "gif": self.dir / f"{self.stem}.gif", "png": self.dir / "frames"}
+        return {"mp4": self.dir / f"{self.stem}.mp4", "gif": self.dir / f"{self.stem}.gif", "png": self.dir / self.frames_dir}
 
     def append(self, frame: np.ndarray) -> None:
         import imageio.v3 as iio
 
         if "png" in self.formats:
-            iio.imwrite(self.dir / "frames" / f"frame_{self.count:05d}.png", frame)
+            iio.imwrite(self.paths["png"] / f"frame_{self.count:05d}.png", frame)
         if "mp4" in self.formats:
             self._write_mp4(frame)
         if "gif" in self.formats:
