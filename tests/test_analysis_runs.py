@@ -77,6 +77,8 @@ def test_analyze_command_writes_json_and_figures(simulated, tmp_path):
 def test_analyze_refuses_what_is_not_a_finished_run(tmp_path, interrupt_after, capsys, simulated):
     assert analyze_main([str(tmp_path)]) == 2
     assert "not a run folder" in capsys.readouterr().err
+    assert analyze_main([str(tmp_path / "nowhere")]) == 2
+    assert capsys.readouterr().err == f"error: {tmp_path / 'nowhere'}: no such folder\n"
 
     sim = Simulation(validate_scene(pair_scene(0.1, t_end=0.2)))
     interrupt_after(sim, 150)
@@ -86,6 +88,7 @@ def test_analyze_refuses_what_is_not_a_finished_run(tmp_path, interrupt_after, c
     assert "truncated run" in err and "interrupted" in err and "Traceback" not in err
     assert analyze_main([str(tmp_path / "cut"), "--partial", "--no-figures"]) == 0
     assert (tmp_path / "cut" / "analysis.json").exists()
+    assert capsys.readouterr().out.startswith(f"[tibm analyze] {tmp_path / 'cut'}: F1 ")  # the result, on stdout
 
     broken = tmp_path / "broken"
     broken.mkdir()

@@ -89,7 +89,18 @@ def test_bad_scene_exits_2_naming_the_key(tmp_path, capsys, case):
 
 def test_missing_file_exits_2(tmp_path, capsys):
     assert main([str(tmp_path / "nope.yaml")]) == 2
-    assert "no such scene file" in capsys.readouterr().err
+    assert capsys.readouterr().err == f"error: {tmp_path / 'nope.yaml'}: no such scene file\n"
+
+
+def test_a_bad_override_is_blamed_on_the_override_not_the_file(tmp_path, capsys, scenes_dir):
+    demo = scenes_dir / "demo.yaml"
+    assert main([str(demo), "--out", str(tmp_path), "--set", "flow.shear_rate=abc"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: --set flow.shear_rate=abc: not valid for scene {demo}:\n")
+    assert "flow.shear_rate: got 'abc'" in err and "scene file" not in err
+    bad = write(tmp_path, BARE.replace("nx: 32", "nx: -1"))
+    assert main([str(bad), "--out", str(tmp_path), "--set", "flow.shear_rate=8"]) == 2
+    assert capsys.readouterr().err.startswith(f"error: scene file {bad} is not valid:\n  domain.nx")
 
 
 def test_several_problems_one_line_each(tmp_path):

@@ -26,3 +26,25 @@ def test_the_citation_and_the_changelog_name_this_version():
     first = re.search(r"^## (\S+) \((\d{4}-\d\d-\d\d)\)$", (ROOT / "CHANGELOG.md").read_text(), re.M)
     assert first and first.group(1) == tibm.__version__
     assert first.group(2) == str(citation["date-released"])
+
+
+def test_the_package_states_its_licence_authors_and_the_study_it_reproduces():
+    text = (ROOT / "pyproject.toml").read_text()
+    project = text.split("[project]")[1].split("\n[")[0]
+    assert 'license = "MIT"' in project and 'license-files = ["LICENSE"]' in project
+    assert "authors = " in project and "Topic :: Scientific/Engineering :: Physics" in project
+    assert (ROOT / "LICENSE").read_text().startswith("MIT License")
+    citation = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    paper = [r for r in citation["references"] if "Two Side-by-Side Flexible Filaments" in r["title"]]
+    assert paper and [a["family-names"] for a in paper[0]["authors"]] == ["Kanchan", "Maniyeri", "Powar"]
+
+
+def test_version_and_the_public_interface(capsys):
+    from tibm.cli import main
+
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out == f"tibm {tibm.__version__}\n"
+    assert set(tibm.__all__) <= set(dir(tibm))
+    for name in tibm.__all__:
+        if name != "__version__":
+            assert getattr(tibm, name).__doc__, name

@@ -22,7 +22,7 @@ def test_a_run_is_not_replaced_without_force_and_the_end_line_says_what_next(tmp
     out = tmp_path / "run"
     assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), *SHORT]) == 0
     err = capsys.readouterr().err
-    assert f"{out} holds run.h5, summary.json, checkpoint.npz; next: python -m tibm analyze {out}" in err
+    assert f"{out} holds run.h5, summary.json, checkpoint.npz, run.xdmf; next: python -m tibm analyze {out}" in err
     before = (out / "run.h5").stat().st_mtime_ns
 
     assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), "--quiet", *SHORT]) == 2

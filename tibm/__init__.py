@@ -40,4 +40,8 @@ def __getattr__(name):  # the interface loads on first use: ``import tibm`` stay
     raise AttributeError(f"module 'tibm' has no attribute {name!r}")
 
 
+def __dir__():  # the interface is listed though it loads on first use
+    return sorted(set(globals()) | set(__all__))
+
+
 __all__ = ["__version__", "load_run", "open_sweep", *_API]

@@ -59,7 +59,8 @@ SUMMARIES = {  # one line each, for python -m tibm --help
 def _usage() -> str:
     width = max(map(len, SUMMARIES))
     return ("usage: python -m tibm SCENE.yaml [--out DIR] [--set KEY=VALUE ...]\n"
-            "       python -m tibm COMMAND [ARGS]   (python -m tibm COMMAND --help for its arguments)\n\n"
+            "       python -m tibm COMMAND [ARGS]   (python -m tibm COMMAND --help for its arguments)\n"
+            "       python -m tibm --version\n\n"
             "Immersed-boundary filaments in shear flow.\n\ncommands:\n"
             + "".join(f"  {name:<{width}}  {line}\n" for name, line in SUMMARIES.items()))
 
@@ -105,6 +106,11 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         print(_usage(), end="")
         return EXIT_OK if argv else EXIT_SCENE
+    if argv[0] == "--version":
+        from . import __version__
+
+        print(f"tibm {__version__}")
+        return EXIT_OK
     if argv[0] == "run":
         argv = argv[1:]
     elif not argv[0].startswith("-") and not _looks_like_a_scene(argv[0]):
@@ -120,9 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         scene = load_scene(args.scene, overrides)
     except SceneError as exc:
-        print(f"error: scene {args.scene} is not valid:", file=sys.stderr)
-        for line in exc.problems:
-            print(f"  {line}", file=sys.stderr)
+        _scene_problems(args.scene, overrides, exc.problems)
         return EXIT_SCENE
 
     from .api import DEFAULT_ROOT, prepare_folder
@@ -139,11 +143,37 @@ def main(argv: list[str] | None = None) -> int:
     return _execute(scene, out, args.quiet)
 
 
+def _scene_problems(path: str, overrides: list[str], problems: list[str]) -> None:
+    """Print why a scene did not load, blaming what is at fault: a file that is not there, the
+    file itself, or (when the file alone is valid) the --set overrides."""
+    from .config import SceneError, load_scene
+
+    if not Path(path).is_file():
+        print(f"error: {path}: no such scene file" if not Path(path).exists() else
+              f"error: {path}: a folder, not a scene file", file=sys.stderr)
+        return
+    if overrides:
+        try:
+            load_scene(path)
+        except SceneError:
+            pass
+        else:
+            print(f"error: --set {' --set '.join(overrides)}: not valid for scene {path}:", file=sys.stderr)
+            for line in problems:
+                print(f"  {line}", file=sys.stderr)
+            return
+    print(f"error: scene file {path} is not valid:", file=sys.stderr)
+    for line in problems:
+        print(f"  {line}", file=sys.stderr)
+
+
 def _next_steps(out: Path, status: str) -> str:
     """The end line's second half: what the run folder holds and the command that comes next."""
     from .io import RUN_FILE, SUMMARY_FILE
+    from .xdmf import GRID_FILE, XDMF_FILE
 
-    files = [name for name in (RUN_FILE, SUMMARY_FILE, "checkpoint.npz", "movie.mp4", "movie.gif") if (out / name).exists()]
+    files = [name for name in (RUN_FILE, SUMMARY_FILE, "checkpoint.npz", XDMF_FILE, GRID_FILE, "movie.mp4", "movie.gif")
+             if (out / name).exists()]
     if status in ("finished", "interrupted"):
         then = (f"python -m tibm analyze {out}" if status == "finished"
                 else f"python -m tibm continue {out} to go on, python -m tibm analyze {out}")

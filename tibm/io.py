@@ -292,6 +292,8 @@ def open_run_folder(path, fields: bool = True) -> Run:
     """:func:`load_run` for command lines: RunFolderError (one line) for a folder that is not a
     run, an invalid scene.yaml or an unreadable run.h5."""
     path = Path(path)
+    if not path.is_dir():
+        raise RunFolderError(f"{path}: no such folder" if not path.exists() else f"{path}: a file, not a run folder")
     if not (path / RUN_FILE).exists() or not (path / SCENE_FILE).exists():
         raise RunFolderError(f"{path}: not a run folder (needs {SCENE_FILE} and {RUN_FILE}, as python -m tibm writes)")
     from .config import SceneError

@@ -74,12 +74,11 @@ def analyze_main(argv: list[str]) -> int:
         done.append((run.time, series, analysis))
         print(f"[tibm analyze] {run.path}: " + "; ".join(
             f"{f['name']} {f['orbit_class']}, {f['tumbles']['count']} tumble{'' if f['tumbles']['count'] == 1 else 's'}"
-            for f in analysis["filaments"]),
-            file=sys.stderr)
+            for f in analysis["filaments"]))  # the result: on stdout
     if len(done) > 1 and not args.no_figures:
         from .figures import combined_figures
 
         written = combined_figures(done, args.combined)
-        print(f"[tibm analyze] combined figures -> {args.combined} ({len(written)} files)", file=sys.stderr)
+        print(f"[tibm analyze] combined figures -> {args.combined} ({len(written)} files)")
     return 0
 
