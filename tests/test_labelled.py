@@ -38,6 +38,12 @@ def test_a_run_as_a_dataset(scenes_dir, tmp_path):
     # the scene as an attribute: it reads back as the run's scene
     assert tibm.scene(yaml.safe_load(ds.attrs["scene"])) == run.scene
     assert ds.attrs["status"] == "finished" and ds.attrs["nx"] == 64
+    # every variable and coordinate says what it is and in which units
+    for name in (*ds.data_vars, *ds.coords):
+        assert ds[name].attrs.get("long_name"), name
+        assert name == "filament" or ds[name].attrs.get("units"), name
+    assert ds.u.attrs["units"] == "length/time" and ds.time.attrs["units"] == "time"
+    assert ds.p.attrs["units"] == "mass/time^2" and "fluid.rho" in ds.attrs["units_system"]
     # a file xarray writes (netCDF 3, through scipy) and reads back
     ds.to_netcdf(tmp_path / "run.nc", engine="scipy")
     with xr.open_dataset(tmp_path / "run.nc", engine="scipy") as back:
@@ -68,3 +74,19 @@ def test_without_xarray_the_view_says_what_to_install(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "xarray", None)  # as if it were not installed
     with pytest.raises(ImportError, match=r"pip install 'tibm\[xarray\]'"):
         tibm.open_sweep(tmp_path)
+
+
+def test_output_times_are_the_decimals_one_types(scenes_dir, tmp_path):
+    # 48 steps of 6.25e-4 sum to 0.030000000000000002; written, the time is 0.03
+    result = tibm.run(tibm.scene(scenes_dir / "demo.yaml", {
+        "domain.nx": 64, "domain.ny": 16, "time.dt": 6.25e-4, "time.t_end": 0.06, "output.interval": 0.01,
+        "output.field_interval": 0.03, "render": None}), tmp_path / "run", progress=False)
+    run = result.load()
+    assert sum([6.25e-4] * 48) != 0.03
+    assert run.time.tolist() == [0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06]
+    assert run.field_time.tolist() == [0.0, 0.03, 0.06]
+    ds = run.to_xarray()
+    assert float(ds.x.sel(time=0.03, filament="F1", point=0)) == run.points[3, 0, 0, 0]
+    assert ds.u.sel(field_time=0.03).shape == (64, 16)
+    xdmf = (tmp_path / "run" / "run.xdmf").read_text()
+    assert '<Time Value="0.03"/>' in xdmf and "0.030000000000000002" not in xdmf

@@ -68,6 +68,13 @@ RUN_FOLDER_PATTERNS = (SCENE_FILE, RUN_FILE, SUMMARY_FILE, "checkpoint.npz", "ru
                        "shapes.png", "streamlines.png")
 
 
+def output_time(t: float) -> float:
+    """The time an output is written at: the step's time to 12 significant digits. The steps'
+    sum carries round-off (0.5000000000000003 after 800 steps of 6.25e-4); written rounded, an
+    output time is the decimal one types (``ds.sel(time=0.5)``), off the exact sum by 1e-12 of it."""
+    return float(f"{t:.12g}")
+
+
 def run_folder_files(folder: Path) -> list[Path]:
     """The files and folders in ``folder`` that a run, its analysis and its drawings wrote
     (:data:`RUN_FOLDER_PATTERNS`), sorted by name."""

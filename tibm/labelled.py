@@ -15,6 +15,13 @@
 * attributes: ``scene`` (the resolved scene as YAML, what ``tibm.scene`` or ``load_scene``
   reads back), ``name``, the run's ``status``, ``tibm_version`` and the grid's ``lx ly nx ny``.
 
+Every variable and coordinate carries CF-style ``long_name`` and ``units`` (:data:`ATTRS`). A
+scene has no absolute units: its numbers are in one consistent system, the length of
+``domain.lx``, the time of ``1 / flow.shear_rate`` and the mass of ``fluid.rho`` (per unit
+depth: the flow is 2-D). ``units`` names the dimension in that system ("length", "length/time",
+"1/time", "mass/time^2" for the 2-D pressure, a force per length) and ``rad`` or ``1``
+where there is no dimension; the dataset's ``units_system`` attribute says so.
+
 Every attribute is a string or a number, so ``to_netcdf`` writes the dataset as it is.
 
 A sweep folder's view is :func:`tibm.analysis.dataset.sweep_xarray` (``tibm.open_sweep``).
@@ -29,6 +36,31 @@ from __future__ import annotations
 import numpy as np
 
 from .grid import Grid
+
+UNITS_SYSTEM = ("the scene's: length as domain.lx, time as 1/flow.shear_rate, mass as fluid.rho "
+                "(per unit depth, the flow being 2-D)")
+ATTRS = {  # name: (long_name, units)
+    "time": ("simulation time", "time"),
+    "step": ("time step number", "1"),
+    "point": ("point index along the filament, from its first end", "1"),
+    "field_time": ("simulation time of the field output", "time"),
+    "x_face": ("x of the cell faces (u nodes, corners)", "length"),
+    "x_centre": ("x of the cell centres (v, p nodes)", "length"),
+    "y_face": ("y of the cell faces (v nodes, corners; walls at the ends)", "length"),
+    "y_centre": ("y of the cell centres (u, p nodes)", "length"),
+    "x": ("filament point x (not wrapped in x)", "length"),
+    "y": ("filament point y", "length"),
+    "orientation": ("cross-section angle psi from x, unwrapped", "rad"),
+    "max_divergence": ("largest |divergence of u| over the cells", "1/time"),
+    "max_speed": ("largest |u|, |v| over the grid", "length/time"),
+    "kinetic_energy": ("kinetic energy of the fluid, rho/2 sum (u^2 + v^2) dx dy", "mass*length^2/time^2"),
+    "elastic_energy": ("elastic energy of the filament's force terms", "mass*length^2/time^2"),
+    "length_change": ("relative length change L(t)/L0 - 1", "1"),
+    "u": ("x velocity", "length/time"),
+    "v": ("y velocity", "length/time"),
+    "p": ("pressure (2-D: force per length)", "mass/time^2"),
+    "vorticity": ("vorticity dv/dx - du/dy", "1/time"),
+}
 
 DIAGNOSTICS_BY_TIME = ("max_divergence", "max_speed", "kinetic_energy")
 DIAGNOSTICS_BY_FILAMENT = ("elastic_energy", "length_change")
@@ -57,11 +89,10 @@ def run_dataset(run):
     data = {}
     if run.points is not None:
         coords["point"] = ("point", np.arange(run.points.shape[2]))
-        data["x"] = (("time", "filament", "point"), run.points[..., 0], {"long_name": "filament point x"})
-        data["y"] = (("time", "filament", "point"), run.points[..., 1], {"long_name": "filament point y"})
+        data["x"] = (("time", "filament", "point"), run.points[..., 0])
+        data["y"] = (("time", "filament", "point"), run.points[..., 1])
     if run.orientation is not None:
-        data["orientation"] = (("time", "filament", "point"), run.orientation,
-                               {"long_name": "cross-section angle psi from x, unwrapped", "units": "rad"})
+        data["orientation"] = (("time", "filament", "point"), run.orientation)
     for name, values in run.diagnostics.items():
         dims = ("time",) if name in DIAGNOSTICS_BY_TIME else ("time", "filament")
         data[name] = (dims, values)
@@ -76,4 +107,10 @@ def run_dataset(run):
     from . import __version__
 
     attrs["tibm_version"] = __version__
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    attrs["units_system"] = UNITS_SYSTEM
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    for name in (*ds.data_vars, *ds.coords):
+        if name in ATTRS:
+            ds[name].attrs.update(long_name=ATTRS[name][0], units=ATTRS[name][1])
+    ds["filament"].attrs.update(long_name="filament (F1 is the scene's filaments.0)")
+    return ds

@@ -26,7 +26,7 @@ import numpy as np
 from . import checkpoint
 from .config import Scene
 from .coupling import CouplingNotConverged
-from .io import OutputError, RunWriter
+from .io import OutputError, RunWriter, output_time
 from .stability import choose_dt
 from .timestep import TwoStageIB
 
@@ -100,7 +100,7 @@ class Simulation:
         div = s.max_divergence()
         self._max_div = max(self._max_div, div)
         row = {
-            "time": s.t,
+            "time": output_time(s.t),
             "step": s.step_count,
             "diagnostics/max_divergence": div,
             "diagnostics/max_speed": s.max_speed(),
@@ -124,7 +124,7 @@ class Simulation:
         if writer is None or not writer.writes_fields:
             return
         s = self.stepper
-        writer.write_fields(s.t, {"u": s.u, "v": s.v, "p": s.p, "vorticity": s.vorticity()})
+        writer.write_fields(output_time(s.t), {"u": s.u, "v": s.v, "p": s.p, "vorticity": s.vorticity()})
 
     def _check_walls(self, margin: float) -> None:
         """Stop when a point comes nearer a wall than the kernel's reach: nearer, its stencil
@@ -181,7 +181,7 @@ class Simulation:
             "status": status,
             "steps": s.step_count,
             "steps_planned": self.n_steps,
-            "final_time": s.t,
+            "final_time": output_time(s.t),
             "t_end": self.scene.time.t_end,
             "dt": self.dt,
             "dt_from": self.dt_reason,
