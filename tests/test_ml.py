@@ -112,6 +112,14 @@ def test_ml_and_predict_commands(tmp_path, capsys):
                  "--model", str(out / "model.joblib")]) == 2
     err = capsys.readouterr().err
     assert "D = 0.5 (set by --separation)" in err and "the paper's arrangement" in err and "Traceback" not in err
+    # outside the L, Kb, G and phi it was trained on, a model is not asked without --extrapolate
+    far = ["predict", "--length", "5", "--bending", "1e-15", "--shear-rate", "16", "--model", str(out / "model.joblib")]
+    assert main(far) == 2
+    err = capsys.readouterr().err
+    assert "outside what the model was trained on: L = 5 (trained on 0.1 to 0.3)" in err and "--extrapolate" in err
+    assert main([*far, "--extrapolate"]) == 0
+    captured = capsys.readouterr()
+    assert "warning: F1: extrapolating: L = 5" in captured.err and "F1: " in captured.out
 
 
 @pytest.mark.parametrize("edit, expected", [

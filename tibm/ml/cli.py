@@ -136,6 +136,12 @@ def _arrangement_problem(model: dict, filament: str, row: dict, paper_row: dict,
     return None
 
 
+def _outside(ranges: dict, values: dict) -> list[str]:
+    """'k = v (trained on lo to hi)' for each input whose value lies outside the model's range."""
+    return [f"{k} = {values[k]:g} (trained on {lo:g} to {hi:g})" for k, (lo, hi) in ranges.items()
+            if k in values and not lo * (1 - 1e-9) - 1e-12 <= values[k] <= hi * (1 + 1e-9) + 1e-12]
+
+
 def predict_main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(
         prog="python -m tibm predict", description="Predict the orbit class of F1 and F2.",
@@ -155,6 +161,8 @@ def predict_main(argv: list[str]) -> int:
     p.add_argument("--f2-length", type=_number("F2 length", True), help="F2's L (default: --length)")
     p.add_argument("--f2-bending", type=_number("F2 bending", True), help="F2's Kb (default: --bending)")
     p.add_argument("--f2-angle", type=_number("F2 angle", False), help="F2's initial angle (default: --angle)")
+    p.add_argument("--extrapolate", action="store_true",
+                   help="predict outside the L, Kb, G and phi the model was trained on (refused otherwise)")
     p.add_argument("--model", type=Path,
                    help=f"saved model (default {DEFAULT_OUT}/model.joblib, written by python -m tibm ml, "
                         f"else the committed study's {STUDY_MODEL})")
@@ -187,14 +195,25 @@ def predict_main(argv: list[str]) -> int:
             print(f"error: {f}: {problem}", file=sys.stderr)
             return EXIT_BAD_INPUT
     phi = args.mu * args.shear_rate * args.length**3 / args.bending
+    for f, m in models.items():
+        if "inputs" in m:  # an arrangement model: its own inputs' ranges, noted below
+            continue
+        row = rows.get(f, rows["F1"])
+        outside = _outside(m.get("ranges", {}), {"L": row["L"], "Kb": row["Kb"], "G": row["G"],
+                                                  "phi": args.mu * row["G"] * row["L"]**3 / row["Kb"]})
+        if outside and not args.extrapolate:
+            print(f"error: {f}: outside what the model was trained on: {'; '.join(outside)}; a classifier does "
+                  "not extrapolate: pass --extrapolate to predict anyway", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        if outside:
+            print(f"warning: {f}: extrapolating: {'; '.join(outside)}", file=sys.stderr)
     print(f"L = {args.length:g}, Kb = {args.bending:g}, G = {args.shear_rate:g}, mu = {args.mu:g}: phi = {phi:.4g}")
     stands_for = saved.get("stands_for", {})  # one model for filaments with identical results
     for f, m in models.items():
         row = rows.get(f, rows["F1"])
         if "inputs" in m:
             X = [[row[k] for k in m["inputs"]]]
-            outside = [f"{k} = {row[k]:g} (trained on {lo:g} to {hi:g})" for k, (lo, hi) in m["ranges"].items()
-                       if not lo - 1e-12 <= row[k] <= hi + 1e-12]
+            outside = _outside(m["ranges"], row)
             if outside:
                 print(f"note: {f}: outside the training range: {'; '.join(outside)}", file=sys.stderr)
             on = ", ".join(m["inputs"])

@@ -153,8 +153,11 @@ def fit_best(data: Dataset, honest: list[dict]) -> dict:
     """The best honest model (:func:`~tibm.ml.models.ranking`) refitted on all of one filament's rows."""
     best = max((r for r in honest if r["filament"] == data.filament), key=ranking)
     fitted, params = refit(best["model"], data.features(best["features"]), data.y)
+    # what it was trained on: predict refuses to extrapolate beyond these without --extrapolate
+    ranges = {k: [float(np.min(v)), float(np.max(v))]
+              for k, v in (("L", data.L), ("Kb", data.Kb), ("G", data.G), ("phi", data.phi))}
     return {"estimator": fitted, "features": best["features"], "model": best["model"], "params": params,
-            "cv_accuracy": best["accuracy"], "classes": [CLASSES[c] for c in fitted.classes_]}
+            "cv_accuracy": best["accuracy"], "classes": [CLASSES[c] for c in fitted.classes_], "ranges": ranges}
 
 
 @one_blas_thread
@@ -209,7 +212,8 @@ def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
                                 for f, d in datasets.items()},
                "paper_protocol": paper, "honest": honest, "selected": selected, "repeats": repeats,
                "stands_for": same,
-               "saved_models": {f: {k: v for k, v in m.items() if k != "estimator"} for f, m in models.items()}}
+               "saved_models": {f: {k: v for k, v in m.items() if k not in ("estimator", "ranges")}
+                                for f, m in models.items()}}
     # results.json holds what the data give, not the wall time, so that a report rebuilt from the
     # same sweep is the same file
     (out / "results.json").write_text(json.dumps(results, indent=2, default=str) + "\n")
