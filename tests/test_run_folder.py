@@ -165,3 +165,18 @@ def test_a_forced_rerun_leaves_nothing_of_the_old_run_and_says_what_it_removed(t
     assert f"--force: removed the old run's analysis.json, angle.png, checkpoint.npz, frames/, frames-speed/," in err
     assert {p.name for p in out.iterdir()} == {"scene.yaml", "run.h5", "summary.json", "checkpoint.npz", "run.xdmf",
                                              "notes.txt"}
+
+
+def test_a_run_that_an_error_stops_never_says_finished(tmp_path, scenes_dir, monkeypatch):
+    import json
+
+    def no_memory(self, dt):
+        raise MemoryError("Unable to allocate 32.0 GiB")
+
+    monkeypatch.setattr(simulation.TwoStageIB, "step", no_memory)
+    out = tmp_path / "run"
+    with pytest.raises(MemoryError):
+        main([str(scenes_dir / "demo.yaml"), "--out", str(out), "--quiet", *SHORT])
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed" and summary["steps"] == 0
+    assert summary["message"] == "failed at step 0, t = 0: MemoryError: Unable to allocate 32.0 GiB"

@@ -54,7 +54,8 @@ class RunRefused(RuntimeError):
 
 @dataclass
 class RunResult:
-    """How a run ended: ``status`` finished | interrupted | diverged | stopped | write-failed,
+    """How a run ended: ``status`` finished | interrupted | diverged | stopped | write-failed
+    (``failed``, an unexpected error, is raised instead; summary.json records it),
     ``message`` (where and why it stopped; empty when finished), ``summary`` (summary.json),
     ``path`` (the run folder; None for a run in memory) and, for a run in memory, ``run``."""
 

@@ -245,6 +245,10 @@ class Simulation:
                     raise KeyboardInterrupt
         except (KeyboardInterrupt, Diverged, CouplingNotConverged, WallContact, OutputError) as exc:
             status, message = self._stopped_by(exc)
+        except BaseException as exc:  # an error of the code or of the machine (MemoryError): raised on,
+            # and the folder says where it failed, never "finished"
+            status, message = "failed", f"failed at step {s.step_count}, t = {s.t:.6g}: {type(exc).__name__}: {exc}"
+            raise
         finally:
             _release_stop_signals()
             with _interrupts_deferred():  # a second Ctrl-C must not cut the clean-up short
