@@ -89,7 +89,7 @@ def test_a_run_the_machine_cannot_take_is_refused(scenes_dir, tmp_path, monkeypa
     monkeypatch.setattr(resources, "available_memory", lambda: 1.0e9)
     with pytest.raises(tibm.RunRefused) as exc:
         tibm.run(tibm.scene(scenes_dir / "demo.yaml", {"domain.nx": 2048, "domain.ny": 512}), tmp_path, progress=False)
-    assert exc.value.problems[0].startswith("domain.nx x domain.ny = 2048 x 512 needs about 1.2 GB of memory")
+    assert exc.value.problems[0].startswith("domain.nx x domain.ny = 2048 x 512 needs about 24.5 GB of memory")
 
 
 def test_sweeps_and_studies_from_python_raise_the_command_lines_errors(tmp_path, capsys):

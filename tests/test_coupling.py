@@ -215,6 +215,10 @@ def test_mobility_assembled_from_row_responses_equals_the_measured_one(scenes_di
     solves = responses.ensure(s, X)
     assert 0 < solves <= len(responses.kinds) * (s.grid.ny + 1)
     assert responses.ensure(s, X) == 0  # rows are solved once
+    # only the solved rows are held (the arrays grow by doubling; never a (rows, nx, rows) reserve)
+    for c in responses.kinds:
+        solved = int(np.count_nonzero(responses.solved[c]))
+        assert solved == responses.count[c] and responses.G[c + c].shape[0] == solved  # grown once, to fit
     T = responses.mobility(s, X, 0.5 * dt * (dt / s.rho) / (s.grid.dx * s.grid.dy))
     reference = measured_mobility(s, dt, X)
     assert np.max(np.abs(T - reference)) <= 1e-12 * np.max(np.abs(reference))

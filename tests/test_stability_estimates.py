@@ -52,12 +52,19 @@ def test_a_fixed_dt_above_the_estimate_warns_and_the_paper_scenes_do_not(scenes_
 
 
 def test_a_grid_beyond_the_memory_is_refused_and_a_long_run_announced(scenes_dir, tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(resources, "available_memory", lambda: 1.0e9)
+    monkeypatch.setattr(resources, "available_memory", lambda: 16.0e9)
     code = main([str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "big"), "--quiet",
-                 "--set", "domain.nx=2048", "--set", "domain.ny=512"])
+                 "--set", "domain.nx=4096", "--set", "domain.ny=1024"])
     assert code == 2
-    assert capsys.readouterr().err.startswith(
-        "error: domain.nx x domain.ny = 2048 x 512 needs about 1.2 GB of memory, the machine has 1.0 GB available")
+    assert capsys.readouterr().err == (
+        "error: domain.nx x domain.ny = 4096 x 1024 needs about 190.0 GB of memory (188.6 GB of them the implicit "
+        "coupling's grid responses, which grow as nx ny^2), the machine has 16.0 GB available; use a coarser grid\n")
+    assert not (tmp_path / "big" / "summary.json").exists()  # refused before anything is written
+    # the responses: 3 x 3 kinds of nx x (ny + 1) numbers for each row the filaments can reach
+    scene = load_scene(scenes_dir / "demo.yaml", ["domain.nx=4096", "domain.ny=1024"])
+    rows = resources.responses_bytes(scene) / (9 * 4096 * 1025 * 8)
+    assert rows == int(rows) and 0.5 * 1025 < rows < 0.7 * 1025
+    assert resources.responses_bytes(load_scene(scenes_dir / "demo.yaml", ["ib.coupling=explicit"])) == 0
     monkeypatch.setattr(resources, "LONG_RUN_S", 1e-3)
     assert main([str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "long"), "--quiet",
                  "--set", "time.t_end=0.001", "--set", "render=off"]) == 0

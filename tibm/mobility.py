@@ -19,8 +19,9 @@ theta = 1/2, every row of the channel allowed) and the quasi-steady rigid bodies
 stage, tau = theta = 1; a window of rows around the body, so that a fine, tall channel needs
 memory for the body's rows only).
 
-Memory: the solved rows only (the arrays are allocated untouched), (nx x rows) numbers a
-source row and target kind: 1 MB a row at 512x128 in f64.
+Memory: the solved source rows only, each in a slot of a compact array that grows as rows are
+solved (never a (rows, nx, rows) reserve): (nx x rows) numbers a source row and target kind,
+1 MB a row at 512x128 in f64; :func:`held_bytes` is what a run's filaments may need.
 """
 
 from __future__ import annotations
@@ -50,9 +51,30 @@ class GridResponses:
         wall_rows = np.arange(1, nyv - 1) if g.walls else np.arange(nyv)
         valid = {"u": np.arange(nyu), "v": wall_rows, "c": wall_rows}
         self.valid = {k: valid[k][(valid[k] >= self.lo) & (valid[k] < self.lo + self.size[k])] for k in self.kinds}
-        self.G = {c + d: np.zeros((self.size[c], g.nx, self.size[d]), s.dtype) for c in self.kinds for d in self.kinds}
-        self.solved = {k: np.zeros(rows[k], bool) for k in self.kinds}
+        # G[c + d][slot[c][j]] is target d's response to a source of kind c on row j; slot -1: not solved
+        self.G = {c + d: np.zeros((0, g.nx, self.size[d]), s.dtype) for c in self.kinds for d in self.kinds}
+        self.slot = {k: np.full(rows[k], -1, np.int32) for k in self.kinds}
+        self.count = {k: 0 for k in self.kinds}  # slots in use
         self._none = np.zeros(1, s.dtype)  # the G*c arrays of a kernel without torques
+        self._no_slots = np.full(1, -1, np.int32)
+
+    @property
+    def solved(self) -> dict[str, np.ndarray]:
+        """Per kind, which source rows are solved (bool, one per row)."""
+        return {k: slots >= 0 for k, slots in self.slot.items()}
+
+    def _make_room(self, kind: str, more: int) -> None:
+        """Room for ``more`` slots of source kind ``kind``: the arrays at least double when they grow."""
+        need = self.count[kind] + more
+        have = self.G[kind + kind].shape[0]
+        if need <= have:
+            return
+        capacity = min(max(need, 2 * have), len(self.valid[kind]))  # never more than the rows there are
+        for d in self.kinds:
+            old = self.G[kind + d]
+            grown = np.zeros((capacity, *old.shape[1:]), old.dtype)
+            grown[:self.count[kind]] = old[:self.count[kind]]
+            self.G[kind + d] = grown
 
     def _rows(self, s, X: np.ndarray, kind: str) -> np.ndarray:
         """The source rows the points' stencils reach for one kind, one row of margin."""
@@ -97,18 +119,19 @@ class GridResponses:
         g = s.grid
         made = 0
         for c in self.kinds:
-            for j in self._rows(s, X, c):
-                if self.solved[c][j]:
-                    continue
+            todo = [j for j in self._rows(s, X, c) if self.slot[c][j] < 0]
+            self._make_room(c, len(todo))
+            for j in todo:
                 ru, rv = self._source(s, c, j)
                 u, v = np.zeros(g.u_shape, s.dtype), np.zeros(g.v_shape, s.dtype)
                 s.fluid.response(ru, rv, self.tau, u, v, theta=self.theta)
                 targets = {"u": u, "v": v}
                 if self.dofs == 3:
                     targets["c"] = self.half_vorticity(s, u, v)
+                slot = self.count[c]
                 for d, field in targets.items():
-                    self.G[c + d][j - self.lo] = field[:, self.lo:self.lo + self.size[d]]
-                self.solved[c][j] = True
+                    self.G[c + d][slot] = field[:, self.lo:self.lo + self.size[d]]
+                self.slot[c][j], self.count[c] = slot, slot + 1
                 made += 1
         return made
 
@@ -129,6 +152,7 @@ class GridResponses:
         T = np.empty((Q.size, Q.size), s.dtype)
         G, none = self.G, self._none
         torque = [G[k] if k in G else none for k in ("uc", "vc", "cu", "cv", "cc")]
+        slots = [self.slot.get(k, self._no_slots) for k in ("u", "v", "c")]
         strides = [self.size[k] if k in self.size else 1 for k in ("u", "v", "c")]
-        s.ib.mobility(Q, G["uu"], G["uv"], G["vu"], G["vv"], *torque, scale, T, self.lo, *strides)
+        s.ib.mobility(Q, G["uu"], G["uv"], G["vu"], G["vv"], *torque, *slots, scale, T, self.lo, *strides)
         return T.astype(np.float64)

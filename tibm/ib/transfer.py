@@ -284,11 +284,12 @@ def build(grid: Grid, kernel: Kernel, dofs: int = 2) -> SimpleNamespace:
         return ti.select(di < 0, di + nx, ti.select(di >= nx, di - nx, di))
 
     @ti.func
-    def response_sum(G: ti.template(), src: ti.template(), tgt: ti.template(), src_rows: ti.template(),
-                     tgt_rows: ti.template(), lo, stride):
+    def response_sum(G: ti.template(), slot: ti.template(), src: ti.template(), tgt: ti.template(),
+                     src_rows: ti.template(), tgt_rows: ti.template(), lo, stride):
         """The sum over the source point's nodes q and the target point's nodes p of their weights
-        times G[q's row - lo, (p's column - q's column) mod nx, p's row - lo]: one entry of J A S
-        (G holds the rows lo .. of a window, stride rows of target a source row).
+        times G[slot[q's row], (p's column - q's column) mod nx, p's row - lo]: one entry of J A S
+        (G holds the solved source rows only, in the slots ``slot`` gives them (-1: not solved,
+        a wall row: no response), stride target rows of a window from lo each).
 
         The column offset is d0 + ta - sa (d0 between the first columns), so the x-weights
         enter through their correlation c[m] = sum over ta - sa = m of wx_src[sa] wx_tgt[ta],
@@ -310,7 +311,10 @@ def build(grid: Grid, kernel: Kernel, dofs: int = 2) -> SimpleNamespace:
         acc = 0.0
         for sb in range(S):  # loops, not unrolled: unrolled, the kernel took minutes to compile
             js = row(sj0 + sb, src_rows[0], src_rows[1])
+            q = -1
             if js >= 0:
+                q = slot[js]
+            if q >= 0:
                 part = 0.0
                 for tb in range(S):
                     jt = row(tj0 + tb, tgt_rows[0], tgt_rows[1])
@@ -318,10 +322,10 @@ def build(grid: Grid, kernel: Kernel, dofs: int = 2) -> SimpleNamespace:
                         line = 0.0
                         if ti.static(UNROLL):
                             for m in ti.static(range(2 * S - 1)):
-                                line += corr[m] * G[((js - lo) * nx + shifted(d0, m)) * stride + jt - lo]
+                                line += corr[m] * G[(q * nx + shifted(d0, m)) * stride + jt - lo]
                         else:
                             for m in range(2 * S - 1):
-                                line += corr[m] * G[((js - lo) * nx + shifted(d0, m)) * stride + jt - lo]
+                                line += corr[m] * G[(q * nx + shifted(d0, m)) * stride + jt - lo]
                         part += twy[tb] * line
                 acc += swy[sb] * part
         return acc
@@ -329,14 +333,15 @@ def build(grid: Grid, kernel: Kernel, dofs: int = 2) -> SimpleNamespace:
     @ti.kernel
     def mobility(X: ti.types.ndarray(), Guu: ti.types.ndarray(), Guv: ti.types.ndarray(), Gvu: ti.types.ndarray(),
                  Gvv: ti.types.ndarray(), Guc: ti.types.ndarray(), Gvc: ti.types.ndarray(), Gcu: ti.types.ndarray(),
-                 Gcv: ti.types.ndarray(), Gcc: ti.types.ndarray(), scale: float, T: ti.types.ndarray(),
+                 Gcv: ti.types.ndarray(), Gcc: ti.types.ndarray(), slot_u: ti.types.ndarray(),
+                 slot_v: ti.types.ndarray(), slot_c: ti.types.ndarray(), scale: float, T: ti.types.ndarray(),
                  lo: ti.i32, su: ti.i32, sv: ti.i32, sc: ti.i32):
         """T <- scale J(X) A S(X), (D N x D N) in interleaved order, from the fluid's responses to
-        a unit right-hand side at column 0 of each row: G_cd[row - lo, i, j - lo] is target d at
-        node (i, j) for a source of kind c on that row (u node, v node, or with torques c: a unit
-        torque density at a corner, whose target c is half the vorticity at the corners); the
-        rows of a window from lo, su / sv / sc rows of u / v / c targets a source row (without
-        torques the G*c arrays are not read). The fluid stage is invariant under shifts in x
+        a unit right-hand side at column 0 of each row: G_cd[slot_c[row], i, j - lo] is target d
+        at node (i, j) for a source of kind c on that row (u node, v node, or with torques c: a
+        unit torque density at a corner, whose target c is half the vorticity at the corners);
+        only the solved source rows are held, each in its slot; su / sv / sc rows of u / v / c
+        targets from lo a source row (without torques the G*c arrays and slot_c are not read). The fluid stage is invariant under shifts in x
         (periodic, spectral), so a source at column i' responds with the same field shifted by i'."""
         n = X.shape[0] // D
         m = D * n
@@ -346,18 +351,18 @@ def build(grid: Grid, kernel: Kernel, dofs: int = 2) -> SimpleNamespace:
             ua, va = stencils(X[D * a], X[D * a + 1])
             ub, vb = stencils(X[D * b], X[D * b + 1])
             UR, VR = ti.static(U_ROWS), ti.static(V_ROWS)
-            T[(D * a) * m + D * b] = scale * response_sum(Guu, ub, ua, UR, UR, lo, su)
-            T[(D * a) * m + D * b + 1] = scale * response_sum(Gvu, vb, ua, VR, UR, lo, su)
-            T[(D * a + 1) * m + D * b] = scale * response_sum(Guv, ub, va, UR, VR, lo, sv)
-            T[(D * a + 1) * m + D * b + 1] = scale * response_sum(Gvv, vb, va, VR, VR, lo, sv)
+            T[(D * a) * m + D * b] = scale * response_sum(Guu, slot_u, ub, ua, UR, UR, lo, su)
+            T[(D * a) * m + D * b + 1] = scale * response_sum(Gvu, slot_v, vb, ua, VR, UR, lo, su)
+            T[(D * a + 1) * m + D * b] = scale * response_sum(Guv, slot_u, ub, va, UR, VR, lo, sv)
+            T[(D * a + 1) * m + D * b + 1] = scale * response_sum(Gvv, slot_v, vb, va, VR, VR, lo, sv)
             if ti.static(TORQUE):
                 ca, cb = corner_stencil(ua, va), corner_stencil(ub, vb)
                 CR = ti.static(C_ROWS)
-                T[(D * a) * m + D * b + 2] = scale * response_sum(Gcu, cb, ua, CR, UR, lo, su)
-                T[(D * a + 1) * m + D * b + 2] = scale * response_sum(Gcv, cb, va, CR, VR, lo, sv)
-                T[(D * a + 2) * m + D * b] = scale * response_sum(Guc, ub, ca, UR, CR, lo, sc)
-                T[(D * a + 2) * m + D * b + 1] = scale * response_sum(Gvc, vb, ca, VR, CR, lo, sc)
-                T[(D * a + 2) * m + D * b + 2] = scale * response_sum(Gcc, cb, ca, CR, CR, lo, sc)
+                T[(D * a) * m + D * b + 2] = scale * response_sum(Gcu, slot_c, cb, ua, CR, UR, lo, su)
+                T[(D * a + 1) * m + D * b + 2] = scale * response_sum(Gcv, slot_c, cb, va, CR, VR, lo, sv)
+                T[(D * a + 2) * m + D * b] = scale * response_sum(Guc, slot_u, ub, ca, UR, CR, lo, sc)
+                T[(D * a + 2) * m + D * b + 1] = scale * response_sum(Gvc, slot_v, vb, ca, VR, CR, lo, sc)
+                T[(D * a + 2) * m + D * b + 2] = scale * response_sum(Gcc, slot_c, cb, ca, CR, CR, lo, sc)
 
     kernels = (spread, spread_add, interpolate, interpolate_mean, mobility)
     return SimpleNamespace(support=S, dofs=D, **{k.__name__: backend.flat_arrays(k) for k in kernels})
