@@ -8,11 +8,10 @@ import numpy as np
 import pytest
 
 from tibm.analysis import classify, count_tumbles, jeffery_fit, offset_ratio, tumbles
-from tibm.analysis.shape import (exterior_angle, link_spread, lobes, orientation, point_curvature,
-                                 self_approach, shape_series,
-                                 turning_angles)
+from tibm.analysis.shape import exterior_angle, lobes, self_approach, shape_series, turning_angles
 from tibm.analysis.spectra import amplitude_spectrum, deformation_spectrogram, energy_bands
-from tibm.analysis.tumbling import inclination_deg, time_at_angle, unwrapped_orientation
+from tibm.analysis.tumbling import time_at_angle
+from tibm.geometry import inclination_deg, link_spread, orientation, point_curvature, unwrapped_orientation
 from tibm.validation import jeffery_angle
 
 N, L = 100, 0.3

@@ -4,7 +4,7 @@ near-rigid filament that turns as the physics says (and why the cosine kernel do
 import numpy as np
 import pytest
 
-from tibm.analysis.shape import orientation
+from tibm.geometry import orientation
 from tibm.cli import main
 from tibm.config import load_scene, validate_scene
 from tibm.timestep import TwoStageIB

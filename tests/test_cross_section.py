@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from tibm import rigid
-from tibm.analysis.shape import orientation
+from tibm.geometry import orientation
 from tibm.config import validate_scene
 from tibm.timestep import TwoStageIB
 from tibm.validation import (blob_line_bretherton, blob_mobility, bretherton_aspect, jeffery_half_period,

@@ -13,7 +13,7 @@ from scipy.optimize import minimize_scalar
 from tibm.config import load_scene
 from tibm.timestep import TwoStageIB
 from tibm.validation import jeffery_angle as jeffery
-from tibm.analysis.shape import orientation
+from tibm.geometry import orientation
 
 
 def orbit(scenes_dir, factor):

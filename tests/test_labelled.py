@@ -28,6 +28,18 @@ def test_a_run_as_a_dataset(scenes_dir, tmp_path):
     np.testing.assert_array_equal(ds.y.sel(filament="F2").values, run.points[:, 1, :, 1])
     assert np.isnan(ds.x.sel(filament="F2", point=slice(25, None))).all()  # beyond F2's own 25 points
     np.testing.assert_array_equal(ds.length_change.values, run.diagnostics["length_change"])
+    # each filament's angle and point noise, as the analysis measures them (analysis.json's series)
+    from tibm.analysis.run import run_series
+
+    series = run_series(run)
+    for f, s in zip(("F1", "F2"), series):
+        np.testing.assert_allclose(np.degrees(ds.theta.sel(filament=f).values), s["theta_deg"], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ds.alpha.sel(filament=f).values, s["alpha_deg"], rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(ds.link_spread.sel(filament=f).values, s["link_spread"])
+        np.testing.assert_array_equal(ds.point_curvature.sel(filament=f).values, s["point_curvature"])
+    np.testing.assert_array_equal(run.alpha, ds.alpha.values)
+    assert ds.alpha.dims == ("time", "filament") and ds.alpha.attrs["units"] == "degree"
+    assert 80 < float(ds.alpha.isel(time=0, filament=0)) < 90  # started 5 deg off the flow: 85 deg from the vertical
     assert ds.kinetic_energy.dims == ("time",) and ds.elastic_energy.dims == ("time", "filament")
     grid = Grid.from_scene(run.scene)
     assert ds.u.dims == ("field_time", "x_face", "y_centre") and ds.vorticity.dims == ("field_time", "x_face", "y_face")

@@ -17,7 +17,8 @@ Two facts the docs' width section rests on (docs/method.md, "Filament width"):
 import numpy as np
 import pytest
 
-from tibm.analysis.shape import orientation, turning_angles
+from tibm.analysis.shape import turning_angles
+from tibm.geometry import orientation
 from tibm.analysis.tumbling import count_tumbles
 from tibm.config import validate_scene
 from tibm.timestep import TwoStageIB

@@ -283,6 +283,47 @@ class Run:
     fields: dict[str, np.ndarray] = field(default_factory=dict)
     orientation: np.ndarray | None = None  # (T, F, N), with a cross-section
 
+    # -- each filament's geometry over time, (T, F) (tibm.geometry's definitions) ----------------
+    def _per_filament(self, measure) -> np.ndarray | None:
+        if self.points is None:
+            return None
+        out = np.full(self.points.shape[:2], np.nan)
+        for f in range(self.points.shape[1]):
+            X = self.points[:, f]
+            out[:, f] = measure(X[:, ~np.isnan(X[0, :, 0])])  # without the padding of shorter filaments
+        return out
+
+    @property
+    def theta(self) -> np.ndarray | None:
+        """Each filament's orientation theta (T, F), radians from +x, unwrapped in time: one
+        tumble changes it by pi (:func:`tibm.geometry.unwrapped_orientation`)."""
+        from .geometry import unwrapped_orientation
+
+        return self._per_filament(unwrapped_orientation)
+
+    @property
+    def alpha(self) -> np.ndarray | None:
+        """Each filament's inclination alpha (T, F), degrees from the vertical in [0, 90] (the
+        paper's tumbling angle; :func:`tibm.geometry.inclination_deg`)."""
+        from .geometry import inclination_deg
+
+        theta = self.theta
+        return None if theta is None else inclination_deg(theta)
+
+    @property
+    def link_spread(self) -> np.ndarray | None:
+        """Each filament's link spread (T, F): max |l_k / <l> - 1| (:func:`tibm.geometry.link_spread`)."""
+        from .geometry import link_spread
+
+        return self._per_filament(link_spread)
+
+    @property
+    def point_curvature(self) -> np.ndarray | None:
+        """Each filament's largest point curvature times its length (T, F) (:func:`tibm.geometry.point_curvature`)."""
+        from .geometry import point_curvature
+
+        return self._per_filament(point_curvature)
+
     def to_xarray(self):
         """The run as an ``xarray.Dataset`` with named dimensions and coordinates and the scene as
         attributes (:func:`tibm.labelled.run_dataset`; needs xarray)."""

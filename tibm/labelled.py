@@ -7,6 +7,9 @@
   ``x_face``, ``x_centre``, ``y_face``, ``y_centre`` (:mod:`tibm.grid`);
 * ``x``, ``y`` (time, filament, point): the filament points (NaN beyond a filament's own count),
   and with a cross-section ``orientation`` (radians);
+* each filament's geometry (time, filament), as :class:`tibm.io.Run` gives it: ``theta`` (its
+  orientation, unwrapped), ``alpha`` (the paper's inclination from the vertical), ``link_spread``
+  and ``point_curvature`` (:mod:`tibm.geometry`);
 * the diagnostics: ``max_divergence``, ``max_speed``, ``kinetic_energy`` (time) and
   ``elastic_energy``, ``length_change`` (time, filament);
 * the fields ``u`` (field_time, x_face, y_centre), ``v`` (field_time, x_centre, y_face), ``p``
@@ -51,6 +54,10 @@ ATTRS = {  # name: (long_name, units)
     "x": ("filament point x (not wrapped in x)", "length"),
     "y": ("filament point y", "length"),
     "orientation": ("cross-section angle psi from x, unwrapped", "rad"),
+    "theta": ("filament orientation (principal axis) from x, unwrapped in time", "rad"),
+    "alpha": ("filament inclination from the vertical (the paper's tumbling angle)", "degree"),
+    "link_spread": ("largest |link length / mean link length - 1|", "1"),
+    "point_curvature": ("largest point curvature times the filament length", "1"),
     "max_divergence": ("largest |divergence of u| over the cells", "1/time"),
     "max_speed": ("largest |u|, |v| over the grid", "length/time"),
     "kinetic_energy": ("kinetic energy of the fluid, rho/2 sum (u^2 + v^2) dx dy", "mass*length^2/time^2"),
@@ -91,6 +98,8 @@ def run_dataset(run):
         coords["point"] = ("point", np.arange(run.points.shape[2]))
         data["x"] = (("time", "filament", "point"), run.points[..., 0])
         data["y"] = (("time", "filament", "point"), run.points[..., 1])
+        for name in ("theta", "alpha", "link_spread", "point_curvature"):
+            data[name] = (("time", "filament"), getattr(run, name))
     if run.orientation is not None:
         data["orientation"] = (("time", "filament", "point"), run.orientation)
     for name, values in run.diagnostics.items():

@@ -14,8 +14,9 @@ Shape measures per frame are in :mod:`tibm.analysis.shape`, spectra in
 
 from .orbits import CLASSES, OrbitClass, classify
 from .run import analyze_filament, analyze_run, filament_series, offset_ratio
-from .shape import orientation, shape_series
-from .tumbling import Tumbles, count_tumbles, inclination_deg, jeffery_fit, tumbles, unwrapped_orientation
+from ..geometry import inclination_deg, orientation, unwrapped_orientation
+from .shape import shape_series
+from .tumbling import Tumbles, count_tumbles, jeffery_fit, tumbles
 
 __all__ = [
     "CLASSES", "OrbitClass", "Tumbles", "analyze_filament", "analyze_run", "classify", "count_tumbles",

@@ -35,7 +35,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .shape import lobes, self_approach, turning_angles
-from .tumbling import count_tumbles, unwrapped_orientation, wrap_half_turn
+from ..geometry import unwrapped_orientation, wrap_half_turn
+from .tumbling import count_tumbles
 
 CLASSES = ("rigid", "springy", "c-shape", "s-shape", "complex")  # in order of deformation
 

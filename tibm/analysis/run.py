@@ -17,7 +17,8 @@ from .orbits import classify
 from .pair import pair_summary
 from .shape import shape_series
 from .spectra import spectral_summary
-from .tumbling import count_tumbles, inclination_deg, jeffery_fit, time_at_angle
+from ..geometry import inclination_deg
+from .tumbling import count_tumbles, jeffery_fit, time_at_angle
 
 ANALYSIS_FILE = "analysis.json"
 JEFFERY_CLASSES = ("rigid", "springy")  # the Jeffery fit is made for near-rigid filaments only

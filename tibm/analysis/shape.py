@@ -5,10 +5,8 @@ ordered along the filament, and returns one value (or row) per frame. NumPy and 
 
 Definitions (the choices are ours where the paper is silent):
 
-* orientation theta: the principal axis of the gyration tensor
-      S = <(X - Xc)(X - Xc)^T>,   theta = 1/2 atan2(2 S_xy, S_xx - S_yy)   in (-pi/2, pi/2],
-  measured counter-clockwise from the flow direction (+x). A line is the same line after a pi
-  rotation, so theta is defined mod pi (``tibm.analysis.tumbling`` unwraps it in time).
+* orientation theta, link spread and point curvature: :mod:`tibm.geometry` (shared with the
+  run's readers), imported here.
 * turning angles b_j: the frame is smoothed (Savitzky-Golay along the filament, window
   SMOOTH_WINDOW of the points, cubic) and resampled at TURNING_SEGMENTS + 1 points equally spaced
   in arc length; b_j = atan2(t_{j-1} x t_j, t_{j-1} . t_j) between consecutive chords t_j.
@@ -23,10 +21,6 @@ Definitions (the choices are ours where the paper is silent):
 * end-to-end ratio R/L = |X_N - X_0| / L (L the filament's arc length in that frame).
 * self-approach: the smallest distance between two points at least SELF_GAP_FRACTION of the
   length apart along the filament, over L (a straight filament gives SELF_GAP_FRACTION).
-* point noise, at the scale of the Lagrangian points rather than of the shape: the link spread
-  max_k |l_k / <l> - 1| (0 for evenly spaced points, whatever the total stretch) and the point
-  curvature max_k |X_{k+1} - 2 X_k + X_{k-1}| / <l>^2 times L (kappa L for a circular arc of
-  curvature kappa; a kink between two links shows up here and not in the smoothed turning).
 """
 
 from __future__ import annotations
@@ -34,44 +28,23 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import savgol_filter
 
+from ..geometry import arc_length, link_spread, orientation, point_curvature, points_array
+
 TURNING_SEGMENTS = 16  # chords the turning angles are measured between
 SMOOTH_WINDOW = 0.2  # Savitzky-Golay window, as a fraction of the points (cubic fit)
 LOBE_MIN_DEG = 10.0  # a curvature lobe turns at least this much
 SELF_GAP_FRACTION = 0.25  # self-approach counts points at least this far apart along the filament
 
 
-def _points(X) -> np.ndarray:
-    X = np.asarray(X, dtype=np.float64)
-    if X.ndim < 2 or X.shape[-1] != 2 or X.shape[-2] < 3:
-        raise ValueError(f"filament points must have shape (..., N, 2) with N >= 3; got {X.shape}")
-    return X
-
-
-def orientation(X) -> np.ndarray:
-    """Principal-axis angle (radians, in (-pi/2, pi/2], from +x) of each frame of X (..., N, 2)."""
-    X = _points(X)
-    d = X - X.mean(axis=-2, keepdims=True)
-    sxx = np.mean(d[..., 0] ** 2, axis=-1)
-    syy = np.mean(d[..., 1] ** 2, axis=-1)
-    sxy = np.mean(d[..., 0] * d[..., 1], axis=-1)
-    return 0.5 * np.arctan2(2 * sxy, sxx - syy)
-
-
-def arc_length(X) -> np.ndarray:
-    """Length of the polyline in each frame."""
-    X = _points(X)
-    return np.sum(np.linalg.norm(np.diff(X, axis=-2), axis=-1), axis=-1)
-
-
 def end_to_end_ratio(X) -> np.ndarray:
     """|X_N - X_0| / L per frame: 1 for a straight filament, smaller the more it is bent."""
-    X = _points(X)
+    X = points_array(X)
     return np.linalg.norm(X[..., -1, :] - X[..., 0, :], axis=-1) / arc_length(X)
 
 
 def exterior_angle(X) -> np.ndarray:
     """Signed angle (radians) between the chords X_mid - X_0 and X_N - X_mid, per frame."""
-    X = _points(X)
+    X = points_array(X)
     mid = X[..., X.shape[-2] // 2, :] if X.shape[-2] % 2 else 0.5 * (
         X[..., X.shape[-2] // 2 - 1, :] + X[..., X.shape[-2] // 2, :])
     a, b = mid - X[..., 0, :], X[..., -1, :] - mid
@@ -81,7 +54,7 @@ def exterior_angle(X) -> np.ndarray:
 def smoothed_resample(X, segments: int = TURNING_SEGMENTS) -> np.ndarray:
     """The frames smoothed along the filament and resampled at ``segments + 1`` points equally
     spaced in arc length: shape (..., segments + 1, 2)."""
-    X = _points(X)
+    X = points_array(X)
     n = X.shape[-2]
     window = int(SMOOTH_WINDOW * n) // 2 * 2 + 1
     if window >= 5 and n > window:
@@ -134,28 +107,12 @@ def lobes(b, min_deg: float = LOBE_MIN_DEG) -> list[float]:
 
 def self_approach(X, gap_fraction: float = SELF_GAP_FRACTION) -> np.ndarray:
     """Smallest distance between points >= gap_fraction L apart along the filament, over L."""
-    X = _points(X)
+    X = points_array(X)
     n = X.shape[-2]
     gap = max(1, int(np.ceil(gap_fraction * (n - 1))))
     i, j = np.triu_indices(n, k=gap)
     d = np.linalg.norm(X[..., i, :] - X[..., j, :], axis=-1)
     return d.min(axis=-1) / arc_length(X)
-
-
-def link_spread(X) -> np.ndarray:
-    """max_k |l_k / <l> - 1| over the links (module docstring: point noise)."""
-    X = _points(X)
-    links = np.linalg.norm(np.diff(X, axis=-2), axis=-1)
-    return np.max(np.abs(links / links.mean(axis=-1, keepdims=True) - 1.0), axis=-1)
-
-
-def point_curvature(X) -> np.ndarray:
-    """max_k |X_{k+1} - 2 X_k + X_{k-1}| / <l>^2 times L (module docstring: point noise)."""
-    X = _points(X)
-    length = arc_length(X)
-    ds = length / (X.shape[-2] - 1)
-    second = np.linalg.norm(X[..., 2:, :] - 2.0 * X[..., 1:-1, :] + X[..., :-2, :], axis=-1)
-    return np.max(second, axis=-1) / ds**2 * length
 
 
 def total_turning_deg(X) -> np.ndarray:
@@ -167,7 +124,7 @@ def total_turning_deg(X) -> np.ndarray:
 def shape_series(X) -> dict[str, np.ndarray]:
     """Every per-frame measure of X (T, N, 2), as arrays of length T (angles in degrees), and the
     turning angles themselves (``turning_rad``, (T, TURNING_SEGMENTS - 1))."""
-    X = _points(X)
+    X = points_array(X)
     b = turning_angles(X)
     return {
         "turning_rad": b,

@@ -23,26 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..geometry import unwrapped_orientation
 from ..validation import jeffery_angle
-from .shape import orientation
 
 TUMBLE_MARGIN_DEG = 10.0  # a crossing of the vertical counts once theta is this far past it
-
-
-def unwrapped_orientation(X) -> np.ndarray:
-    """theta(t) in radians for X (T, N, 2), continuous in time (a line is defined mod pi)."""
-    return np.unwrap(2 * orientation(X)) / 2
-
-
-def wrap_half_turn(angle):
-    """Angle(s) in radians wrapped to (-pi/2, pi/2]."""
-    a = np.mod(np.asarray(angle, dtype=np.float64) + np.pi / 2, np.pi) - np.pi / 2
-    return np.where(a == -np.pi / 2, np.pi / 2, a)
-
-
-def inclination_deg(theta) -> np.ndarray:
-    """The paper's tumbling angle alpha (degrees from the vertical, in [0, 90]) of theta (rad)."""
-    return 90.0 - np.degrees(np.abs(wrap_half_turn(theta)))
 
 
 @dataclass

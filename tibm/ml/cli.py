@@ -142,6 +142,25 @@ def _outside(ranges: dict, values: dict) -> list[str]:
             if k in values and not lo * (1 - 1e-9) - 1e-12 <= values[k] <= hi * (1 + 1e-9) + 1e-12]
 
 
+def _within_training(models: dict, rows: dict, args) -> bool:
+    """False (with the error printed) if an (L, Kb, G) model is asked outside the L, Kb, G and phi
+    it was trained on and --extrapolate is not given; with it, a warning. (An arrangement model's
+    own inputs are noted where it predicts.)"""
+    for f, m in models.items():
+        if "inputs" in m:
+            continue
+        row = rows.get(f, rows["F1"])
+        outside = _outside(m.get("ranges", {}), {"L": row["L"], "Kb": row["Kb"], "G": row["G"],
+                                                  "phi": args.mu * row["G"] * row["L"]**3 / row["Kb"]})
+        if outside and not args.extrapolate:
+            print(f"error: {f}: outside what the model was trained on: {'; '.join(outside)}; a classifier does "
+                  "not extrapolate: pass --extrapolate to predict anyway", file=sys.stderr)
+            return False
+        if outside:
+            print(f"warning: {f}: extrapolating: {'; '.join(outside)}", file=sys.stderr)
+    return True
+
+
 def predict_main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(
         prog="python -m tibm predict", description="Predict the orbit class of F1 and F2.",
@@ -194,19 +213,9 @@ def predict_main(argv: list[str]) -> int:
         if problem:
             print(f"error: {f}: {problem}", file=sys.stderr)
             return EXIT_BAD_INPUT
+    if not _within_training(models, rows, args):
+        return EXIT_BAD_INPUT
     phi = args.mu * args.shear_rate * args.length**3 / args.bending
-    for f, m in models.items():
-        if "inputs" in m:  # an arrangement model: its own inputs' ranges, noted below
-            continue
-        row = rows.get(f, rows["F1"])
-        outside = _outside(m.get("ranges", {}), {"L": row["L"], "Kb": row["Kb"], "G": row["G"],
-                                                  "phi": args.mu * row["G"] * row["L"]**3 / row["Kb"]})
-        if outside and not args.extrapolate:
-            print(f"error: {f}: outside what the model was trained on: {'; '.join(outside)}; a classifier does "
-                  "not extrapolate: pass --extrapolate to predict anyway", file=sys.stderr)
-            return EXIT_BAD_INPUT
-        if outside:
-            print(f"warning: {f}: extrapolating: {'; '.join(outside)}", file=sys.stderr)
     print(f"L = {args.length:g}, Kb = {args.bending:g}, G = {args.shear_rate:g}, mu = {args.mu:g}: phi = {phi:.4g}")
     stands_for = saved.get("stands_for", {})  # one model for filaments with identical results
     for f, m in models.items():
