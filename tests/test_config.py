@@ -67,7 +67,6 @@ BAD = {
     "odd nx": (GOOD.replace("nx: 32", "nx: 33"), "domain.nx", "even"),
     "unknown solver": (GOOD + "solver: {pressure: multigrid}\n", "solver.pressure", "'fft', 'cg' or 'jacobi'"),
     "unknown delta": (BARE + "ib: {delta: gauss}\n", "ib.delta", "'gaussian', 'peskin4' or 'cosine4'"),
-    "gaussian without width": (BARE + "ib: {delta: gaussian}\n", "ib.width", "missing"),
     "width of a grid-tied kernel": (BARE + "ib: {delta: peskin4, width: 0.05}\n", "ib.width", "only ib.delta: gaussian"),
     "width the grid cannot resolve": (BARE + "ib: {delta: gaussian, width: 0.05}\n", "ib.width",
                                       "use domain.nx >= 160 and domain.ny >= 40, or a width >= 0.25"),
@@ -226,3 +225,22 @@ def test_a_bending_length_below_the_width_is_warned_about_and_the_run_goes_on(tm
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0 and (tmp_path / "run" / "run.h5").exists()
     assert done.stderr.count("[tibm] warning: filaments.0: bending length") == 1, done.stderr
+
+
+def test_a_scene_without_ib_width_takes_the_narrowest_width_its_grid_resolves(tmp_path, capsys, scenes_dir):
+    from tibm.config import scene_to_yaml
+
+    scene = load_scene(scenes_dir / "demo.yaml", ["ib.delta=gaussian"])  # 256x64: h = 1/128
+    assert scene.ib.width == 4 * 0.5 / 64 and "width: 0.03125" in scene_to_yaml(scene)
+    assert scene.choices == ["ib.width: auto -> 0.03125 (4 h, the narrowest width this grid resolves; the filament "
+                             "narrows as the grid is refined: set ib.width for a body of its own, e.g. 0.016 as the "
+                             "paper scenes)"]
+    assert load_scene(scenes_dir / "demo.yaml").ib.width is None and load_scene(scenes_dir / "demo.yaml").choices == []
+    paper = load_scene(scenes_dir / "paper_cshape.yaml")
+    assert paper.ib.width == 0.016 and paper.choices == []
+    # a scene written from scratch, with no ib section, runs on the default kernel and says what it chose
+    path = write(tmp_path, "domain: {lx: 2.0, ly: 0.5, nx: 128, ny: 32}\n"
+                           "filaments:\n  - {center: [1.0, 0.25], length: 0.2, angle: 5}\n"
+                           "time: {t_end: 2.0e-3, dt: 1.0e-3}\nrender: off\n")
+    assert main([str(path), "--out", str(tmp_path / "run")]) == 0
+    assert "[tibm] ib.width: auto -> 0.0625 (4 h" in capsys.readouterr().err

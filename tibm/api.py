@@ -1,7 +1,7 @@
 """The Python interface: what the command line does, callable from a script or a notebook.
 
     import tibm
-    scene = tibm.scene("scenes/demo.yaml", {"domain.nx": 128, "domain.ny": 32, "time.t_end": 0.1})
+    scene = tibm.scene("scenes/demo.yaml", {"time.t_end": 0.1})
     result = tibm.run(scene, "renders/demo-small")        # the run folder, as python -m tibm writes
     result.status, result.summary["steps"]
     run = result.load()                                   # the arrays (tibm.load_run)
@@ -160,6 +160,9 @@ def start(scene: Scene, out: Path, progress: bool, continue_from: Path | None = 
         raise RunRefused(refusals)
     for line in warnings + stability.dt_warnings(scene, dt):
         warn(line)
+    if progress:
+        for line in scene.choices:  # what an auto value became, where it changes the model
+            print(f"[tibm] {line}", file=sys.stderr)
     sim = Simulation(scene, arch=arch)
     frames = 0
     if continue_from is not None:

@@ -163,10 +163,12 @@ class IB(_Section):
                                "peskin4 (Peskin's 4-point) or cosine4 (the paper's; a near-rigid filament turns the "
                                "wrong way with it, see docs/method.md); the 4-point kernels are about a grid cell wide"
     )
-    width: Optional[Annotated[float, Field(gt=0)]] = Field(
-        None, description=f"the filaments' hydrodynamic width (length units), for delta: gaussian; the envelope's "
-                          f"sigma is width / {WIDTH_PER_SIGMA:g} and the grid must resolve it "
-                          f"(h <= {MIN_SIGMA_CELLS:g} sigma)"
+    width: Union[Annotated[float, Field(gt=0)], Literal["auto"], None] = Field(
+        "auto", description=f"the filaments' hydrodynamic width (length units), for delta: gaussian; the envelope's "
+                            f"sigma is width / {WIDTH_PER_SIGMA:g} and the grid must resolve it "
+                            f"(h <= {MIN_SIGMA_CELLS:g} sigma); auto: the narrowest width the grid resolves "
+                            f"({WIDTH_PER_SIGMA * MIN_SIGMA_CELLS:g} h, so that it narrows as the grid is refined), "
+                            "none for the 4-point kernels"
     )
     cross_section: Literal["rotlet", "none"] = Field(
         "rotlet", description="rotlet: each point carries its orientation and exchanges torque with the fluid "
@@ -261,11 +263,16 @@ class Scene(_Section):
         # sees them; the shear comes from the walls only (a periodic y boundary has none)
         shear = self.flow.shear_rate if self.boundary.y == "walls" else 0.0
         ib = self.ib
-        if ib.delta == "gaussian" and ib.width is None and self.filaments:
-            raise ValueError(
-                "ib.width: missing; the filaments' width (length units) is required with ib.delta: gaussian (the "
-                f"default): this grid resolves widths >= {WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * g.h_max:.4g} "
-                "(the paper scenes use 0.016 on 512x128); or set ib.delta: peskin4 for a kernel a grid cell wide")
+        choices = []  # what an auto value was resolved to, one line each (Scene.choices)
+        if ib.width in ("auto", None):  # the 4-point kernels have none; the Gaussian the narrowest the grid resolves
+            width = WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * g.h_max if ib.delta == "gaussian" else None
+            if width is not None and self.filaments:
+                choices.append(f"ib.width: auto -> {width:.4g} ({WIDTH_PER_SIGMA * MIN_SIGMA_CELLS:g} h, the narrowest "
+                               "width this grid resolves; the filament narrows as the grid is refined: set "
+                               "ib.width for a body of its own, e.g. 0.016 as the paper scenes)")
+            ib = ib.model_copy(update={"width": width})
+            object.__setattr__(self, "ib", ib)
+        object.__setattr__(self, "_choices", choices)
         if ib.delta != "gaussian" and ib.width is not None:
             raise ValueError(f"ib.width: got {ib.width}; only ib.delta: gaussian has a width (the {ib.delta} "
                              "kernel's is about one grid cell); remove it (--set ib.width=null) or set ib.delta: gaussian")
@@ -322,6 +329,12 @@ class Scene(_Section):
         if problems:
             raise ValueError("\n".join(problems))
         return self
+
+    @property
+    def choices(self) -> list[str]:
+        """What this scene's ``auto`` values were resolved to, where the choice changes the model
+        (ib.width), one line each: the command line prints them before the run."""
+        return list(getattr(self, "_choices", []))
 
     def model_warnings(self) -> list[str]:
         """Where the scene asks the filament model for more than it holds, one line each: a
