@@ -48,3 +48,27 @@ def test_version_and_the_public_interface(capsys):
     for name in tibm.__all__:
         if name != "__version__":
             assert getattr(tibm, name).__doc__, name
+
+
+def test_the_package_carries_its_scenes_and_the_study_model(tmp_path, capsys):
+    from tibm.cli import main
+    from tibm.ml.cli import STUDY_MODEL
+
+    shipped = tibm.scenes_dir()
+    assert shipped.is_relative_to(Path(tibm.__file__).resolve().parent)  # package data: a wheel has it
+    assert (ROOT / "scenes").resolve() == shipped  # the repository's scenes/ is that folder
+    assert main(["scenes"]) == 0
+    out = capsys.readouterr().out
+    assert "demo.yaml " in out and "verify/jeffery.yaml " in out and "python -m tibm scenes --copy DIR" in out
+    assert main(["scenes", "--copy", str(tmp_path / "mine")]) == 0
+    copied = sorted(p.relative_to(tmp_path / "mine") for p in (tmp_path / "mine").rglob("*.yaml"))
+    assert copied == sorted(p.relative_to(shipped) for p in shipped.rglob("*.yaml")) and len(copied) >= 20
+    assert (tmp_path / "mine/demo.yaml").read_bytes() == (shipped / "demo.yaml").read_bytes()
+    capsys.readouterr()
+    assert main(["scenes", "--copy", str(tmp_path / "mine")]) == 2
+    assert "pass --force to replace them" in capsys.readouterr().err
+    assert main(["scenes", "--copy", str(tmp_path / "mine"), "--force"]) == 0
+    # predict's default model is the committed study's, in the package
+    assert STUDY_MODEL.is_relative_to(Path(tibm.__file__).resolve().parent)
+    study = ROOT / "renders/sweep/paper-study/report/ml/model.joblib"
+    assert STUDY_MODEL.read_bytes() == study.read_bytes()

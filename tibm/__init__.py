@@ -14,7 +14,7 @@ Importing tibm does not import or initialise Taichi; running a scene does. The P
 
 __version__ = "0.1.0"
 
-_API = ("scene", "run", "continue_run", "analyze", "render_movie", "figures", "RunResult", "RunRefused")
+_API = ("scene", "run", "continue_run", "analyze", "render_movie", "figures", "scenes_dir", "RunResult", "RunRefused")
 
 
 def load_run(path, fields: bool = True):

@@ -100,6 +100,12 @@ def scene(source: str | Path | Mapping | Scene, overrides: Mapping[str, Any] | S
     return validate_scene(data, name=name)
 
 
+def scenes_dir() -> Path:
+    """The folder of the scenes that ship in the package (demo.yaml, the paper scenes, the sweep
+    files; the repository's scenes/ is the same folder): a wheel install has it too."""
+    return Path(__file__).resolve().parent / "scenes"
+
+
 def _as_scene(source) -> Scene:
     return source if isinstance(source, Scene) else scene(source)
 

@@ -3,6 +3,7 @@
     python -m tibm SCENE.yaml [--out DIR] [--set key.path=value ...] [--force]     run a scene
     python -m tibm run SCENE.yaml ...                                               the same
     python -m tibm continue RUN_DIR [--t-end T]                                    carry a run on
+    python -m tibm scenes [--copy DIR]                                             the shipped scenes
     python -m tibm render RUN_DIR [--field ...] [--zoom ...] [--formats ...]         frames, movie
     python -m tibm figures RUN_DIR --times 0.3,0.5                                 paper figures
     python -m tibm analyze RUN_DIR [RUN_DIR ...]                                    orbit class, tumbles
@@ -31,6 +32,7 @@ from pathlib import Path
 EXIT_OK, EXIT_SCENE, EXIT_DIVERGED, EXIT_WRITE_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
 SUBCOMMANDS = {  # name: (module, function taking the remaining arguments)
     "continue": (".cli", "continue_main"),
+    "scenes": (".cli", "scenes_main"),
     "render": (".render.cli", "render_main"),
     "figures": (".render.cli", "figures_main"),
     "analyze": (".analysis.cli", "analyze_main"),
@@ -44,6 +46,7 @@ SUBCOMMANDS = {  # name: (module, function taking the remaining arguments)
 SUMMARIES = {  # one line each, for python -m tibm --help
     "run": "run a scene file (the default: python -m tibm SCENE.yaml)",
     "continue": "carry an interrupted or finished run on from its checkpoint",
+    "scenes": "list the scenes that ship with tibm, or copy them where you work (--copy DIR)",
     "render": "frames and a movie of a finished run",
     "figures": "streamline close-ups and the shape strip of a run at chosen times",
     "analyze": "orbit class, tumbles, spectra of runs (analysis.json, figures)",
@@ -261,3 +264,36 @@ def continue_main(argv: list[str]) -> int:
             print(f"  {line}", file=sys.stderr)
         return EXIT_SCENE
     return _execute(scene, args.run_dir, args.quiet, run_dir=args.run_dir)
+
+
+def scenes_main(argv: list[str]) -> int:
+    """python -m tibm scenes [--copy DIR]: the scenes that ship in the package, listed or copied."""
+    import shutil
+
+    from .api import scenes_dir
+
+    p = argparse.ArgumentParser(
+        prog="python -m tibm scenes",
+        description="List the scenes that ship with tibm (the package's own copy, present in a wheel install), or "
+                    "copy them into a folder to run and edit: python -m tibm DIR/demo.yaml.")
+    p.add_argument("--copy", type=Path, metavar="DIR", help="copy every shipped scene (and sweep file) into DIR")
+    p.add_argument("--force", action="store_true", help="with --copy: replace files of the same name in DIR")
+    args = p.parse_args(argv)
+    root = scenes_dir()
+    files = sorted(path.relative_to(root) for path in root.rglob("*.yaml"))
+    if args.copy is None:
+        for rel in files:
+            first = (root / rel).read_text().splitlines()[0].lstrip("# ").strip()
+            print(f"{rel.as_posix():<28} {first}")
+        print(f"({len(files)} files in {root}; python -m tibm scenes --copy DIR puts them where you work)")
+        return EXIT_OK
+    there = [rel.as_posix() for rel in files if (args.copy / rel).exists()]
+    if there and not args.force:
+        print(f"error: --copy {args.copy}: holds {', '.join(there[:3])}{' ...' if len(there) > 3 else ''} already; "
+              "pass --force to replace them, or name another folder", file=sys.stderr)
+        return EXIT_SCENE
+    for rel in files:
+        (args.copy / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(root / rel, args.copy / rel)
+    print(f"[tibm] {len(files)} scenes -> {args.copy}; run one with: python -m tibm {args.copy / 'demo.yaml'}")
+    return EXIT_OK

@@ -265,8 +265,8 @@ class Scene(_Section):
         ib = self.ib
         choices = []  # what an auto value was resolved to, one line each (Scene.choices)
         if ib.width in ("auto", None):  # the 4-point kernels have none; the Gaussian the narrowest the grid resolves
-            width = WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * g.h_max if ib.delta == "gaussian" else None
-            if width is not None and self.filaments:
+            width = WIDTH_PER_SIGMA * MIN_SIGMA_CELLS * g.h_max if ib.delta == "gaussian" and self.filaments else None
+            if width is not None:
                 choices.append(f"ib.width: auto -> {width:.4g} ({WIDTH_PER_SIGMA * MIN_SIGMA_CELLS:g} h, the narrowest "
                                "width this grid resolves; the filament narrows as the grid is refined: set "
                                "ib.width for a body of its own, e.g. 0.016 as the paper scenes)")

@@ -16,9 +16,9 @@ from .models import HONEST_MODELS
 
 EXIT_BAD_INPUT = 2
 DEFAULT_OUT = Path("renders/ml")
-# the model of the committed study report (in the repository the package was installed from):
-# what predict uses until python -m tibm ml makes one, from whatever directory it is called
-STUDY_MODEL = Path(__file__).resolve().parents[2] / "renders/sweep/paper-study/report/ml/model.joblib"
+# the model of the committed study report (renders/sweep/paper-study/report/ml/model.joblib),
+# shipped in the package: what predict uses until python -m tibm ml makes one
+STUDY_MODEL = Path(__file__).resolve().parents[1] / "data" / "paper_study_model.joblib"
 
 
 def ml_main(argv: list[str]) -> int:

@@ -1,4 +1,4 @@
-# The full study's rate on a sample (issue: speed): 12 cases of the paper sweep's full tier
+# The full study's rate on a sample: 12 cases of the paper sweep's full tier
 # (2 L x 2 G x 3 Kb, the extremes and the middle; the same case ids as paper_sweep.yaml),
 # run as one sweep into an empty folder on two workers; 144 / 12 times its wall time is the
 # whole study's, less the tail (docs/performance.md).
