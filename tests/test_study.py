@@ -19,11 +19,13 @@ def rod(L, G, t):
     return np.stack([np.cos(theta)[:, None] * s, np.sin(theta)[:, None] * s], axis=-1)
 
 
-def symmetric_sweep(folder):
-    """dataset.csv (F1 = F2) and series.h5 for PICKED plus a grid of other finished cases."""
-    t = np.linspace(0.0, 3.0, 301)
+def symmetric_sweep(folder, cases=None, t_end=3.0):
+    """dataset.csv (F1 = F2) and series.h5 for PICKED plus a grid of other finished cases (of the
+    paper's grid, over its t = 3), or for ``cases`` over t_end."""
+    t = np.linspace(0.0, t_end, int(round(100 * t_end)) + 1)
     rows, entries = [], {}
-    cases = PICKED + [(L, G, kb) for L in (0.1, 0.2, 0.3) for G in (8, 16) for kb in (1e-3, 0.1)]
+    if cases is None:
+        cases = PICKED + [(L, G, kb) for L in (0.1, 0.2, 0.3) for G in (8, 16) for kb in (1e-3, 0.1)]
     for i, (L, G, Kb) in enumerate(cases):
         X = rod(L, G, t)
         a = analyze_filament(t, X, shear_rate=G, mu=10.0, length=L, bending=Kb)
@@ -92,6 +94,40 @@ def test_study_report_from_committed_files_only(tmp_path, capsys):
     assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16",
                  "--model", str(sweep / "report/ml/model.joblib")]) == 0
     assert "F1 = F2: " in capsys.readouterr().out
+
+
+def test_a_sweep_of_other_cases_gets_a_report_of_its_own_not_the_papers(tmp_path, capsys):
+    from tibm.study.data import PAPER_GRID, PAPER_T_END, read_study
+    from tibm.study.report import header
+
+    import yaml
+    from pathlib import Path
+
+    paper = yaml.safe_load((Path(__file__).resolve().parents[1] / "scenes/paper_sweep.yaml").read_text())["grid"]
+    assert [paper["filaments.*.length"], paper["flow.shear_rate"], paper["filaments.*.bending"]] == \
+        [list(PAPER_GRID[k]) for k in ("L", "G", "Kb")] and PAPER_T_END == 3.0  # the paper sweep's, written once more
+    own = tmp_path / "own"
+    own.mkdir()
+    symmetric_sweep(own, cases=[(L, G, kb) for L in (0.15, 0.25) for G in (10, 20) for kb in (1e-3, 0.1)], t_end=0.5)
+    study = read_study(own)
+    assert not study.paper and study.t_end == 0.5
+    text = header(study)
+    assert text.startswith(f"# The study of `{own.as_posix()}`\n") and "The paper's study" not in text
+    assert "L = 0.15, 0.25; G = 10, 20; Kb = 0.001, 0.1; mu = 10; the runs span t = 0 to 0.5." in text
+    assert read_study(_paper_like(tmp_path)).paper  # the paper's cases over t = 3: the paper's framing
+    assert main(["study", str(own), "--repeats", "1"]) == 0
+    report = (own / "report/report.md").read_text()
+    for paper_only in ("Figs. 3-4", "Figs. 9-10", "No finished case in this sweep", "## Against the paper",
+                       "over t = 3", "The paper counts", "0.889"):
+        assert paper_only not in report, paper_only
+    assert "## Orbit classes over G, L and Kb\n" in report
+
+
+def _paper_like(tmp_path):
+    folder = tmp_path / "paper_like"
+    folder.mkdir()
+    symmetric_sweep(folder, cases=[(0.1, 8, 0.5), (0.2, 16, 0.01)])
+    return folder
 
 
 def test_study_of_a_folder_without_a_dataset_exits_2(tmp_path, capsys):

@@ -139,7 +139,7 @@ def _arrangement_problem(model: dict, filament: str, row: dict, paper_row: dict,
 def _outside(ranges: dict, values: dict) -> list[str]:
     """'k = v (trained on lo to hi)' for each input whose value lies outside the model's range."""
     return [f"{k} = {values[k]:g} (trained on {lo:g} to {hi:g})" for k, (lo, hi) in ranges.items()
-            if k in values and not lo * (1 - 1e-9) - 1e-12 <= values[k] <= hi * (1 + 1e-9) + 1e-12]
+            if k in values and not lo - 1e-9 * abs(lo) - 1e-12 <= values[k] <= hi + 1e-9 * abs(hi) + 1e-12]
 
 
 def _within_training(models: dict, rows: dict, args) -> bool:

@@ -96,6 +96,13 @@ def identical_filaments(finished: list[dict]) -> bool:
     return bool(by_case) and all(len(v) > 1 and all(agree(v[0], r) for r in v[1:]) for v in by_case.values())
 
 
+# the paper's parametric study (scenes/paper_sweep.yaml): its grid of (L, G, Kb) and the time its runs span
+PAPER_GRID = {"L": (0.1, 0.2, 0.3), "G": (8, 16, 32),
+              "Kb": (1.0e-4, 2.5e-4, 5.0e-4, 1.0e-3, 2.5e-3, 5.0e-3, 7.5e-3, 0.01, 0.025, 0.05, 0.075, 0.1, 0.25, 0.5,
+                     0.75, 1.0)}
+PAPER_T_END = 3.0
+
+
 @dataclass
 class Study:
     """A sweep folder read for the report: its rows, the finished ones, their series, which
@@ -121,6 +128,25 @@ class Study:
     @property
     def n_cases(self) -> int:
         return len({r["case_id"] for r in self.rows})
+
+    @property
+    def t_end(self) -> float | None:
+        """The longest run's last output time among the archived cases (None without series)."""
+        ends = [float(entry[0][-1]) for entry in self.archive.values() if len(entry[0])]
+        return max(ends) if ends else None
+
+    @property
+    def paper(self) -> bool:
+        """Whether this is a sweep of the paper's cases: every finished case's (L, G, Kb) on the
+        paper's grid (:data:`PAPER_GRID`) and the runs as long as the paper's (t = PAPER_T_END).
+        Only then does the report compare with the paper's figures and claims."""
+        def on(value, values):
+            return any(np.isclose(value, v) for v in values)
+
+        t_end = self.t_end
+        return (bool(self.finished) and t_end is not None and t_end >= PAPER_T_END * (1 - 1e-9)
+                and all(on(r["L"], PAPER_GRID["L"]) and on(r["G"], PAPER_GRID["G"]) and on(r["Kb"], PAPER_GRID["Kb"])
+                        for r in self.finished))
 
     @property
     def n_finished(self) -> int:

@@ -362,7 +362,9 @@ def paper_claims(rows: dict, counts: dict) -> str:
     return "".join(md)
 
 
-def discussion(res: dict, name: dict, finished: list[dict], shown: list[str]) -> str:
+def discussion(res: dict, name: dict, finished: list[dict], shown: list[str], paper: bool = True) -> str:
+    """The ML stage's and the counts' summary; ``paper``: with the paper's numbers beside ours (a
+    sweep of the paper's cases)."""
     lines = ["\n## Discussion\n\n"]
     for f in sorted(res["saved_models"]):
         knn = res["paper_protocol"][f]["rows"]["KNN"]
@@ -372,12 +374,14 @@ def discussion(res: dict, name: dict, finished: list[dict], shown: list[str]) ->
         top_choice = next(iter(sel["chosen"]))
         lines.append(
             f"* {name[f]}: the paper's protocol gives KNN ({knn['chosen']}) accuracy {knn['accuracy']:.3f} "
-            f"[{knn['accuracy_low']:.2f}, {knn['accuracy_high']:.2f}] and ROC area {knn['roc_area']:.3f} (paper, "
-            f"KNN on F2: 0.889 and 0.929). With k chosen inside the training folds KNN on the same inputs reaches "
+            f"[{knn['accuracy_low']:.2f}, {knn['accuracy_high']:.2f}] and ROC area {knn['roc_area']:.3f}"
+            + (" (paper, KNN on F2: 0.889 and 0.929)" if paper else "") + ". With k chosen inside the training folds "
+            f"KNN on the same inputs reaches "
             f"{raw_knn['accuracy']:.3f} [{raw_knn['accuracy_low']:.2f}, {raw_knn['accuracy_high']:.2f}]. Choosing the "
             f"model and inputs inside each training fold as well gives {sel['accuracy']:.3f} "
-            f"[{sel['accuracy_low']:.2f}, {sel['accuracy_high']:.2f}] (most often chosen: {top_choice}), "
-            + against_paper_best(sel["accuracy"], sel["accuracy_low"], sel["accuracy_high"]) + ".\n")
+            f"[{sel['accuracy_low']:.2f}, {sel['accuracy_high']:.2f}] (most often chosen: {top_choice})"
+            + (", " + against_paper_best(sel["accuracy"], sel["accuracy_low"], sel["accuracy_high"]) if paper else "")
+            + ".\n")
         best = {kind: max((r["accuracy"] for r in honest if r["features"] == kind), default=float("nan"))
                 for kind in ("raw", "logphi", "raw+logphi")}
         lines.append(f"* {name[f]}, best single configuration by inputs (optimistic, picked on the same folds): "
@@ -388,7 +392,7 @@ def discussion(res: dict, name: dict, finished: list[dict], shown: list[str]) ->
             values, n = np.unique(counts, return_counts=True)
             lines.append(f"* Tumbles (half turns) of {name[f]} over the run: "
                          + ", ".join(f"{plural(int(v), 'tumble')} in {plural(int(c), 'case')}" for v, c in zip(values, n))
-                         + ". The paper counts up to 4-6 rotations over t = 2 for L = 0.1 at G = 32.\n")
+                         + (". The paper counts up to 4-6 rotations over t = 2 for L = 0.1 at G = 32.\n" if paper else ".\n"))
     return "".join(lines)
 
 

@@ -41,9 +41,10 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
     if measures:
         progress("the measures beside the counts")
         md.append(continuous_section(measures, measure_maps(measures, name, out), out, name))
-    md.extend(figure_sections(study, out))
-    progress("against the paper")
-    md.append(paper_comparison(study.finished, study.archive, study.shown, study.name))
+    if study.paper:  # the paper's figures and claims, for a sweep of the paper's cases only
+        md.extend(figure_sections(study, out))
+        progress("against the paper")
+        md.append(paper_comparison(study.finished, study.archive, study.shown, study.name))
     if alone is not None:
         progress(f"the neighbour's effect, against {alone}")
         pairs = neighbour_pairs(study.finished, study.archive, study.alone_rows, study.alone_archive, study.shown[0])
@@ -58,12 +59,21 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
 
 def header(study: Study) -> str:
     fils, shown, name = study.filaments, study.shown, study.name
-    md = [f"# The paper's study, regenerated from `{study.sweep_dir.as_posix()}`\n\n",
-          "Made by `python -m tibm study` from the sweep folder's dataset.csv (one row per case and filament) and "
-          "series.h5 (each finished case's analysis and its series at the output interval) alone: no case folder "
-          "is read, and every number and figure below is computed from those two files. "
-          "The paper's values are quoted beside ours where it gives them.\n",
-          f"\nCases: {study.n_cases}, finished {study.n_finished}, failed or not run {study.n_cases - study.n_finished}.\n"]
+    made = ("Made by `python -m tibm study` from the sweep folder's dataset.csv (one row per case and filament) and "
+            "series.h5 (each finished case's analysis and its series at the output interval) alone: no case folder "
+            "is read, and every number and figure below is computed from those two files. ")
+    if study.paper:
+        md = [f"# The paper's study, regenerated from `{study.sweep_dir.as_posix()}`\n\n", made,
+              "The paper's values are quoted beside ours where it gives them.\n"]
+    else:
+        values = {k: sorted({float(r[k]) for r in study.finished if r.get(k) not in (None, "")}) for k in ("L", "G", "Kb", "mu")}
+        t_end = study.t_end
+        md = [f"# The study of `{study.sweep_dir.as_posix()}`\n\n", made,
+              "Its cases are not among the paper's 144 (L, G, Kb) cases run as long as the paper's, so it is not "
+              "compared with the paper's figures and claims.\n\nParameters of the finished cases: "
+              + "; ".join(f"{k} = {', '.join(f'{v:g}' for v in vs)}" for k, vs in values.items() if vs)
+              + (f"; the runs span t = 0 to {t_end:g}" if t_end is not None else "") + ".\n"]
+    md.append(f"\nCases: {study.n_cases}, finished {study.n_finished}, failed or not run {study.n_cases - study.n_finished}.\n")
     if study.symmetric:
         md.append(f"\n{' and '.join(fils)} have the same class and tumble count in all {plural(study.n_finished, 'case')}, and "
                   f"their peak turning agrees to {100 * PEAK_TURNING_RTOL:g} % (or {PEAK_TURNING_ATOL_DEG:g} deg): in this "
@@ -75,7 +85,7 @@ def header(study: Study) -> str:
 def class_section(study: Study, out: Path) -> str:
     """Figs. 3-4: the class maps, the counts per class and each class's phi range."""
     finished, fils, shown, name = study.finished, study.filaments, study.shown, study.name
-    md = ["\n## Orbit classes over G, L and Kb (Figs. 3-4)\n\n"]
+    md = ["\n## Orbit classes over G, L and Kb" + (" (Figs. 3-4)" if study.paper else "") + "\n\n"]
     for p in class_maps([r for r in finished if r["filament"] in shown], out, name):
         md.append(md_image(p, out, f"orbit class of {name[p.stem.split('_')[-1]]}"))
     md.append("\n| filament | " + " | ".join(CLASSES) + " |\n|---|" + "---|" * len(CLASSES) + "\n")
@@ -178,7 +188,7 @@ def ml_section(study: Study, out: Path, repeats: int, labels: dict | None = None
     from ..ml.report import run_ml
 
     finished, fils, name = study.finished, study.filaments, study.name
-    md = ["\n## Predicting the orbit class (Table 2, Figs. 19-21)\n\n"]
+    md = ["\n## Predicting the orbit class" + (" (Table 2, Figs. 19-21)" if study.paper else "") + "\n\n"]
     try:
         datasets = load_dataset(study.sweep_dir / dataset.DATASET_FILE, drop_rare=True, labels=labels)
     except DatasetError as exc:
@@ -188,7 +198,11 @@ def ml_section(study: Study, out: Path, repeats: int, labels: dict | None = None
         return "".join(md)
     datasets = {f: d for f, d in datasets.items() if f in study.shown}
     progress(f"ML stage: the paper's protocol and the nested CV ({plural(repeats, 'repeat')}; the longest stage)")
-    res = run_ml(datasets, out / "ml", repeats=repeats, same={f: fils if study.symmetric else [f] for f in datasets})
+    try:
+        res = run_ml(datasets, out / "ml", repeats=repeats, same={f: fils if study.symmetric else [f] for f in datasets})
+    except ValueError as exc:  # scikit-learn's: a class with fewer members than a cross-validation's folds
+        md.append(f"The ML stage could not run on this dataset: {exc} (a sweep of more cases per class would let it).\n")
+        return "".join(md)
     if labels:
         relabelled = [(k, f, c, p) for (k, f), (c, p) in labels.items() if f in datasets]
         md.append(f"Labels: {plural(len(relabelled), 'row')} of the sensitive cases take their ensemble's majority "
@@ -217,7 +231,7 @@ def ml_section(study: Study, out: Path, repeats: int, labels: dict | None = None
               f"set too, chosen inside each outer training fold; {plural(res['repeats'], 'repeat')}; "
               "95 % Wilson intervals):\n\n")
     md.append((out / "ml/honest.md").read_text())
-    md.append(discussion(res, name, finished, study.shown))
+    md.append(discussion(res, name, finished, study.shown, study.paper))
     return "".join(md)
 
 
