@@ -150,9 +150,23 @@ def test_colour_bars_name_their_units_and_speed_is_not_extended_below_zero(field
     d = FrameDrawer(GEOM, size=(321, 163), field=field, clim=(0.0, 1.0) if field == "speed" else (-1.0, 1.0))
     d.draw(fields, None, 0.0)
     assert d.colourbar.extend == extend
-    assert d.cax.get_ylabel() == {"vorticity": "vorticity (1 / time)", "speed": "speed (length / time)",
+    assert d.cax.get_ylabel() == {"vorticity": "vorticity (1 / time), white at 0", "speed": "speed (length / time)",
                                   "pressure": "pressure (mass / time^2)"}[field]
     assert d.ax.get_xlabel() == "x (the scene's length unit)"
+
+
+def test_a_frame_names_its_filaments_and_what_phi_and_the_colours_mean(scenes_dir):
+    from tibm.render.frames import title_for
+    from tibm.render.live import drawer_for
+
+    scene = load_scene(scenes_dir / "demo.yaml")
+    drawer = drawer_for(scene)
+    nx, ny = scene.domain.nx, scene.domain.ny
+    drawer.draw({"u": np.zeros((nx, ny)), "v": np.zeros((nx, ny + 1)), "p": np.zeros((nx, ny)),
+                 "vorticity": np.zeros((nx, ny + 1))}, None, 0.0)
+    assert [(t.get_text(), t.get_color()) for t in drawer.fig.texts] == [("F1", "black"), ("F2", "tab:green")]
+    assert drawer.cax.get_ylabel() == "vorticity (1 / time), white at -16"  # -G: the base shear's
+    assert "phi = mu G L^3/Kb = 432" in title_for(scene, 0.0)
 
 
 def test_zoom_on_one_filament_boxes_that_filament_alone():

@@ -54,9 +54,11 @@ def label(f: dict) -> str:
     return f"{f['name']} ({f['key']})" if "key" in f else f["name"]
 
 
-def _title(f: dict) -> str:
+def _title(f: dict, lines: int = 1) -> str:
+    """'F1 (filaments.0): c-shape, 2 tumbles, phi = mu G L^3 / Kb = 432', on two lines (the
+    class, then phi) for a narrow panel."""
     phi = f.get("phi")
-    ptxt = f", phi = mu G L^3 / Kb = {phi:.3g}" if phi is not None else ""
+    ptxt = ("\n" if lines > 1 else ", ") + f"phi = mu G L^3 / Kb = {phi:.3g}" if phi is not None else ""
     return f"{label(f)}: {f['orbit_class']}, {_tumbles(f['tumbles']['count'])}{ptxt}"
 
 
@@ -75,9 +77,10 @@ def run_figures(t, series: list[dict], analysis: dict, out: Path) -> list[Path]:
         _mark_tumbles(ax, f["tumbles"]["times"], c)
         ax.set_ylim(0, 90)
         ax.set_yticks([0, 30, 60, 90])
-        ax.set_ylabel("alpha, from the vertical (deg)")
+        ax.set_ylabel("alpha (deg)")
         ax.set_title(_title(f), fontsize=9)
     axes[-1, 0].set_xlabel("t")
+    fig.supylabel("alpha: inclination from the vertical (0 across the flow, 90 along it)", fontsize=8)
     written.append(_save(fig, out / "angle.png"))
 
     fig, ax = plt.subplots(figsize=(5, 3.2))
@@ -91,7 +94,7 @@ def run_figures(t, series: list[dict], analysis: dict, out: Path) -> list[Path]:
     fig, axes = plt.subplots(2, len(fils), figsize=(3.6 * len(fils), 5), squeeze=False)
     for j, (s, f, c) in enumerate(zip(series, fils, FILAMENT_COLOURS)):
         _spectrum_panels(axes[0, j], axes[1, j], t, s, f, c)
-        axes[0, j].set_title(_title(f), fontsize=8)
+        axes[0, j].set_title(_title(f, lines=2), fontsize=8)
     written.append(_save(fig, out / "spectra.png"))
 
     fig, axes = plt.subplots(3, 1, figsize=(7, 6.4), sharex=True)
@@ -123,7 +126,7 @@ def _spectrum_panels(ax_fft, ax_spec, t, s, f, colour):
     d = deformation(s["end_to_end"])
     freq, amp = amplitude_spectrum(t, d)
     ax_fft.plot(freq[1:], amp[1:], color=colour)
-    ax_fft.set_xlabel("frequency")
+    ax_fft.set_xlabel("frequency (1 / time unit)")
     ax_fft.set_ylabel("|FFT| of 1 - R/L")
     fr, tc, S = deformation_spectrogram(t, d)
     mesh = ax_spec.pcolormesh(tc, fr, 10 * np.log10(S + 1e-16), shading="auto", cmap="magma")
@@ -134,7 +137,7 @@ def _spectrum_panels(ax_fft, ax_spec, t, s, f, colour):
     ax_spec.text(0.02, 0.96, f"{n} energy band" + ("" if n == 1 else "s"), transform=ax_spec.transAxes,
                  va="top", fontsize=7, color="white")
     ax_spec.set_xlabel("t")
-    ax_spec.set_ylabel("frequency")
+    ax_spec.set_ylabel("frequency (1 / time unit)")
 
 
 def _differing_label(analyses: list[dict], i: int) -> str:

@@ -23,7 +23,9 @@ def _nearest(times: np.ndarray, t: float) -> int:
 
 def shape_strip(run, times, path: Path) -> Path:
     """One row per filament (F1 on top), one column per time; each shape about its centroid,
-    all panels on one scale, with the time above each column."""
+    all panels on one scale (a bar of a tenth of the longest filament's length in the first
+    panel), with the time above each column; a grey dot marks each filament's first point, so
+    that its rotation can be followed from panel to panel (the note below the strip says so)."""
     n_fil = run.points.shape[1]
     fig, axes = plt.subplots(n_fil, len(times), figsize=(1.6 * len(times), 1.6 * n_fil), squeeze=False)
     half = 0.55 * max(f.length for f in run.scene.filaments)
@@ -45,7 +47,14 @@ def shape_strip(run, times, path: Path) -> Path:
                 ax.set_title(f"t = {run.time[k]:.2f}", fontsize=8)
             if c == 0:
                 ax.set_ylabel(f"F{f + 1}\n(filaments.{f})", fontsize=8)
-    fig.tight_layout()
+    bar = max(f.length for f in run.scene.filaments) / 10  # a tenth of the longest filament
+    ax0 = axes[0, 0]
+    x0, y0 = -0.9 * half, -0.85 * half
+    ax0.plot([x0, x0 + bar], [y0, y0], color="0.2", linewidth=1.5)
+    ax0.text(x0, y0 + 0.05 * half, f"{bar:.3g} (L / 10)", fontsize=6, color="0.2", va="bottom")
+    fig.text(0.01, 0.005, "about each centroid, one scale; grey dot: the first point", fontsize=6, color="0.3",
+             va="bottom")
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

@@ -62,7 +62,7 @@ def title_for(scene, t: float) -> str:
         specs = sorted({(f.length, f.bending) for f in fils})
         for length, kb in specs:
             phi = scene.fluid.mu * scene.flow.shear_rate * length**3 / kb if kb > 0 else math.inf
-            parts.append(f"L = {length:g}, Kb = {kb:g}, phi = {phi:.3g}")
+            parts.append(f"L = {length:g}, Kb = {kb:g}, phi = mu G L^3/Kb = {phi:.3g}")
     return "   ".join(parts)
 
 
@@ -143,9 +143,11 @@ class FrameDrawer:
     """
 
     def __init__(self, geom: Grid, size=(960, 320), field="vorticity", zoom=None, points=False,
-                 clim: tuple[float, float] = (-1.0, 1.0), zoom_margin: float = ZOOM_MARGIN, extend: str | None = None):
+                 clim: tuple[float, float] = (-1.0, 1.0), zoom_margin: float = ZOOM_MARGIN, extend: str | None = None,
+                 filaments: int = 0):
         """extend: the colour bar's arrows for values outside clim (matplotlib's neither, min, max,
-        both); default both, and max for speed (>= 0, its range starts at 0)."""
+        both); default both, and max for speed (>= 0, its range starts at 0). filaments: how many
+        the key in the top margin names (F1, F2, ... in their colours)."""
         if field not in FIELDS:
             raise ValueError(f"render.field: got {field!r}; allowed: {', '.join(FIELDS)}")
         self.geom, self.field, self.zoom, self.show_points, self.clim = geom, field, zoom, points, clim
@@ -167,6 +169,9 @@ class FrameDrawer:
         self._title = None
         self._background = None
         self._dynamic: list = []
+        for f in range(filaments):  # the key: each filament's name in its colour, top left, outside the axes
+            self.fig.text((left + 28 * f) / W, 1 - 0.5 * top / H, f"F{f + 1}", color=FILAMENT_COLOURS[f % len(FILAMENT_COLOURS)],
+                          fontsize=8, fontweight="bold", va="center", ha="left")
 
     def _field(self, fields: dict) -> tuple[np.ndarray, tuple]:
         g = self.geom
@@ -203,8 +208,10 @@ class FrameDrawer:
         cmap = "YlGnBu" if self.field == "speed" else "RdBu_r"
         self._image = self.ax.imshow(data.T, origin="lower", extent=extent, cmap=cmap, aspect="equal",
                                      interpolation="bilinear", vmin=self.clim[0], vmax=self.clim[1])
-        self.colourbar = self.fig.colorbar(self._image, cax=self.cax, label=FIELD_LABELS[self.field],
-                                           extend=self.extend)
+        label = FIELD_LABELS[self.field]
+        if self.field == "vorticity":  # a diverging map: say where its white is
+            label += f", white at {0.5 * (self.clim[0] + self.clim[1]):.3g}"
+        self.colourbar = self.fig.colorbar(self._image, cax=self.cax, label=label, extend=self.extend)
         self.ax.set_xlabel("x (the scene's length unit)")
         self.ax.set_ylabel("y")
         self._title = self.ax.set_title(" ", fontsize=9)

@@ -23,6 +23,7 @@ def drawer_for(scene, **options) -> FrameDrawer:
     geom = Grid.from_scene(scene)
     shear = scene.flow.shear_rate if scene.boundary.y == "walls" else 0.0
     options.setdefault("clim", colour_range(r.field, shear, d.ly, scene.fluid.mu))
+    options.setdefault("filaments", len(scene.filaments))
     return FrameDrawer(geom, size=r.size, field=r.field, zoom=r.zoom, points=r.points, **options)
 
 
