@@ -236,7 +236,7 @@ def analyze(run_dir: str | Path, *, partial: bool = False, figures: bool = False
 
 def render_movie(run_dir: str | Path, out: str | Path | None = None, *, field: str | None = None, zoom=None,
                  formats: Sequence[str] | None = None, size: Sequence[int] | None = None,
-                 progress: bool = True, force: bool = False) -> dict:
+                 progress: bool = True, force: bool = False, disturbance: bool | None = None) -> dict:
     """Redraw a run folder's frames and movie (``python -m tibm render``), one frame per field
     output, into ``out`` (default: the run folder) as movie-<field>.<format> (frames-<field>/
     for PNGs); ``field``, ``zoom`` (auto, F1, F2, ... or [x0, x1, y0, y1]), ``formats`` and
@@ -246,7 +246,7 @@ def render_movie(run_dir: str | Path, out: str | Path | None = None, *, field: s
     from .render.cli import rerender
 
     writer = rerender(run_dir, out, field=field, zoom=zoom, formats=formats, size=size, progress=progress,
-                      force=force)
+                      force=force, disturbance=disturbance)
     return {f: path for f, path in writer.paths.items() if f in writer.formats}
 
 

@@ -22,11 +22,13 @@ def _load(run_dir: Path):
     return open_run_folder(run_dir)
 
 
-def rerender(run_dir, out=None, *, field=None, zoom=None, formats=None, size=None, progress=True, force=False):
+def rerender(run_dir, out=None, *, field=None, zoom=None, formats=None, size=None, progress=True, force=False,
+             disturbance=None):
     """Redraw the run in ``run_dir`` (one frame per field output) into ``out`` (default: the run
     folder), its scene's render section overridden by field (vorticity | speed | pressure), zoom
     (auto, F1, F2, ... or [x0, x1, y0, y1]), formats (png, mp4, gif) and size ([width, height]),
-    as movie-<field>.<format> and frames-<field>/ (the run's own movie.* is never touched).
+    as movie-<field>.<format> and frames-<field>/ (the run's own movie.* is never touched);
+    disturbance: the flow less the base shear (movie-<field>-disturbance.*).
     Returns the MovieWriter (``count`` frames, ``paths`` per format). ValueError (one line) for a
     folder that is not a readable run, an option it cannot take, or (without ``force``) a movie
     of that name there already."""
@@ -34,7 +36,8 @@ def rerender(run_dir, out=None, *, field=None, zoom=None, formats=None, size=Non
     from .live import render_run
 
     run = _load(Path(run_dir))
-    update = {k: v for k, v in dict(field=field, zoom=zoom, formats=formats, size=size).items() if v is not None}
+    update = {k: v for k, v in dict(field=field, zoom=zoom, formats=formats, size=size,
+                                    disturbance=disturbance).items() if v is not None}
     render = Render.model_validate({**(run.scene.render or Render()).model_dump(), **update})
     n = len(run.scene.filaments)
     if isinstance(render.zoom, str) and render.zoom != "auto" and int(render.zoom[1:]) > n:
@@ -52,6 +55,8 @@ def render_main(argv: list[str]) -> int:
     p.add_argument("--zoom", help="auto (all filaments), F1, F2, ... (one filament), or x0,x1,y0,y1")
     p.add_argument("--formats", help="comma-separated: png,mp4,gif")
     p.add_argument("--size", help="WIDTHxHEIGHT in pixels")
+    p.add_argument("--disturbance", action="store_true", default=None,
+                   help="draw the flow less the base shear u = G (y - ly/2) (movie-<field>-disturbance.*)")
     p.add_argument("--force", action="store_true", help="replace a redrawn movie of the same field there")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
@@ -60,7 +65,7 @@ def render_main(argv: list[str]) -> int:
         size = [int(v) for v in args.size.lower().split("x")] if args.size else None
         writer = rerender(args.run_dir, args.out, field=args.field, zoom=zoom,
                           formats=args.formats.split(",") if args.formats else None, size=size,
-                          progress=not args.quiet, force=args.force)
+                          progress=not args.quiet, force=args.force, disturbance=args.disturbance)
     except ValueError as exc:
         print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -115,21 +115,26 @@ def streamline_levels(psi: np.ndarray, ys: np.ndarray, y0: float, y1: float) -> 
 # colour-bar labels, in the scene's units (length, time and mass units of its keys)
 FIELD_LABELS = {"vorticity": "vorticity (1 / time)", "speed": "speed (length / time)",
                 "pressure": "pressure (mass / time^2)"}
+DISTURBANCE_LABELS = {"vorticity": "vorticity less the base shear's -G (1 / time)",
+                      "speed": "speed of the flow less the base shear (length / time)"}
 
 
-def colour_range(field: str, shear_rate: float, ly: float, mu: float) -> tuple[float, float]:
+def colour_range(field: str, shear_rate: float, ly: float, mu: float, disturbance: bool = False) -> tuple[float, float]:
     """Fixed colour limits for a run, from its scales, so that colours mean the same in every frame.
 
     vorticity: the base shear's -G +- 2|G|; speed: 0 to 1.2 x the wall speed; pressure:
-    +- 5 mu |G| (the viscous stress scale). Without shear (verification flows): +- 1.
+    +- 5 mu |G| (the viscous stress scale). Without shear (verification flows): +- 1. The
+    disturbance (the flow less the base shear): vorticity +- 2|G|, speed 0 to 0.16 x the wall speed
+    (a buckling pair of the paper's disturbs the flow by up to about 0.14 of it).
     """
     g = abs(shear_rate)
     if g == 0:
         return (0.0, 1.0) if field == "speed" else (-1.0, 1.0)
     if field == "vorticity":
-        return (-shear_rate - 2 * g, -shear_rate + 2 * g)
+        base = 0.0 if disturbance else -shear_rate
+        return (base - 2 * g, base + 2 * g)
     if field == "speed":
-        return (0.0, 0.6 * g * ly)
+        return (0.0, (0.08 if disturbance else 0.6) * g * ly)
     return (-5 * mu * g, 5 * mu * g)
 
 
@@ -144,13 +149,15 @@ class FrameDrawer:
 
     def __init__(self, geom: Grid, size=(960, 320), field="vorticity", zoom=None, points=False,
                  clim: tuple[float, float] = (-1.0, 1.0), zoom_margin: float = ZOOM_MARGIN, extend: str | None = None,
-                 filaments: int = 0):
+                 filaments: int = 0, base_shear: float | None = None):
         """extend: the colour bar's arrows for values outside clim (matplotlib's neither, min, max,
         both); default both, and max for speed (>= 0, its range starts at 0). filaments: how many
-        the key in the top margin names (F1, F2, ... in their colours)."""
+        the key in the top margin names (F1, F2, ... in their colours). base_shear: G, to draw
+        the disturbance (the flow less u = G (y - ly/2): its speed, streamlines and vorticity)."""
         if field not in FIELDS:
             raise ValueError(f"render.field: got {field!r}; allowed: {', '.join(FIELDS)}")
         self.geom, self.field, self.zoom, self.show_points, self.clim = geom, field, zoom, points, clim
+        self.base_shear = base_shear
         self.zoom_margin = zoom_margin
         self.extend = extend or ("max" if field == "speed" else "both")
         self.width, self.height = int(size[0]), int(size[1])
@@ -209,6 +216,8 @@ class FrameDrawer:
         self._image = self.ax.imshow(data.T, origin="lower", extent=extent, cmap=cmap, aspect="equal",
                                      interpolation="bilinear", vmin=self.clim[0], vmax=self.clim[1])
         label = FIELD_LABELS[self.field]
+        if self.base_shear is not None and self.field != "pressure":
+            label = DISTURBANCE_LABELS[self.field]
         if self.field == "vorticity":  # a diverging map: say where its white is
             label += f", white at {0.5 * (self.clim[0] + self.clim[1]):.3g}"
         self.colourbar = self.fig.colorbar(self._image, cax=self.cax, label=label, extend=self.extend)
@@ -221,6 +230,10 @@ class FrameDrawer:
     def draw(self, fields: dict, points: np.ndarray | None, t: float, title: str = "") -> np.ndarray:
         """fields: u, v, p, vorticity arrays on the MAC grid (io layout); points: (F, N, 2)."""
         g, ax = self.geom, self.ax
+        if self.base_shear is not None:  # the disturbance: u less G (y - ly/2) (u nodes at (j + 1/2) dy), omega less -G
+            G = self.base_shear
+            y_u = (np.arange(fields["u"].shape[1]) + 0.5) * g.dy
+            fields = {**fields, "u": fields["u"] - G * (y_u - 0.5 * g.ly)[None, :], "vorticity": fields["vorticity"] + G}
         data, extent = self._field(fields)
         if points is not None:
             points = wrap_filaments(points, g.lx)

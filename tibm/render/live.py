@@ -22,8 +22,9 @@ def drawer_for(scene, **options) -> FrameDrawer:
     d, r = scene.domain, scene.render
     geom = Grid.from_scene(scene)
     shear = scene.flow.shear_rate if scene.boundary.y == "walls" else 0.0
-    options.setdefault("clim", colour_range(r.field, shear, d.ly, scene.fluid.mu))
+    options.setdefault("clim", colour_range(r.field, shear, d.ly, scene.fluid.mu, r.disturbance))
     options.setdefault("filaments", len(scene.filaments))
+    options.setdefault("base_shear", shear if r.disturbance else None)
     return FrameDrawer(geom, size=r.size, field=r.field, zoom=r.zoom, points=r.points, **options)
 
 
@@ -71,7 +72,7 @@ def render_run(run, out_dir: Path | None = None, progress: bool = True, force: b
     if run.field_time is None or len(run.field_time) == 0:
         raise ValueError(f"{run.path}: run.h5 holds no flow fields (output.field_interval was 0)")
     out_dir = Path(out_dir or run.path)
-    stem, frames_dir = redrawn_names(scene.render.field)
+    stem, frames_dir = redrawn_names(scene.render.field + ("-disturbance" if scene.render.disturbance else ""))
     targets = {"mp4": out_dir / f"{stem}.mp4", "gif": out_dir / f"{stem}.gif", "png": out_dir / frames_dir}
     there = [targets[f] for f in sorted(scene.render.formats) if targets[f].exists()]
     if there and not force:
