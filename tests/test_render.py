@@ -214,13 +214,14 @@ def test_streamline_closeups_clip_no_vorticity(tmp_path, scenes_dir, monkeypatch
 def test_the_disturbance_of_the_base_shear_is_the_flow_less_it(scenes_dir, tmp_path):
     from tibm.render.live import drawer_for
 
-    scene = load_scene(scenes_dir / "demo.yaml", ["render.disturbance=true", "render.field=speed"])
+    scene = load_scene(scenes_dir / "demo.yaml", ["render.field=speed"])
     g, G = Grid.from_scene(scene), scene.flow.shear_rate
     y_u = (np.arange(g.ny) + 0.5) * g.dy
     shear = {"u": np.tile(G * (y_u - 0.5 * g.ly), (g.nx, 1)), "v": np.zeros((g.nx, g.ny + 1)),
              "p": np.zeros((g.nx, g.ny)), "vorticity": np.full((g.nx, g.ny + 1), -G)}
     for field in ("speed", "vorticity"):
-        drawer = drawer_for(scene.model_copy(update={"render": scene.render.model_copy(update={"field": field})}))
+        drawer = drawer_for(scene.model_copy(update={"render": scene.render.model_copy(update={"field": field})}),
+                            disturbance=True)
         drawer.draw(shear, None, 0.0)
         assert np.abs(drawer._image.get_array()).max() < 1e-12, field  # the base shear alone disturbs nothing
         assert "less the base shear" in drawer.cax.get_ylabel()

@@ -221,9 +221,6 @@ class Render(_Section):
     fps: int = Field(20, gt=0, description="movie frames per second")
     formats: list[Literal["png", "mp4", "gif"]] = Field(["mp4"], description="png frames, mp4 (H.264), gif")
     points: bool = Field(False, description="mark the Lagrangian points")
-    disturbance: bool = Field(False, description="draw the flow less the base shear u = G (y - ly/2): the "
-                                                 "disturbance's speed and streamlines, the vorticity less -G "
-                                                 "(the pressure is the same)")
 
     @model_validator(mode="after")
     def _size(self):

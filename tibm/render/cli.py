@@ -36,15 +36,15 @@ def rerender(run_dir, out=None, *, field=None, zoom=None, formats=None, size=Non
     from .live import render_run
 
     run = _load(Path(run_dir))
-    update = {k: v for k, v in dict(field=field, zoom=zoom, formats=formats, size=size,
-                                    disturbance=disturbance).items() if v is not None}
+    update = {k: v for k, v in dict(field=field, zoom=zoom, formats=formats, size=size).items() if v is not None}
     render = Render.model_validate({**(run.scene.render or Render()).model_dump(), **update})
     n = len(run.scene.filaments)
     if isinstance(render.zoom, str) and render.zoom != "auto" and int(render.zoom[1:]) > n:
         raise ValueError(f"zoom (--zoom): got {render.zoom}; the run has {n} filament(s): allowed are auto, "
                          f"F1 ... F{n} or x0,x1,y0,y1")
     run.scene = run.scene.model_copy(update={"render": render})
-    return render_run(run, None if out is None else Path(out), progress=progress, force=force)
+    return render_run(run, None if out is None else Path(out), progress=progress, force=force,
+                      disturbance=bool(disturbance))
 
 
 def render_main(argv: list[str]) -> int:
@@ -55,7 +55,7 @@ def render_main(argv: list[str]) -> int:
     p.add_argument("--zoom", help="auto (all filaments), F1, F2, ... (one filament), or x0,x1,y0,y1")
     p.add_argument("--formats", help="comma-separated: png,mp4,gif")
     p.add_argument("--size", help="WIDTHxHEIGHT in pixels")
-    p.add_argument("--disturbance", action="store_true", default=None,
+    p.add_argument("--disturbance", action="store_true",
                    help="draw the flow less the base shear u = G (y - ly/2) (movie-<field>-disturbance.*)")
     p.add_argument("--force", action="store_true", help="replace a redrawn movie of the same field there")
     p.add_argument("--quiet", action="store_true")

@@ -17,14 +17,15 @@ from .frames import FrameDrawer, colour_range, title_for
 from .movie import MovieWriter
 
 
-def drawer_for(scene, **options) -> FrameDrawer:
-    """The scene's frame drawer (its render section); ``options`` go to :class:`FrameDrawer`."""
+def drawer_for(scene, disturbance: bool = False, **options) -> FrameDrawer:
+    """The scene's frame drawer (its render section); ``disturbance``: of the flow less the base
+    shear; ``options`` go to :class:`FrameDrawer`."""
     d, r = scene.domain, scene.render
     geom = Grid.from_scene(scene)
     shear = scene.flow.shear_rate if scene.boundary.y == "walls" else 0.0
-    options.setdefault("clim", colour_range(r.field, shear, d.ly, scene.fluid.mu, r.disturbance))
+    options.setdefault("clim", colour_range(r.field, shear, d.ly, scene.fluid.mu, disturbance))
     options.setdefault("filaments", len(scene.filaments))
-    options.setdefault("base_shear", shear if r.disturbance else None)
+    options.setdefault("base_shear", shear if disturbance else None)
     return FrameDrawer(geom, size=r.size, field=r.field, zoom=r.zoom, points=r.points, **options)
 
 
@@ -58,10 +59,12 @@ def redrawn_names(field: str) -> tuple[str, str]:
     return f"movie-{field}", f"frames-{field}"
 
 
-def render_run(run, out_dir: Path | None = None, progress: bool = True, force: bool = False) -> MovieWriter:
+def render_run(run, out_dir: Path | None = None, progress: bool = True, force: bool = False,
+               disturbance: bool = False) -> MovieWriter:
     """Redraw a saved run's frames (one per field output) into ``out_dir`` (default: the run),
     as movie-<field>.<format> and frames-<field>/ (:func:`redrawn_names`). ValueError if those
-    exist already, unless ``force`` (then they are replaced)."""
+    exist already, unless ``force`` (then they are replaced). ``disturbance``: the flow less the
+    base shear (:class:`~tibm.render.frames.FrameDrawer`), as movie-<field>-disturbance.*."""
     import shutil
 
     from tqdm import tqdm
@@ -72,7 +75,7 @@ def render_run(run, out_dir: Path | None = None, progress: bool = True, force: b
     if run.field_time is None or len(run.field_time) == 0:
         raise ValueError(f"{run.path}: run.h5 holds no flow fields (output.field_interval was 0)")
     out_dir = Path(out_dir or run.path)
-    stem, frames_dir = redrawn_names(scene.render.field + ("-disturbance" if scene.render.disturbance else ""))
+    stem, frames_dir = redrawn_names(scene.render.field + ("-disturbance" if disturbance else ""))
     targets = {"mp4": out_dir / f"{stem}.mp4", "gif": out_dir / f"{stem}.gif", "png": out_dir / frames_dir}
     there = [targets[f] for f in sorted(scene.render.formats) if targets[f].exists()]
     if there and not force:
@@ -80,7 +83,7 @@ def render_run(run, out_dir: Path | None = None, progress: bool = True, force: b
                          f"{'it' if len(there) == 1 else 'them'}, or --out for another folder")
     for path in there:
         shutil.rmtree(path) if path.is_dir() else path.unlink()
-    drawer = drawer_for(scene)
+    drawer = drawer_for(scene, disturbance)
     writer = MovieWriter(out_dir, scene.render.formats, scene.render.fps, stem=stem, frames_dir=frames_dir)
     try:
         for k in tqdm(range(len(run.field_time)), desc="frames", disable=not progress, unit="frame"):
