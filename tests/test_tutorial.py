@@ -22,3 +22,6 @@ def test_the_tutorial_runs_top_to_bottom(tmp_path, monkeypatch, capsys):
     assert namespace["record"]["counts"]["finished"] == 3
     assert (tmp_path / "renders/tutorial/run.xdmf").exists()
     assert namespace["report"].exists() and "True True" in out
+    # alpha(t) from the dataset, its axes labelled with units by xarray
+    assert "simulation time [time] | alpha, from the vertical [degree]" in " ".join(out.split())  # xarray wraps a label
+    assert (tmp_path / "renders/tutorial/alpha.png").stat().st_size > 5000

@@ -55,7 +55,7 @@ ATTRS = {  # name: (long_name, units)
     "y": ("filament point y", "length"),
     "orientation": ("cross-section angle psi from x, unwrapped", "rad"),
     "theta": ("filament orientation (principal axis) from x, unwrapped in time", "rad"),
-    "alpha": ("filament inclination from the vertical (the paper's tumbling angle)", "degree"),
+    "alpha": ("alpha, from the vertical", "degree"),  # the paper's tumbling angle; short: xarray wraps labels at 30
     "link_spread": ("largest |link length / mean link length - 1|", "1"),
     "point_curvature": ("largest point curvature times the filament length", "1"),
     "max_divergence": ("largest |divergence of u| over the cells", "1/time"),
