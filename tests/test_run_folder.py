@@ -67,6 +67,21 @@ def test_progress_after_a_continuation_counts_this_part_only(monkeypatch, capsys
     assert f"step 1050/{sim.n_steps}" in line and "5.0 steps/s" in line
 
 
+def test_the_rate_and_eta_leave_out_the_first_step_which_compiles(monkeypatch, capsys, scenes_dir):
+    from tibm.config import load_scene
+
+    sim = simulation.Simulation(load_scene(scenes_dir / "demo.yaml", ["time.t_end=0.1", "render=off"]))
+    clock = iter([0.0, 8.0, 9.0])  # start; the first step done after 8 s of compiling; 100 more in 1 s
+    monkeypatch.setattr(simulation.wallclock, "perf_counter", lambda: next(clock))
+    reporter = simulation._Progress(sim, True)
+    reporter._every = 1.0e9
+    reporter.update(1)
+    reporter._every = 0.5
+    reporter.update(101)
+    line = capsys.readouterr().err
+    assert "100.0 steps/s" in line and f"ETA {(sim.n_steps - 101) / 100:.0f} s" in line  # not 101 / 9 steps/s
+
+
 @pytest.mark.parametrize("offset", [0, 4096])
 def test_a_damaged_run_file_is_refused_within_seconds(tmp_path, scenes_dir, capsys, offset):
     import time

@@ -455,7 +455,9 @@ def _interrupts_deferred():
 
 class _Progress(_Callback):
     """tqdm on a terminal; otherwise a plain log line every output.log_interval wall seconds.
-    Rates and ETAs count this process's steps only (a continued run starts at its checkpoint's)."""
+    Rates and ETAs count this process's steps only (a continued run starts at its checkpoint's),
+    from the end of its first step: that step compiles the kernels, seconds that the others do
+    not repeat (counted in, they made an early ETA of a minute's run three times too long)."""
 
     def __init__(self, sim: Simulation, enabled: bool | None):
         self.sim = sim
@@ -471,6 +473,7 @@ class _Progress(_Callback):
 
             self.bar = tqdm(total=sim.n_steps, initial=self._first, unit="step", dynamic_ncols=True, file=sys.stderr)
         self._shown = self._first
+        self._since = None  # (step, wall clock) at the end of the first step: where rates count from
 
     def __call__(self, sim: Simulation) -> None:
         self.update(sim.stepper.step_count)
@@ -479,6 +482,8 @@ class _Progress(_Callback):
         if not self.enabled:
             return
         now = wallclock.perf_counter()
+        if self._since is None:
+            self._since = (n, now)
         if self.bar is not None:
             if now - self._last_log > 0.2 or n == self.sim.n_steps:
                 self.bar.update(n - self._shown)
@@ -486,7 +491,8 @@ class _Progress(_Callback):
                 self.bar.set_postfix_str(f"t={self.sim.stepper.t:.4g} dt={self.sim.dt:.3g}", refresh=False)
                 self._last_log = now
         elif now - self._last_log >= self._every or n == self.sim.n_steps:
-            rate = (n - self._first) / (now - self._t0)
+            step0, t0 = self._since if n > self._since[0] else (self._first, self._t0)
+            rate = (n - step0) / max(now - t0, 1e-12)
             eta = (self.sim.n_steps - n) / rate if rate > 0 else float("nan")
             print(
                 f"[tibm] step {n}/{self.sim.n_steps}  t = {self.sim.stepper.t:.5g}  dt = {self.sim.dt:.3g}  "
