@@ -97,15 +97,11 @@ def test_study_report_from_committed_files_only(tmp_path, capsys):
 
 
 def test_a_sweep_of_other_cases_gets_a_report_of_its_own_not_the_papers(tmp_path, capsys):
-    from tibm.study.data import PAPER_GRID, PAPER_T_END, read_study
+    from tibm.study.data import paper_cases, read_study
     from tibm.study.report import header
 
-    import yaml
-    from pathlib import Path
-
-    paper = yaml.safe_load((Path(__file__).resolve().parents[1] / "scenes/paper_sweep.yaml").read_text())["grid"]
-    assert [paper["filaments.*.length"], paper["flow.shear_rate"], paper["filaments.*.bending"]] == \
-        [list(PAPER_GRID[k]) for k in ("L", "G", "Kb")] and PAPER_T_END == 3.0  # the paper sweep's, written once more
+    grid, t_end = paper_cases()  # from the shipped sweep file: 3 L x 3 G x 16 Kb over t = 3
+    assert grid["L"] == [0.1, 0.2, 0.3] and grid["G"] == [8, 16, 32] and len(grid["Kb"]) == 16 and t_end == 3.0
     own = tmp_path / "own"
     own.mkdir()
     symmetric_sweep(own, cases=[(L, G, kb) for L in (0.15, 0.25) for G in (10, 20) for kb in (1e-3, 0.1)], t_end=0.5)

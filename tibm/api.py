@@ -236,7 +236,7 @@ def analyze(run_dir: str | Path, *, partial: bool = False, figures: bool = False
 
 def render_movie(run_dir: str | Path, out: str | Path | None = None, *, field: str | None = None, zoom=None,
                  formats: Sequence[str] | None = None, size: Sequence[int] | None = None,
-                 progress: bool = True, force: bool = False, disturbance: bool | None = None) -> dict:
+                 progress: bool = True, force: bool = False, disturbance: bool = False) -> dict:
     """Redraw a run folder's frames and movie (``python -m tibm render``), one frame per field
     output, into ``out`` (default: the run folder) as movie-<field>.<format> (frames-<field>/
     for PNGs); ``field``, ``zoom`` (auto, F1, F2, ... or [x0, x1, y0, y1]), ``formats`` and

@@ -292,8 +292,13 @@ def scenes_main(argv: list[str]) -> int:
         print(f"error: --copy {args.copy}: holds {', '.join(there[:3])}{' ...' if len(there) > 3 else ''} already; "
               "pass --force to replace them, or name another folder", file=sys.stderr)
         return EXIT_SCENE
-    for rel in files:
-        (args.copy / rel).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(root / rel, args.copy / rel)
+    try:
+        for rel in files:
+            (args.copy / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(root / rel, args.copy / rel)
+    except OSError as exc:  # a file where the folder should be, no permission, a full disk
+        print(f"error: --copy {args.copy}: cannot write there ({exc.strerror or exc}); name another folder",
+              file=sys.stderr)
+        return EXIT_SCENE
     print(f"[tibm] {len(files)} scenes -> {args.copy}; run one with: python -m tibm {args.copy / 'demo.yaml'}")
     return EXIT_OK

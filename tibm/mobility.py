@@ -21,7 +21,8 @@ memory for the body's rows only).
 
 Memory: the solved source rows only, each in a slot of a compact array that grows as rows are
 solved (never a (rows, nx, rows) reserve): (nx x rows) numbers a source row and target kind,
-1 MB a row at 512x128 in f64; :func:`held_bytes` is what a run's filaments may need.
+1 MB a row at 512x128 in f64; :func:`tibm.resources.responses_bytes` is what a run's filaments may
+come to need.
 """
 
 from __future__ import annotations

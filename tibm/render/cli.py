@@ -23,7 +23,7 @@ def _load(run_dir: Path):
 
 
 def rerender(run_dir, out=None, *, field=None, zoom=None, formats=None, size=None, progress=True, force=False,
-             disturbance=None):
+             disturbance=False):
     """Redraw the run in ``run_dir`` (one frame per field output) into ``out`` (default: the run
     folder), its scene's render section overridden by field (vorticity | speed | pressure), zoom
     (auto, F1, F2, ... or [x0, x1, y0, y1]), formats (png, mp4, gif) and size ([width, height]),
@@ -44,7 +44,7 @@ def rerender(run_dir, out=None, *, field=None, zoom=None, formats=None, size=Non
                          f"F1 ... F{n} or x0,x1,y0,y1")
     run.scene = run.scene.model_copy(update={"render": render})
     return render_run(run, None if out is None else Path(out), progress=progress, force=force,
-                      disturbance=bool(disturbance))
+                      disturbance=disturbance)
 
 
 def render_main(argv: list[str]) -> int:

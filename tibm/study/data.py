@@ -6,6 +6,7 @@ and returns plain rows and dicts; nothing here computes a statistic, draws or wr
 
 from __future__ import annotations
 
+import functools
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -96,11 +97,22 @@ def identical_filaments(finished: list[dict]) -> bool:
     return bool(by_case) and all(len(v) > 1 and all(agree(v[0], r) for r in v[1:]) for v in by_case.values())
 
 
-# the paper's parametric study (scenes/paper_sweep.yaml): its grid of (L, G, Kb) and the time its runs span
-PAPER_GRID = {"L": (0.1, 0.2, 0.3), "G": (8, 16, 32),
-              "Kb": (1.0e-4, 2.5e-4, 5.0e-4, 1.0e-3, 2.5e-3, 5.0e-3, 7.5e-3, 0.01, 0.025, 0.05, 0.075, 0.1, 0.25, 0.5,
-                     0.75, 1.0)}
-PAPER_T_END = 3.0
+PAPER_SWEEP = "paper_sweep.yaml"  # the paper's parametric study, among the shipped scenes
+
+
+@functools.lru_cache(maxsize=1)  # read once: every section of a report asks
+def paper_cases() -> tuple[dict[str, list[float]], float]:
+    """The paper study's grid of L, G and Kb and the time its runs span, read from the shipped
+    sweep file and its base scene (the one place they are written)."""
+    import yaml
+
+    from ..api import scenes_dir
+
+    sweep = yaml.safe_load((scenes_dir() / PAPER_SWEEP).read_text())
+    base = yaml.safe_load((scenes_dir() / sweep["base"]).read_text())
+    g = sweep["grid"]
+    grid = {"L": g["filaments.*.length"], "G": g["flow.shear_rate"], "Kb": g["filaments.*.bending"]}
+    return {k: [float(v) for v in vs] for k, vs in grid.items()}, float(base["time"]["t_end"])
 
 
 @dataclass
@@ -138,15 +150,15 @@ class Study:
     @property
     def paper(self) -> bool:
         """Whether this is a sweep of the paper's cases: every finished case's (L, G, Kb) on the
-        paper's grid (:data:`PAPER_GRID`) and the runs as long as the paper's (t = PAPER_T_END).
-        Only then does the report compare with the paper's figures and claims."""
+        paper's grid and the runs as long as the paper's (:func:`paper_cases`). Only then does
+        the report compare with the paper's figures and claims."""
         def on(value, values):
             return any(np.isclose(value, v) for v in values)
 
+        grid, paper_t_end = paper_cases()
         t_end = self.t_end
-        return (bool(self.finished) and t_end is not None and t_end >= PAPER_T_END * (1 - 1e-9)
-                and all(on(r["L"], PAPER_GRID["L"]) and on(r["G"], PAPER_GRID["G"]) and on(r["Kb"], PAPER_GRID["Kb"])
-                        for r in self.finished))
+        return (bool(self.finished) and t_end is not None and t_end >= paper_t_end * (1 - 1e-9)
+                and all(on(r[k], grid[k]) for r in self.finished for k in ("L", "G", "Kb")))
 
     @property
     def n_finished(self) -> int:
