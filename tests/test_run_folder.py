@@ -195,3 +195,19 @@ def test_a_run_that_an_error_stops_never_says_finished(tmp_path, scenes_dir, mon
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "failed" and summary["steps"] == 0
     assert summary["message"] == "failed at step 0, t = 0: MemoryError: Unable to allocate 32.0 GiB"
+
+
+def test_a_forced_rerun_that_cannot_remove_the_old_files_says_so(tmp_path, scenes_dir, capsys, monkeypatch):
+    from pathlib import Path
+
+    out = tmp_path / "run"
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), "--quiet", *SHORT]) == 0
+
+    def refused(self, missing_ok=False):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(Path, "unlink", refused)
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), "--quiet", "--force", *SHORT]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: --force: cannot remove {out / 'checkpoint.npz'} of the old run (Permission denied)")
+    assert "Traceback" not in err and (out / "run.h5").exists()  # nothing of the old run lost beyond what was said

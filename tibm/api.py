@@ -139,12 +139,13 @@ def prepare_folder(out: Path, force: bool = False) -> list[str]:
 
     removed = []
     for path in run_folder_files(out):
-        if path.is_dir():
-            removed.append(path.name + "/")
-            shutil.rmtree(path)
-        else:
-            removed.append(path.name)
-            path.unlink()
+        folder = path.is_dir() and not path.is_symlink()
+        try:
+            shutil.rmtree(path) if folder else path.unlink()
+        except OSError as exc:  # held read-only, or by another user
+            raise SceneError([f"--force: cannot remove {path} of the old run ({exc.strerror or exc}); "
+                              f"removed so far: {', '.join(removed) or 'nothing'}; free it or use --out"]) from None
+        removed.append(path.name + ("/" if folder else ""))
     return removed
 
 
