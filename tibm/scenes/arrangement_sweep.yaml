@@ -42,4 +42,7 @@ tiers:
   # dt = 6.25e-4, as paper_sweep.yaml's tier study
   study: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
           output.field_interval: 0, render: off}
+  # the study tier on the default model: the filament with a cross-section (docs/method.md)
+  study_rotlet: {domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
+                 output.field_interval: 0, render: off}
 tier: quick

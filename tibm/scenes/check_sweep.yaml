@@ -4,7 +4,8 @@
 #   python -m tibm sweep scenes/check_sweep.yaml --tier quick      (and quick_ref, quick_perturbed,
 #                                                       full, full_ref, quick_dt4e-4,
 #                                                       quick_dt4e-4_ref, quick_dt4e-4_perturbed,
-#                                                       study_fine, study_ref, study_perturbed)
+#                                                       study_fine, study_ref, study_perturbed,
+#                                                       study_rotlet_768, study_rotlet_fine)
 #   python -m tibm bench --only agreement
 name: check
 base: paper_cshape.yaml
@@ -59,4 +60,11 @@ tiers:
               output.field_interval: 0, render: off}
   study_perturbed: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
                     output.field_interval: 0, render: off, filaments.*.angle: -5.001}
+  # the study tier on the default model (the filament with a cross-section; its 512x128 runs of these
+  # cases are those of renders/sweep/paper-study_rotlet) on grids 1.5 and 2 times as fine at the same
+  # width and dt: the three grids of the grid convergence index (docs/validation.md)
+  study_rotlet_768: {domain.nx: 768, domain.ny: 192, time.dt: 6.25e-4, output.interval: 0.01,
+                     output.field_interval: 0, render: off}
+  study_rotlet_fine: {domain.nx: 1024, domain.ny: 256, time.dt: 6.25e-4, output.interval: 0.01,
+                      output.field_interval: 0, render: off}
 tier: full

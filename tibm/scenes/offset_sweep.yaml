@@ -27,4 +27,8 @@ tiers:
   full: {ib.cross_section: none, domain.nx: 512, domain.ny: 128, time.dt: 1.0e-4, output.interval: 0.01,
          output.field_interval: 0, render: off,
          ib.delta: peskin4, ib.width: null, filaments.*.points: 100}
+  # the study tier on the default model (the filament with a cross-section, docs/method.md): its
+  # cases are the arrangement sweep's of the same tier
+  study_rotlet: {domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
+                 output.field_interval: 0, render: off}
 tier: full

@@ -36,4 +36,9 @@ tiers:
   # the study tier on the default model: the filament with a cross-section (docs/method.md)
   study_rotlet: {domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
                  output.field_interval: 0, render: off}
+  # its two sensitivity screens, as study_perturbed and study_dt2
+  study_rotlet_perturbed: {domain.nx: 512, domain.ny: 128, time.dt: 6.25e-4, output.interval: 0.01,
+                           output.field_interval: 0, render: off, filaments.*.angle: -5.001}
+  study_rotlet_dt2: {domain.nx: 512, domain.ny: 128, time.dt: 3.125e-4, output.interval: 0.01,
+                     output.field_interval: 0, render: off}
 tier: quick
