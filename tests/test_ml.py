@@ -14,6 +14,7 @@ from tibm.cli import main
 from tibm.ml.data import Dataset, load_dataset
 from tibm.ml.evaluate import evaluate_nested, evaluate_paper, metrics, wilson_interval
 from tibm.ml.models import honest_search, paper_pipeline
+from tibm.ml.report import accuracy_figure, table2
 
 KB = [1.0e-4, 2.5e-4, 5.0e-4, 1.0e-3, 2.5e-3, 5.0e-3, 7.5e-3, 0.01, 0.025, 0.05, 0.075, 0.1, 0.25, 0.5, 0.75, 1.0]
 THRESHOLDS = (6.0, 20.0, 200.0, 1000.0)  # rigid | springy | c-shape | s-shape | complex
@@ -100,6 +101,12 @@ def test_ml_and_predict_commands(tmp_path, capsys):
         assert {r["model"] for r in res["honest"] if r["filament"] == f} == {"NB", "SVM", "KNN", "DT"}
     table = (out / "table2.md").read_text()
     assert "0.889" in table and "0.929" in table  # the paper's KNN F2 beside ours
+    # a dataset that is not the paper's study: ours alone, no bracket and no hatched bar
+    header, rows = table2(res["paper_protocol"]["F2"], [])
+    assert not any("(" in str(cell) for row in rows for cell in row[1:6]), rows
+    assert rows[3][1] == f"{res['paper_protocol']['F2']['rows']['KNN']['accuracy']:.3f}"
+    figure = accuracy_figure(res["paper_protocol"], tmp_path / "ours.png", paper_values=False)
+    assert figure.stat().st_size > 5000
     capsys.readouterr()
     assert main(["predict", "--length", "0.2", "--bending", "0.01", "--shear-rate", "16",
                  "--model", str(out / "model.joblib")]) == 0

@@ -96,7 +96,7 @@ def test_study_report_from_committed_files_only(tmp_path, capsys):
     assert "F1 = F2: " in capsys.readouterr().out
 
 
-def test_a_sweep_of_other_cases_gets_a_report_of_its_own_not_the_papers(tmp_path, capsys):
+def test_a_sweep_of_other_cases_gets_a_report_of_its_own_not_the_papers(tmp_path, capsys, monkeypatch):
     from tibm.study.data import paper_cases, read_study
     from tibm.study.report import header
 
@@ -111,7 +111,17 @@ def test_a_sweep_of_other_cases_gets_a_report_of_its_own_not_the_papers(tmp_path
     assert text.startswith(f"# The study of `{own.as_posix()}`\n") and "The paper's study" not in text
     assert "L = 0.15, 0.25; G = 10, 20; Kb = 0.001, 0.1; mu = 10; the runs span t = 0 to 0.5." in text
     assert read_study(_paper_like(tmp_path)).paper  # the paper's cases over t = 3: the paper's framing
+    import tibm.ml.report as ml_report
+
+    asked = {}
+
+    def too_few_cases(*args, **kwargs):  # this sweep has too few cases per class for the ML stage
+        asked.update(kwargs)
+        raise ValueError("n_splits=3 cannot be greater than the number of members in each class.")
+
+    monkeypatch.setattr(ml_report, "run_ml", too_few_cases)
     assert main(["study", str(own), "--repeats", "1"]) == 0
+    assert asked["paper_values"] is False  # its Table 2 and Fig. 19 without the paper's numbers (test_ml)
     report = (own / "report/report.md").read_text()
     for paper_only in ("Figs. 3-4", "Figs. 9-10", "No finished case in this sweep", "## Against the paper",
                        "over t = 3", "The paper counts", "0.889"):

@@ -87,7 +87,8 @@ def _csv(header: list[str], rows: list[list]) -> str:
 
 def table2(paper_f: dict, filaments: list[str]) -> tuple[list[str], list[list]]:
     """Table 2 for one dataset: rows the models, columns the metrics, each cell ours with the
-    paper's value for ``filaments`` in brackets (both of the paper's where F1 and F2 are one)."""
+    paper's value for ``filaments`` in brackets (both of the paper's where F1 and F2 are one;
+    none where ``filaments`` is empty: a dataset that is not the paper's study)."""
     header = ["model"] + [m.replace("_", " ") for m in METRICS] + ["balanced accuracy", "accuracy 95 % interval"]
     rows = []
     for m in TABLE2_MODELS:
@@ -101,22 +102,26 @@ def table2(paper_f: dict, filaments: list[str]) -> tuple[list[str], list[list]]:
     return header, rows
 
 
-def accuracy_figure(paper: dict, path: Path) -> Path:
-    """Fig. 19: accuracy per model and filament (ours with Wilson intervals, the paper's hatched)."""
+def accuracy_figure(paper: dict, path: Path, paper_values: bool = True) -> Path:
+    """Fig. 19: accuracy per model and filament (ours with Wilson intervals, the paper's hatched
+    beside them where ``paper_values``)."""
     fils = sorted(paper)
     fig, ax = plt.subplots(figsize=(7, 3.4))
-    width = 0.8 / (2 * len(fils))
+    bars = 2 if paper_values else 1
+    width = 0.8 / (bars * len(fils))
     x = np.arange(len(TABLE2_MODELS))
     colours = ("black", "tab:green", "tab:blue", "tab:red")
     for j, f in enumerate(fils):
         acc = [paper[f]["rows"][m]["accuracy"] for m in TABLE2_MODELS]
         err = [[a - paper[f]["rows"][m]["accuracy_low"] for a, m in zip(acc, TABLE2_MODELS)],
                [paper[f]["rows"][m]["accuracy_high"] - a for a, m in zip(acc, TABLE2_MODELS)]]
-        ax.bar(x + (2 * j) * width, acc, width, yerr=err, color=colours[j % 4], capsize=2, label=f"{f} ours")
-        ref = [PAPER_TABLE2[m][f][0] if f in PAPER_TABLE2[m] else np.nan for m in TABLE2_MODELS]
-        ax.bar(x + (2 * j + 1) * width, ref, width, color="white", edgecolor=colours[j % 4], hatch="//",
-               label=f"{f} paper")
-    ax.set_xticks(x + width * (len(fils) - 0.5))
+        ax.bar(x + (bars * j) * width, acc, width, yerr=err, color=colours[j % 4], capsize=2,
+               label=f"{f} ours" if paper_values else f)
+        if paper_values:
+            ref = [PAPER_TABLE2[m][f][0] if f in PAPER_TABLE2[m] else np.nan for m in TABLE2_MODELS]
+            ax.bar(x + (2 * j + 1) * width, ref, width, color="white", edgecolor=colours[j % 4], hatch="//",
+                   label=f"{f} paper")
+    ax.set_xticks(x + width * ((bars * len(fils) - 1) / 2))
     ax.set_xticklabels(TABLE2_MODELS)
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("accuracy (10-fold CV)")
@@ -162,14 +167,15 @@ def fit_best(data: Dataset, honest: list[dict]) -> dict:
 
 @one_blas_thread
 def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
-           same: dict[str, list[str]] | None = None, models=HONEST_MODELS) -> dict:
+           same: dict[str, list[str]] | None = None, models=HONEST_MODELS, paper_values: bool = True) -> dict:
     """Everything in the module docstring; returns results.json's content.
 
     ``models``: the honest protocol's models (of HONEST_MODELS) to evaluate and choose among.
 
     ``same``: dataset name -> the filaments it stands for (default: itself), for datasets that
     are one for several filaments (F1 and F2 of a symmetric set-up): the paper's numbers of all
-    of them are quoted beside it."""
+    of them are quoted beside it, where ``paper_values`` (False for a dataset that is not the paper's
+    study: its Table 2 and Fig. 19 show ours alone)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     same = same or {f: [f] for f in datasets}
@@ -186,8 +192,9 @@ def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
         selected[f] = sel
     md, csv_rows = [], []
     for f in sorted(paper):
-        header, rows = table2(paper[f], same[f])
-        md.append(f"{' = '.join(same[f])} (paper: {' / '.join(same[f])} in brackets)\n\n" + _table(header, rows))
+        header, rows = table2(paper[f], same[f] if paper_values else [])
+        key = f" (paper: {' / '.join(same[f])} in brackets)" if paper_values else ""
+        md.append(f"{' = '.join(same[f])}{key}\n\n" + _table(header, rows))
         csv_rows += [[" = ".join(same[f]), *r] for r in rows]
     (out / "table2.md").write_text("\n".join(md))
     (out / "table2.csv").write_text(_csv(["filament", *header], csv_rows))
@@ -203,7 +210,7 @@ def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
         + _table(scols, srows) + "\nEach configuration on its own (the best of these is optimistic: "
         "it was picked on the same folds):\n\n" + _table(hcols, hrows))
     (out / "honest.csv").write_text(_csv(hcols, hrows))
-    figures = [accuracy_figure(paper, out / "accuracy.png")]
+    figures = [accuracy_figure(paper, out / "accuracy.png", paper_values)]
     figures += [confusion_figure(paper[f], f, out / f"confusion_{f}.png") for f in sorted(paper)]
     models = {f: fit_best(d, honest) for f, d in datasets.items()}
     joblib.dump({"models": models, "classes": list(CLASSES), "stands_for": same}, out / MODEL_FILE)

@@ -199,7 +199,8 @@ def ml_section(study: Study, out: Path, repeats: int, labels: dict | None = None
     datasets = {f: d for f, d in datasets.items() if f in study.shown}
     progress(f"ML stage: the paper's protocol and the nested CV ({plural(repeats, 'repeat')}; the longest stage)")
     try:
-        res = run_ml(datasets, out / "ml", repeats=repeats, same={f: fils if study.symmetric else [f] for f in datasets})
+        res = run_ml(datasets, out / "ml", repeats=repeats, same={f: fils if study.symmetric else [f] for f in datasets},
+                     paper_values=study.paper)
     except ValueError as exc:  # scikit-learn's: a class with fewer members than a cross-validation's folds
         md.append(f"The ML stage could not run on this dataset: {exc} (a sweep of more cases per class would let it).\n")
         return "".join(md)
@@ -221,8 +222,8 @@ def ml_section(study: Study, out: Path, repeats: int, labels: dict | None = None
     if any(dropped.values()):
         md.append("Left out for having one sample: " + "; ".join(f"{name[f]}: {', '.join(cs)}" for f, cs in dropped.items() if cs)
                   + ".\n\n")
-    md.append("Paper's protocol (pooled 10-fold stratified CV, seed 1, inputs L, Kb, G scaled to [0, 1]); "
-              "ours with the paper's value in brackets:\n\n")
+    md.append("Paper's protocol (pooled 10-fold stratified CV, seed 1, inputs L, Kb, G scaled to [0, 1])"
+              + ("; ours with the paper's value in brackets:\n\n" if study.paper else ":\n\n"))
     md.append((out / "ml/table2.md").read_text())
     md.append("\n" + md_image(out / "ml/accuracy.png", out, "accuracy"))
     for f in sorted(datasets):
