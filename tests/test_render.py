@@ -89,6 +89,25 @@ def test_movie_reads_back_with_every_frame(tmp_path, fmt):
     assert len(list((tmp_path / "frames").glob("*.png"))) == 7
 
 
+def test_the_movie_keeps_the_streamlines_where_they_are_drawn(tmp_path, scenes_dir):
+    """Thin streamlines that move a little between frames survive the H.264 encoding: over the
+    demo's first five frames, the pixels of the axes drawn light that come back darker by more
+    than 25 in luminance (streamlines kept where they were, or a stray partial one at t = 0) were
+    2667 at x264's defaults and 674 with MP4_OPTIONS."""
+    run = tmp_path / "run"
+    assert main([str(scenes_dir / "demo.yaml"), "--out", str(run), "--quiet", "--set", "time.t_end=0.2",
+                 "--set", "render.interval=0.05", "--set", "render.formats=[mp4,png]"]) == 0
+    drawn = [iio.imread(f)[..., :3] for f in sorted((run / "frames").glob("frame_*.png"))]
+    assert len(drawn) == 5
+    luminance = np.array([0.299, 0.587, 0.114])
+    ghosts = 0
+    for k, (frame, decoded) in enumerate(zip(drawn, iio.imiter(run / "movie.mp4", plugin="pyav"))):
+        axes = (slice(51, 252), slice(60, 874))  # inside the demo frame's axes (960x320)
+        lo, ld = (a[: frame.shape[0], : frame.shape[1]][axes].astype(float) @ luminance for a in (frame, decoded))
+        ghosts += int(((lo - ld > 25) & (lo > 200)).sum())
+    assert k == 4 and ghosts < 1300, ghosts
+
+
 def test_interrupted_run_still_leaves_a_playable_movie(tmp_path, scenes_dir, interrupt_after):
     scene = load_scene(scenes_dir / "demo.yaml", ["time.t_end=0.01", "time.dt=1e-4", "render.interval=1e-3"])
     sim = Simulation(scene)

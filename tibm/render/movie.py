@@ -2,6 +2,13 @@
 
 No system ffmpeg is needed: PyAV's wheels carry their own FFmpeg with libx264. H.264 in
 yuv420p needs even frame sizes, so frames are padded by one white row or column where needed.
+The mp4 is encoded at x264's constant rate factor 18 tuned for still images (MP4_OPTIONS; its
+default is 23, untuned). Streamlines are thin dark lines on a near-white field that move a little
+from frame to frame, and at the default the encoder keeps parts of them where they were or drops
+them (a stray partial streamline in the first frame of a run in plain shear): over the demo's
+first five frames (t = 0 to 0.2), 2667 pixels of the axes came back darker than drawn by more
+than 25 in luminance where the drawing is light, against 674 with MP4_OPTIONS, for a movie about
+1.5 times the size. The PNG frames (render.formats: png) are exact.
 The mp4 is written frame by frame; :meth:`MovieWriter.close` (called from the simulation's
 ``finally``) finishes it, so a run stopped by the divergence guard or Ctrl-C still leaves a
 playable movie, and the PNG frames are on disk as they are drawn.
@@ -19,6 +26,32 @@ def pad_even(frame: np.ndarray) -> np.ndarray:
     if h % 2 == 0 and w % 2 == 0:
         return frame
     return np.pad(frame, ((0, h % 2), (0, w % 2), (0, 0)), constant_values=255)
+
+
+MP4_OPTIONS = {"crf": "18", "tune": "stillimage"}
+
+
+class H264Writer:
+    """An mp4 of H.264 frames (yuv420p) written through PyAV, frame by frame, with MP4_OPTIONS."""
+
+    def __init__(self, path: Path, fps: int, shape: tuple[int, ...]):
+        import av
+
+        self._av = av
+        self.container = av.open(str(path), "w")
+        self.stream = self.container.add_stream("libx264", rate=int(fps), options=dict(MP4_OPTIONS))
+        self.stream.height, self.stream.width = shape[0], shape[1]
+        self.stream.pix_fmt = "yuv420p"
+
+    def write_frame(self, frame: np.ndarray) -> None:
+        image = self._av.VideoFrame.from_ndarray(np.ascontiguousarray(frame[..., :3], dtype=np.uint8), format="rgb24")
+        for packet in self.stream.encode(image):
+            self.container.mux(packet)
+
+    def close(self) -> None:
+        for packet in self.stream.encode():  # the frames the encoder still holds
+            self.container.mux(packet)
+        self.container.close()
 
 
 def write_gif(path: Path, frames: list[np.ndarray], fps: int) -> None:
@@ -86,12 +119,10 @@ class MovieWriter:
         self.count = n
 
     def _write_mp4(self, frame: np.ndarray) -> None:
-        import imageio.v3 as iio
-
+        frame = pad_even(frame)
         if self._mp4 is None:
-            self._mp4 = iio.imopen(self.paths["mp4"], "w", plugin="pyav")
-            self._mp4.init_video_stream("libx264", fps=self.fps)
-        self._mp4.write_frame(pad_even(frame))
+            self._mp4 = H264Writer(self.paths["mp4"], self.fps, frame.shape)
+        self._mp4.write_frame(frame)
 
     @property
     def paths(self) -> dict[str, Path]:
@@ -109,8 +140,6 @@ class MovieWriter:
         self.count += 1
 
     def close(self) -> None:
-        import imageio.v3 as iio
-
         if self._mp4 is not None:
             self._mp4.close()
             self._mp4 = None
