@@ -89,23 +89,46 @@ def test_movie_reads_back_with_every_frame(tmp_path, fmt):
     assert len(list((tmp_path / "frames").glob("*.png"))) == 7
 
 
-def test_the_movie_keeps_the_streamlines_where_they_are_drawn(tmp_path, scenes_dir):
-    """Thin streamlines that move a little between frames survive the H.264 encoding: over the
-    demo's first five frames, the pixels of the axes drawn light that come back darker by more
-    than 25 in luminance (streamlines kept where they were, or a stray partial one at t = 0) were
-    2667 at x264's defaults and 674 with MP4_OPTIONS."""
+def test_the_movie_keeps_the_streamlines_where_they_are_drawn(tmp_path, scenes_dir, monkeypatch):
+    """Thin streamlines that move a little between frames survive the H.264 encoding: the pixels
+    of the axes drawn light that come back darker by more than 25 in luminance (streamlines kept
+    where they were, or a stray partial one at t = 0), over the demo's first five frames, are
+    fewer than half of those at x264's defaults (a third of them, when measured)."""
+    from tibm.render import movie
+    from tibm.render.live import drawer_for
+
     run = tmp_path / "run"
     assert main([str(scenes_dir / "demo.yaml"), "--out", str(run), "--quiet", "--set", "time.t_end=0.2",
                  "--set", "render.interval=0.05", "--set", "render.formats=[mp4,png]"]) == 0
     drawn = [iio.imread(f)[..., :3] for f in sorted((run / "frames").glob("frame_*.png"))]
     assert len(drawn) == 5
+    scene = load_scene(run / "scene.yaml")
+    drawer = drawer_for(scene)  # where the streamlines are: inside its axes (zoom: none)
+    try:
+        drawer.draw(vortex_fields(Grid.from_scene(scene))[0], None, 0.0)
+        box = drawer.ax.get_window_extent()
+    finally:
+        drawer.close()
+    height = drawn[0].shape[0]
+    axes = (slice(int(height - box.y1) + 2, int(height - box.y0) - 2), slice(int(box.x0) + 2, int(box.x1) - 2))
     luminance = np.array([0.299, 0.587, 0.114])
-    ghosts = 0
-    for k, (frame, decoded) in enumerate(zip(drawn, iio.imiter(run / "movie.mp4", plugin="pyav"))):
-        axes = (slice(51, 252), slice(60, 874))  # inside the demo frame's axes (960x320)
-        lo, ld = (a[: frame.shape[0], : frame.shape[1]][axes].astype(float) @ luminance for a in (frame, decoded))
-        ghosts += int(((lo - ld > 25) & (lo > 200)).sum())
-    assert k == 4 and ghosts < 1300, ghosts
+
+    def ghosts(path):
+        decoded = list(iio.imiter(path, plugin="pyav"))
+        assert len(decoded) == len(drawn)
+        count = 0
+        for frame, back in zip(drawn, decoded):
+            lo, lb = (a[: frame.shape[0], : frame.shape[1]][axes].astype(float) @ luminance for a in (frame, back))
+            count += int(((lo - lb > 25) & (lo > 200)).sum())
+        return count
+
+    monkeypatch.setattr(movie, "MP4_OPTIONS", {})
+    writer = MovieWriter(tmp_path / "default", ["mp4"], fps=scene.render.fps)
+    for frame in drawn:
+        writer.append(frame)
+    writer.close()
+    ours, default = ghosts(run / "movie.mp4"), ghosts(tmp_path / "default" / "movie.mp4")
+    assert ours < 0.5 * default, (ours, default)
 
 
 def test_interrupted_run_still_leaves_a_playable_movie(tmp_path, scenes_dir, interrupt_after):
@@ -197,6 +220,23 @@ def test_zoom_on_one_filament_boxes_that_filament_alone():
     assert both[0] < 0.7 and both[1] > 1.8
     assert first[0] < 0.7 < 1.0 < first[1] < 1.5  # F1 inside, F2 outside
     assert 1.0 < second[0] < 1.5 and second[1] > 1.8
+
+
+@pytest.mark.parametrize("zoom", [None, "auto", "F1"])
+def test_the_axis_labels_lie_inside_the_frame_at_any_zoom(zoom):
+    """A zoom box of the axes' aspect fills their slot, down to the bottom margin: the x label
+    (below the tick labels) must still fit above the frame's bottom edge."""
+    xs = np.linspace(0.0, 0.3, 20)
+    points = np.stack([np.column_stack([0.7 + xs, 0.25 - 0.1 * xs]), np.column_stack([1.0 + xs, 0.25 - 0.1 * xs])])
+    drawer = FrameDrawer(GEOM, size=(960, 320), zoom=zoom, filaments=2)
+    try:
+        drawer.draw(vortex_fields()[0], points, 0.0, "t = 0.000")
+        renderer = drawer.canvas.get_renderer()
+        for label in (drawer.ax.xaxis.label, drawer.ax.yaxis.label):
+            box = label.get_window_extent(renderer)
+            assert box.y0 >= 0 and box.x0 >= 0 and box.y1 <= 320, (label.get_text(), box)
+    finally:
+        drawer.close()
 
 
 def test_zoom_on_a_filament_the_scene_lacks_is_refused(scenes_dir):

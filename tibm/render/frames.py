@@ -36,7 +36,7 @@ OUTLINE = [patheffects.withStroke(linewidth=3.6, foreground="white")]  # filamen
 ZOOM_MARGIN = 0.6  # auto zoom: filament bounding box grown by this fraction of its longest side
 # frame layout in pixels (so that labels fit at every size): room for the y tick labels and
 # label, the x ones, the title, and the colour bar with its labels
-MARGIN_LEFT, MARGIN_BOTTOM, MARGIN_TOP, MARGIN_RIGHT = 58, 40, 24, 84
+MARGIN_LEFT, MARGIN_BOTTOM, MARGIN_TOP, MARGIN_RIGHT = 62, 46, 24, 84
 COLOURBAR_GAP, COLOURBAR_WIDTH = 8, 12
 
 

@@ -6,8 +6,8 @@ The mp4 is encoded at x264's constant rate factor 18 tuned for still images (MP4
 default is 23, untuned). Streamlines are thin dark lines on a near-white field that move a little
 from frame to frame, and at the default the encoder keeps parts of them where they were or drops
 them (a stray partial streamline in the first frame of a run in plain shear): over the demo's
-first five frames (t = 0 to 0.2), 2667 pixels of the axes came back darker than drawn by more
-than 25 in luminance where the drawing is light, against 674 with MP4_OPTIONS, for a movie about
+first five frames (t = 0 to 0.2), 5211 pixels of the axes came back darker than drawn by more
+than 25 in luminance where the drawing is light, against 1667 with MP4_OPTIONS, for a movie about
 1.5 times the size. The PNG frames (render.formats: png) are exact.
 The mp4 is written frame by frame; :meth:`MovieWriter.close` (called from the simulation's
 ``finally``) finishes it, so a run stopped by the divergence guard or Ctrl-C still leaves a
