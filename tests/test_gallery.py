@@ -7,11 +7,13 @@ from pathlib import Path
 
 import imageio.v3 as iio
 import numpy as np
+import pytest
 
 import tibm
 
 from tibm.gallery import (GALLERY_FILE, IMAGES, PAGE_FILE, entry_name, last_frame, main, page, resolved_sha256, sha256,
                           shipped, slug)
+from tibm.render.live import draw_output, drawer_for
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -65,9 +67,21 @@ def test_the_gallery_command_runs_shows_and_keeps_its_runs(tmp_path, monkeypatch
     assert demo["images"] == ["frame.png", "angle.png", "shape.png", "shapes.png"]
     assert couette["images"] == ["frame.png"] and couette["filaments"] == []  # no filaments: no figures
 
-    # the frame is the movie's last, not its first: the flow has developed since t = 0
+    # the frame is the run's last, drawn from its last field output (exact, not the movie's
+    # lossy frame), not its first: the flow has developed since t = 0
     frame = iio.imread(tmp_path / "docs" / IMAGES / "demo/frame.png")
-    assert np.array_equal(frame, last_frame(tmp_path / "runs/demo/movie.mp4"))
+    run = tibm.load_run(tmp_path / "runs/demo")
+    assert run.field_time[-1] == pytest.approx(0.05)
+    drawer = drawer_for(run.scene)
+    try:
+        assert np.array_equal(frame, draw_output(run, len(run.field_time) - 1, drawer))
+    finally:
+        drawer.close()
+    assert np.abs(frame.astype(int) - last_frame(tmp_path / "runs/demo/movie.mp4")).mean() < 3  # the same picture
+    # a run that saved no fields (output.field_interval: 0): the movie's last frame
+    assert tibm.load_run(tmp_path / "runs/verify-couette").field_time is None
+    assert np.array_equal(iio.imread(tmp_path / "docs" / IMAGES / "verify-couette/frame.png"),
+                          last_frame(tmp_path / "runs/verify-couette/movie.mp4"))
     import av
 
     with av.open(str(tmp_path / "runs/demo/movie.mp4")) as movie:

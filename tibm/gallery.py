@@ -12,7 +12,8 @@ For each run scene (sweep files are listed on the page, not run) it
 2. for a scene with filaments, analyses the run (``python -m tibm analyze``: angle.png,
    shape.png) and draws the shape strip at a quarter, half and three quarters of t_end
    (``python -m tibm figures``: shapes.png);
-3. copies the movie's last frame (frame.png) and those figures into ``DOCS/gallery/SLUG/``, and
+3. draws the run's last frame (frame.png: from its last field output, else the movie's last
+   frame) and copies those figures into ``DOCS/gallery/SLUG/``, and
    records what the run measured (orbit classes, tumbles, steps, wall time, the machine) in
    ``DOCS/gallery/gallery.json``;
 4. writes the page ``DOCS/gallery.md`` from gallery.json (:func:`page`).
@@ -124,6 +125,26 @@ def last_frame(movie: Path):
     return None if frame is None else frame.to_ndarray(format="rgb24")
 
 
+def final_frame(out: Path):
+    """The run's last frame: drawn now from its last field output where it saved fields (exact,
+    and in the current frame style), else the last frame of its movie; None without either."""
+    from .io import load_run
+    from .render.live import draw_output, drawer_for
+
+    run = load_run(out)
+    if run.field_time is not None and len(run.field_time):
+        scene = run.scene
+        if scene.render is None:
+            scene = scene.model_copy(update={"render": type(scene).model_fields["render"].default})
+        drawer = drawer_for(scene)
+        try:
+            return draw_output(run, len(run.field_time) - 1, drawer)
+        finally:
+            drawer.close()
+    movie = out / "movie.mp4"
+    return last_frame(movie) if movie.exists() else None
+
+
 def make_entry(path: Path, scenes: Path, runs: Path, images: Path, overrides: list[str], progress: bool) -> dict:
     """Run (or keep) one scene, write its images into ``images/SLUG`` and return its entry."""
     from .api import run
@@ -160,16 +181,16 @@ def make_entry(path: Path, scenes: Path, runs: Path, images: Path, overrides: li
 
 
 def _images(loaded, out: Path, target: Path) -> tuple[list[str], dict | None]:
-    """frame.png (the movie's last frame) and, for a run with filaments, its figures, copied
-    into ``target``: the file names written and the run's analysis (None without filaments)."""
+    """frame.png (the run's last frame, :func:`final_frame`) and, for a run with filaments, its
+    figures, copied into ``target``: the file names written and the run's analysis (None without
+    filaments)."""
     import imageio.v3 as iio
 
     from .analysis.cli import analyze_loaded
     from .render.figures import shape_strip
 
     written = []
-    movie = out / "movie.mp4"
-    frame = last_frame(movie) if movie.exists() else None
+    frame = final_frame(out)
     if frame is not None:
         iio.imwrite(target / "frame.png", frame)
         written.append("frame.png")
@@ -212,7 +233,7 @@ def _entry_section(e: dict) -> list[str]:
         out += ["| filament | orbit class | tumbles |", "|---|---|---|"]
         out += [f"| {f['name']} | {f['orbit_class']} | {f['tumbles']} |" for f in e["filaments"]] + [""]
     out += ["```", *commands(e), "```", ""]
-    captions = {"frame.png": "the movie's last frame", "angle.png": "inclination over time, tumbles marked",
+    captions = {"frame.png": "the run's last frame", "angle.png": "inclination over time, tumbles marked",
                 "shape.png": "turning, end-to-end length and lobes over time",
                 "shapes.png": "the shapes at " + ", ".join(f"t = {t:g}" for t in e["strip_times"])}
     for image in e["images"]:
@@ -224,7 +245,7 @@ def page(gallery: dict) -> str:
     """docs/gallery.md from gallery.json's content."""
     lines = [
         "# Examples gallery", "",
-        "Every scene that ships in `scenes/`, run as it ships, with the last frame of its movie, "
+        "Every scene that ships in `scenes/`, run as it ships, with its last frame, "
         "its figures and the commands that made them. Run on " + gallery["machine"] + ", beside other "
         "work: the wall times say what a run costs, not how fast it can go ([performance.md](performance.md) "
         "has the timings).", "",

@@ -59,6 +59,14 @@ def redrawn_names(field: str) -> tuple[str, str]:
     return f"movie-{field}", f"frames-{field}"
 
 
+def draw_output(run, k: int, drawer: FrameDrawer) -> np.ndarray:
+    """The frame of a saved run's k-th field output (its filaments at the output time nearest it)."""
+    t = float(run.field_time[k])
+    fields = {name: run.fields[name][k] for name in ("u", "v", "p", "vorticity")}
+    points = None if run.points is None else run.points[int(np.argmin(np.abs(run.time - t)))]
+    return drawer.draw(fields, points, t, title_for(run.scene, t))
+
+
 def render_run(run, out_dir: Path | None = None, progress: bool = True, force: bool = False,
                disturbance: bool = False) -> MovieWriter:
     """Redraw a saved run's frames (one per field output) into ``out_dir`` (default: the run),
@@ -87,12 +95,7 @@ def render_run(run, out_dir: Path | None = None, progress: bool = True, force: b
     writer = MovieWriter(out_dir, scene.render.formats, scene.render.fps, stem=stem, frames_dir=frames_dir)
     try:
         for k in tqdm(range(len(run.field_time)), desc="frames", disable=not progress, unit="frame"):
-            t = float(run.field_time[k])
-            fields = {name: run.fields[name][k] for name in ("u", "v", "p", "vorticity")}
-            points = None
-            if run.points is not None:
-                points = run.points[int(np.argmin(np.abs(run.time - t)))]
-            writer.append(drawer.draw(fields, points, t, title_for(scene, t)))
+            writer.append(draw_output(run, k, drawer))
     finally:
         writer.close()
         drawer.close()
