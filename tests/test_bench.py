@@ -88,20 +88,3 @@ def test_agreement_of_an_arrangement_sweep_matches_both_filaments_by_case(tmp_pa
     assert [(d["arrangement"], d["filament"]) for d in row["differ"]] == [({"offset": 0.02}, "F2"), ({"offset": 0.05}, "F2")]
     md = render_markdown({"machine": "m", "arch": "cpu", "precision": "f64", "agreement": {"date": "d", "rows": [row]}})
     assert "| quick against full | 3 | 2 | 1 | 2 |" in md and "0.2, 16, 0.01, offset 0.02, F2: springy 1 / c-shape 1" in md
-
-
-def test_observed_order_and_richardson_limit_recover_a_known_convergence():
-    """v_n = v + C n^-p on uneven grid ratios (the deflection section's 512, 768, 1024, 1536):
-    the order and the limit come back; diverging or too slow a sequence gets None."""
-    import pytest
-
-    from tibm.bench import observed_order, richardson_limit
-
-    n = [512, 768, 1024, 1536]
-    for p, c in ((2.0, -3.0e4), (1.5, 800.0), (3.0, -2.0e7)):
-        v = [0.7 + c * k ** -p for k in n]
-        for i in range(2, 4):
-            assert observed_order(n[i - 2:i + 1], v[i - 2:i + 1]) == pytest.approx(p, rel=1e-9)
-        assert richardson_limit(n, v, p) == pytest.approx(0.7, rel=1e-12)
-    assert observed_order(n[:3], [1.0, 1.2, 1.1]) is None           # the differences change sign
-    assert observed_order(n[:3], [1.0 + k ** -0.1 for k in n[:3]]) is None  # order 0.1: below 0.5

@@ -77,7 +77,8 @@ import numpy as np
 
 from .analysis.dataset import ARCHIVE_FILE, ARRANGEMENT_COLUMNS, DATASET_FILE, read_rows
 from .benchmarks import jeffery
-from .benchmarks.common import observed_order, paper_pair, richardson_limit, table as _table
+from .analysis.convergence import observed_order, richardson_limit
+from .benchmarks.common import paper_pair, table as _table
 from .benchmarks.common import timed_run as _timed_run
 from .ib.support import WIDTH_PER_SIGMA, Kernel
 

@@ -1,11 +1,10 @@
-"""What the benchmark sections share: the paper's pair as a scene, a timed run, the observed
-order and Richardson limit of a grid sequence, and a markdown table (no section imports another)."""
+"""What the benchmark sections share: the paper's pair as a scene, a timed run and a markdown
+table (no section imports another; the observed order and Richardson limit of a grid sequence
+are tibm.analysis.convergence's)."""
 
 from __future__ import annotations
 
 import time
-
-import numpy as np
 
 
 def paper_pair(nx: int, ny: int, length=0.3, shear=16.0, kb=0.01, dt=1e-4, coupling="implicit",
@@ -45,31 +44,6 @@ def timed_run(scene, arch, t_end, probe=None):
         if probe is not None:
             probe(s)
     return time.perf_counter() - start, s
-
-
-def observed_order(n, v) -> float | None:
-    """The order p at which three values v on grids of n cells converge, v_i = v + C n_i^-p:
-    the root of (v2 - v1) / (v3 - v2) = (n1^-p - n2^-p) / (n2^-p - n3^-p); None where the
-    differences change sign or no p in [0.5, 8] fits (no convergence to speak of)."""
-    from scipy.optimize import brentq
-
-    n, v = np.asarray(n, dtype=np.float64), np.asarray(v, dtype=np.float64)
-    d1, d2 = v[1] - v[0], v[2] - v[1]
-    if d1 * d2 <= 0:
-        return None
-
-    def misfit(p):
-        a = n ** -p
-        return (a[0] - a[1]) / (a[1] - a[2]) - d1 / d2
-
-    lo, hi = 0.5, 8.0
-    return float(brentq(misfit, lo, hi)) if misfit(lo) * misfit(hi) < 0 else None
-
-
-def richardson_limit(n, v, p: float) -> float:
-    """The h -> 0 value from the two finest of grids n (cells) with values v at order p."""
-    a2, a3 = float(n[-2]) ** -p, float(n[-1]) ** -p
-    return float(v[-1] + (v[-1] - v[-2]) * a3 / (a2 - a3))
 
 
 def table(title: str, intro: str, columns: list[str], rows: list[str]) -> list[str]:

@@ -96,7 +96,7 @@ def negative_control() -> list[dict]:
 
 def _convergence(cells, values) -> dict:
     """Observed order and Richardson limit of values on grids of ``cells`` (doubling)."""
-    from .common import observed_order, richardson_limit
+    from ..analysis.convergence import observed_order, richardson_limit
 
     out = {"order": None, "limit": None}
     if len(values) >= 3:
@@ -129,7 +129,7 @@ def ellipses() -> list[dict]:
         if fit["order"] is not None:
             order = fit["order"]
         elif order is not None:  # two grids: the order measured on the last ellipse
-            from .common import richardson_limit
+            from ..analysis.convergence import richardson_limit
 
             fit = {"order": order, "limit": richardson_limit([r["across"] for r in rows],
                                                             [r["half_period"] for r in rows], order),
@@ -190,7 +190,7 @@ def filaments() -> list[dict]:
         if fit["order"] is not None:
             order = fit["order"]
         elif order is not None and len(rows) >= 2:
-            from .common import richardson_limit
+            from ..analysis.convergence import richardson_limit
 
             fit = {"order": order, "limit": richardson_limit([r["across"] for r in rows],
                                                             [r["half_period"] for r in rows], order)}
