@@ -239,6 +239,27 @@ def test_the_axis_labels_lie_inside_the_frame_at_any_zoom(zoom):
         drawer.close()
 
 
+@pytest.mark.parametrize("size", [(640, 320), (960, 320)])
+def test_the_title_keeps_clear_of_the_filament_key(size, scenes_dir):
+    """The close-ups' 640-pixel frames: a centred title ran over the F1 F2 key."""
+    from tibm.render.frames import title_for
+    from tibm.render.live import drawer_for
+
+    scene = load_scene(scenes_dir / "demo.yaml", [f"render.size=[{size[0]}, {size[1]}]"])
+    drawer = drawer_for(scene)
+    try:
+        drawer.draw(vortex_fields(Grid.from_scene(scene))[0], None, 0.3, title_for(scene, 0.3))
+        renderer = drawer.canvas.get_renderer()
+        title = drawer._title.get_window_extent(renderer)
+        assert len(drawer._key) == 2
+        for key in drawer._key:
+            box = key.get_window_extent(renderer)
+            assert box.x1 < title.x0 or box.y1 < title.y0 or box.y0 > title.y1, (key.get_text(), box, title)
+        assert title.x1 <= size[0]
+    finally:
+        drawer.close()
+
+
 def test_zoom_on_a_filament_the_scene_lacks_is_refused(scenes_dir):
     from tibm.config import SceneError
 

@@ -176,9 +176,11 @@ class FrameDrawer:
         self._title = None
         self._background = None
         self._dynamic: list = []
+        self._key = []
         for f in range(filaments):  # the key: each filament's name in its colour, top left, outside the axes
-            self.fig.text((left + 28 * f) / W, 1 - 0.5 * top / H, f"F{f + 1}", color=FILAMENT_COLOURS[f % len(FILAMENT_COLOURS)],
-                          fontsize=8, fontweight="bold", va="center", ha="left")
+            self._key.append(self.fig.text((left + 28 * f) / W, 1 - 0.5 * top / H, f"F{f + 1}",
+                                           color=FILAMENT_COLOURS[f % len(FILAMENT_COLOURS)], fontsize=8,
+                                           fontweight="bold", va="center", ha="left"))
 
     def _field(self, fields: dict) -> tuple[np.ndarray, tuple]:
         g = self.geom
@@ -223,7 +225,8 @@ class FrameDrawer:
         self.colourbar = self.fig.colorbar(self._image, cax=self.cax, label=label, extend=self.extend)
         self.ax.set_xlabel("x (the scene's length unit)")
         self.ax.set_ylabel("y")
-        self._title = self.ax.set_title(" ", fontsize=9)
+        # with the key at the top left, the title goes to the right, clear of it on narrow frames
+        self._title = self.ax.set_title(" ", fontsize=9, loc="right" if self._key else "center")
         self._image.set_animated(True)
         self._title.set_animated(True)
 
