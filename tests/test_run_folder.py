@@ -101,7 +101,6 @@ def test_a_damaged_run_file_is_refused_within_seconds(tmp_path, scenes_dir, caps
 
 
 def test_a_full_disk_stops_the_run_with_its_outputs_kept(tmp_path, scenes_dir, capsys, monkeypatch):
-    import shutil
     from collections import namedtuple
 
     from tibm import io, load_run

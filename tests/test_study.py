@@ -129,6 +129,57 @@ def test_a_sweep_of_other_cases_gets_a_report_of_its_own_not_the_papers(tmp_path
     assert "## Orbit classes over G, L and Kb\n" in report
 
 
+def test_cases_outside_the_beam_model_are_listed_marked_and_judged_apart(tmp_path, monkeypatch):
+    """A sweep whose sweep.json records a filament 0.016 wide: the cases with (Kb / mu G)^(1/3)
+    below it (Kb = 1e-3 at G = 32: 0.0146; inside: Kb = 1e-3 at G = 16, 0.0184) are listed in one
+    section with their numbers and crossed in the class map; the honest estimate is given with
+    them and without them, refitted on the others."""
+    import tibm.ml.report as ml_report
+    from tibm.geometry import bending_length
+    from tibm.study.data import read_study
+    from tibm.study.report import inside_model_accuracy
+
+    own = tmp_path / "own"
+    own.mkdir()
+    symmetric_sweep(own, cases=[(L, G, kb) for L in (0.15, 0.25) for G in (16, 32) for kb in (1e-3, 0.1)], t_end=0.5)
+    (own / "sweep.json").write_text('{"name": "own", "tier": "study", "grid_and_step": {}, "filament_model": '
+                                    '{"ib.delta": ["gaussian"], "ib.width": [0.016], "ib.cross_section": ["rotlet"]}}')
+    assert bending_length(1e-3, 10, 32) < 0.016 < bending_length(1e-3, 10, 16)
+    study = read_study(own)
+    assert study.width == 0.016 and study.outside_beam == {(0.15, 32.0, 0.001), (0.25, 32.0, 0.001)}
+    assert main(["study", str(own), "--repeats", "1"]) == 0
+    report = (own / "report/report.md").read_text()
+    section = report.split("## Cases outside the beam model")[1].split("\n## ")[0]
+    assert "2 cases of 8 have a bending length l_b = (Kb / mu G)^(1/3) below the filament's width w = 0.016" in section
+    listed = [line for line in section.splitlines() if line.startswith("| 0.")]
+    assert [line.split(" | ")[:4] for line in listed] == [["| 0.15", "32", "0.001", "0.91"], ["| 0.25", "32", "0.001", "0.91"]]
+
+    from tibm.study import figures
+
+    crossed = []
+    real = figures._mark_outside
+    monkeypatch.setattr(figures, "_mark_outside", lambda ax, outside, *a: crossed.append(len(outside)) or real(ax, outside, *a))
+    figures.class_maps([r for r in study.finished if r["filament"] == "F1"], tmp_path, {"F1": "F1"}, study.outside_beam)
+    assert crossed == [2]
+
+    asked = {}
+
+    def evaluation(datasets, repeats):  # the honest estimate on the rows inside the model
+        asked.update({f: sorted(set(d.case_id)) for f, d in datasets.items()})
+        return {f: {"accuracy": 1.0, "accuracy_low": 0.6, "accuracy_high": 1.0, "n": d.y.size} for f, d in datasets.items()}
+
+    monkeypatch.setattr(ml_report, "selected_evaluation", evaluation)
+    from tibm.ml.data import load_dataset
+
+    datasets = {f: d for f, d in load_dataset(own / "dataset.csv", drop_rare=True).items() if f in study.shown}
+    res = {"selected": {f: {"accuracy": 0.75, "accuracy_low": 0.41, "accuracy_high": 0.93, "n": d.y.size}
+                        for f, d in datasets.items()}}
+    text = inside_model_accuracy(study, datasets, res, repeats=1)
+    outside_ids = {r["case_id"] for r in study.finished if (r["L"], r["G"], r["Kb"]) in study.outside_beam}
+    assert asked["F1"] and not outside_ids & set(asked["F1"]) and len(asked["F1"]) == 6
+    assert "| F1 = F2 | 0.750 [0.41, 0.93] (8 rows) | 1.000 [0.60, 1.00] (6 rows) |" in text
+
+
 def _paper_like(tmp_path):
     folder = tmp_path / "paper_like"
     folder.mkdir()
@@ -165,6 +216,14 @@ def test_study_of_a_folder_without_a_dataset_exits_2(tmp_path, capsys):
     assert main(["study", str(sweep), "--alone", str(alone)]) == 2
     err = capsys.readouterr().err
     assert "its time.dt is [0.0004] and this sweep's [0.0002]" in err and not (sweep / "report").exists()
+    # and the same grid and step with another filament (force-only points against the cross-section)
+    grid = '"grid_and_step": {"domain.nx": [512], "domain.ny": [128], "time.dt": [6.25e-4]}'
+    for folder, section in ((sweep, "rotlet"), (alone, "none")):
+        (folder / "sweep.json").write_text(f'{{"name": "x", "tier": "study", {grid}, "filament_model": {{"ib.delta": '
+                                           f'["gaussian"], "ib.width": [0.016], "ib.cross_section": ["{section}"]}}}}')
+    assert main(["study", str(sweep), "--alone", str(alone)]) == 2
+    err = capsys.readouterr().err
+    assert "its ib.cross_section is ['none'] and this sweep's ['rotlet']" in err and not (sweep / "report").exists()
 
 
 def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
@@ -344,14 +403,26 @@ def test_the_papers_claims_are_checked_one_by_one():
     # the paper's counts read as full turns (twice its count of our half turns), and one case missing
     counts = {(0.1, 32, 0.05): 8, (0.2, 32, 0.05): 4, (0.3, 32, 0.05): 2, (0.1, 32, 0.025): 3, (0.1, 16, 0.025): 3}
     table = paper_claims(rows, counts)
-    assert "| G = 8, L = 0.1 is mostly rigid (Figs. 3-4) | rigid most common, rigid 3 of 4 | yes |" in table
-    assert "| G = 32, L = 0.3 is mostly complex (Figs. 3-4) | c-shape most common, complex 1 of 3 | no |" in table
-    assert "at L = 0.1, 0.2, 0.3: 4, 2, 1 | our tumbles by t = 2: 8, 4, 2 | counts yes, order yes |" in table
+    assert "| G = 8, L = 0.1 is mostly rigid (Figs. 3-4) | rigid most common, rigid 3 of 4 | holds |" in table
+    assert "| G = 32, L = 0.3 is mostly complex (Figs. 3-4) | c-shape most common, complex 1 of 3 | does not hold |" in table
+    assert "at L = 0.1, 0.2, 0.3: 4, 2, 1 | our tumbles by t = 2: 8, 4, 2 | counts holds, order holds |" in table
     assert "at G = 32, 16, 8: 4, 2, 1 | our tumbles by t = 2: 3, 3, - | counts no case, order no case |" in table
-    assert "| L = 0.3, G = 8, Kb = 0.5 is rigid (Fig. 2) | springy | no |" in table
-    assert "| L = 0.3, G = 16, Kb = 0.5 is springy (Fig. 2) | springy | yes |" in table
-    assert "| L = 0.3, G = 16, Kb = 0.01 is c-shape / s-shape / complex (Fig. 2) | c-shape | yes |" in table
+    assert "| L = 0.3, G = 8, Kb = 0.5 is rigid (Fig. 2) | springy | does not hold |" in table
+    assert "| L = 0.3, G = 16, Kb = 0.5 is springy (Fig. 2) | springy | holds |" in table
+    assert "| L = 0.3, G = 16, Kb = 0.01 is c-shape / s-shape / complex (Fig. 2) | c-shape | holds |" in table
     counts[0.1, 8, 0.025] = 1  # all there, the order right, the counts not the paper's
-    assert "at G = 32, 16, 8: 4, 2, 1 | our tumbles by t = 2: 3, 3, 1 | counts no, order no |" in paper_claims(rows, counts)
+    assert "at G = 32, 16, 8: 4, 2, 1 | our tumbles by t = 2: 3, 3, 1 | counts does not hold, order does not hold |" \
+        in paper_claims(rows, counts)
     counts[0.1, 32, 0.025] = 5
-    assert "at G = 32, 16, 8: 4, 2, 1 | our tumbles by t = 2: 5, 3, 1 | counts no, order yes |" in paper_claims(rows, counts)
+    assert "at G = 32, 16, 8: 4, 2, 1 | our tumbles by t = 2: 5, 3, 1 | counts does not hold, order holds |" \
+        in paper_claims(rows, counts)
+    # cases outside the beam model: no claim drawn from them; a block is judged on its other cases
+    outside = {(0.1, 8, 1e-4), (0.3, 32, 1e-4), (0.1, 32, 0.025)}
+    table = paper_claims(rows, counts, outside)
+    assert "| G = 8, L = 0.1 is mostly rigid (Figs. 3-4) | rigid most common, rigid 3 of 3 (and 1 outside the model) | holds |" in table
+    assert "complex 0 of 2 (and 1 outside the model) | does not hold |" in table
+    assert "at G = 32, 16, 8: 4, 2, 1 | our tumbles by t = 2: 5, 3, 1 | counts outside the model, order outside the model |" in table
+    assert "at L = 0.1, 0.2, 0.3: 4, 2, 1 | our tumbles by t = 2: 8, 4, 2 | counts holds, order holds |" in table
+    only_outside = {k: v for k, v in rows.items() if k == (0.3, 32, 1e-4)}
+    assert "| G = 32, L = 0.3 is mostly complex (Figs. 3-4) | - (and 1 outside the model) | outside the model |" \
+        in paper_claims(only_outside, counts, outside)

@@ -22,6 +22,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .coupling import SCHEMES
+from .geometry import bending_length
 from .grid import Grid
 from .ib.support import MIN_SIGMA_CELLS, WIDTH_PER_SIGMA, Kernel
 
@@ -339,9 +340,8 @@ class Scene(_Section):
     def model_warnings(self) -> list[str]:
         """Where the scene asks the filament model for more than it holds, one line each: a
         filament of physical width w (``ib.delta: gaussian``) whose bending length
-        l_b = (Kb / mu |G|)^(1/3) is below w. With Kb = E w^3 / 12 (a plate of thickness w per unit
-        depth) that is E < 12 mu |G|: the viscous stress strains the cross section by more than
-        about 8 %, outside the assumptions of a beam with bending energy alone, and the shapes
+        l_b = (Kb / mu |G|)^(1/3) (:func:`tibm.geometry.bending_length`) is below w: outside the
+        assumptions of a beam with bending energy alone, and the shapes
         sharpen with each refinement of the grid instead of converging (docs/validation.md,
         "Accuracy of the sweep tiers")."""
         shear = abs(self.flow.shear_rate) if self.boundary.y == "walls" else 0.0
@@ -350,9 +350,9 @@ class Scene(_Section):
         w = self.ib.width
         lines = []
         for i, fil in enumerate(self.filaments):
-            bending_length = (fil.bending / (self.fluid.mu * shear)) ** (1.0 / 3.0)
-            if bending_length < w:
-                lines.append(f"filaments.{i}: bending length (Kb / mu G)^(1/3) = {bending_length:.3g} is below the "
+            l_b = bending_length(fil.bending, self.fluid.mu, shear)
+            if l_b < w:
+                lines.append(f"filaments.{i}: bending length (Kb / mu G)^(1/3) = {l_b:.3g} is below the "
                              f"width {w:g} (Kb = {fil.bending:g}): the beam model does not hold and its shapes do not "
                              f"converge with the grid (docs/validation.md); Kb >= "
                              f"{self.fluid.mu * shear * w ** 3:.3g} keeps it above")

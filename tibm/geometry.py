@@ -17,6 +17,10 @@ ordered along the filament and returns one value per frame.
   total stretch) and point curvature max_k |X_{k+1} - 2 X_k + X_{k-1}| / <l>^2 times L (kappa L
   for a circular arc of curvature kappa; a kink between two links shows up here): the point
   noise, at the scale of the Lagrangian points rather than of the shape.
+
+And one length of the filament's mechanics, not of its points: the bending length
+l_b = (Kb / mu |G|)^(1/3) (:func:`bending_length`), over which bending resists the viscous
+stress of the shear; a filament of width w is a beam (bending energy alone) only where l_b >= w.
 """
 
 from __future__ import annotations
@@ -77,3 +81,11 @@ def wrap_half_turn(angle):
 def inclination_deg(theta) -> np.ndarray:
     """The paper's tumbling angle alpha (degrees from the vertical, in [0, 90]) of theta (rad)."""
     return 90.0 - np.degrees(np.abs(wrap_half_turn(theta)))
+
+
+def bending_length(Kb: float, mu: float, G: float) -> float:
+    """l_b = (Kb / mu |G|)^(1/3): the length over which a filament's bending resists the viscous
+    stress mu |G| of the shear (inf without shear). With Kb = E w^3 / 12 (a plate of thickness
+    w per unit depth), l_b < w is E < 12 mu |G|: the viscous stress strains the cross section by
+    more than about 8 %, outside the assumptions of a beam with bending energy alone."""
+    return (float(Kb) / (float(mu) * abs(float(G)))) ** (1.0 / 3.0) if G else float("inf")

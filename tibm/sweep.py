@@ -105,6 +105,15 @@ class Sweep:
                 "domain.ny": sorted({c.scene.domain.ny for c in self.cases}),
                 "time.dt": sorted({c.scene.time.dt for c in self.cases})}
 
+    def filament_model(self) -> dict:
+        """The distinct filament models the cases run (kernel, width, cross-section), recorded in
+        sweep.json beside grid_and_step: runs of another model are not the same body (the study's
+        --alone checks it), and the width says which cases the beam model holds for."""
+        widths = {c.scene.ib.width for c in self.cases}
+        return {"ib.delta": sorted({c.scene.ib.delta for c in self.cases}),
+                "ib.width": sorted(w for w in widths if w is not None) + ([None] if None in widths else []),
+                "ib.cross_section": sorted({c.scene.ib.cross_section for c in self.cases})}
+
 
 # ------------------------------------------------------------------------------ sweep file
 
@@ -669,7 +678,8 @@ def write_outputs(sweep: Sweep, out: Path, dirs: list[Path]) -> dict:
     dataset.update_archive(out, {c["id"]: d for c, d in zip(cases, dirs) if c["status"] == "finished"})
     counts = {s: sum(c["status"] == s for c in cases) for s in ("finished", "failed", "not run")}
     walls = [c["wall_s"] for c in cases if c["wall_s"] is not None]
-    return {"name": sweep.name, "tier": sweep.tier, "grid_and_step": sweep.grid_and_step(), "cases": cases, "counts": counts,
+    return {"name": sweep.name, "tier": sweep.tier, "grid_and_step": sweep.grid_and_step(),
+            "filament_model": sweep.filament_model(), "cases": cases, "counts": counts,
             "case_wall_s_total": sum(walls), "case_wall_s_median": float(sorted(walls)[len(walls) // 2]) if walls else None}
 
 

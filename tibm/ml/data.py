@@ -68,6 +68,13 @@ class Dataset:
         """The class codes that occur, ascending."""
         return np.unique(self.y)
 
+    def without(self, case_ids) -> "Dataset":
+        """The same filament's rows less those of the cases ``case_ids``."""
+        drop = set(case_ids)
+        keep = np.array([c not in drop for c in self.case_id], dtype=bool)
+        return Dataset(self.filament, self.L[keep], self.Kb[keep], self.G[keep], self.mu[keep], self.y[keep],
+                       [c for c, k in zip(self.case_id, keep) if k], self.class_probability[keep])
+
 
 def make_features(kind: str, L, Kb, G, mu=DEFAULT_MU) -> np.ndarray:
     """Feature matrix (n, d) of the named set from the inputs (arrays or scalars)."""

@@ -165,6 +165,32 @@ def fit_best(data: Dataset, honest: list[dict]) -> dict:
             "cv_accuracy": best["accuracy"], "classes": [CLASSES[c] for c in fitted.classes_], "ranges": ranges}
 
 
+def _honest_fits(datasets: dict[str, Dataset], repeats: int, jobs: int, models) -> list[tuple]:
+    """Nested, repeated CV of every model of ``models`` on every feature set, per dataset:
+    (filament, feature set, model, the runs) each."""
+    tasks = [(d, kind, name) for d in datasets.values() for kind in FEATURE_SETS for name in models]
+    return joblib.Parallel(n_jobs=jobs)(joblib.delayed(_honest_runs)(d, k, n, repeats) for d, k, n in tasks)
+
+
+def _selected(datasets: dict[str, Dataset], fits: list[tuple]) -> dict[str, dict]:
+    """Per dataset, the honest estimate with the configuration chosen inside each outer training
+    fold (:func:`~tibm.ml.evaluate.evaluate_selected`) and how often each was chosen."""
+    selected = {}
+    for f, d in datasets.items():
+        sel = evaluate_selected({f"{n} on {k}": runs for g, k, n, runs in fits if g == f}, d.y)
+        picks = [p for rep in sel.pop("chosen") for p in rep]
+        sel["chosen"] = {c: picks.count(c) for c in sorted(set(picks), key=lambda c: (-picks.count(c), c))}
+        selected[f] = sel
+    return selected
+
+
+@one_blas_thread
+def selected_evaluation(datasets: dict[str, Dataset], repeats: int = 2, jobs: int = -1, models=HONEST_MODELS) -> dict:
+    """The honest estimate alone (model and feature set chosen inside each outer training fold),
+    per dataset: what the study quotes for a subset of the rows (the cases inside the beam model)."""
+    return _selected(datasets, _honest_fits(datasets, repeats, jobs, models))
+
+
 @one_blas_thread
 def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
            same: dict[str, list[str]] | None = None, models=HONEST_MODELS, paper_values: bool = True) -> dict:
@@ -181,15 +207,9 @@ def run_ml(datasets: dict[str, Dataset], out, repeats: int = 2, jobs: int = -1,
     same = same or {f: [f] for f in datasets}
     start = time.perf_counter()
     paper = {f: _paper_rows(d) for f, d in datasets.items()}
-    tasks = [(d, kind, name) for d in datasets.values() for kind in FEATURE_SETS for name in models]
-    fits = joblib.Parallel(n_jobs=jobs)(joblib.delayed(_honest_runs)(d, k, n, repeats) for d, k, n in tasks)
+    fits = _honest_fits(datasets, repeats, jobs, models)
     honest = [{"filament": f, "features": k, "model": n, **summarise_runs(runs, datasets[f].y)} for f, k, n, runs in fits]
-    selected = {}
-    for f, d in datasets.items():
-        sel = evaluate_selected({f"{n} on {k}": runs for g, k, n, runs in fits if g == f}, d.y)
-        picks = [p for rep in sel.pop("chosen") for p in rep]
-        sel["chosen"] = {c: picks.count(c) for c in sorted(set(picks), key=lambda c: (-picks.count(c), c))}
-        selected[f] = sel
+    selected = _selected(datasets, fits)
     md, csv_rows = [], []
     for f in sorted(paper):
         header, rows = table2(paper[f], same[f] if paper_values else [])

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import dataset
+from ..geometry import bending_length
 from .statistics import CONTINUOUS, continuous_measures
 
 
@@ -25,25 +26,35 @@ def read_rows(sweep_dir: Path) -> list[dict]:
 
 
 def sweep_tier(sweep_dir: Path) -> tuple[str | None, dict]:
-    """The tier the sweep folder was run at and its cases' grid sizes and time steps (its
-    sweep.json, Sweep.grid_and_step); None and {} where that is not recorded."""
+    """The tier the sweep folder was run at and its cases' settings: grid sizes, time steps and
+    filament model (its sweep.json, Sweep.grid_and_step and Sweep.filament_model); None and {}
+    where that is not recorded (a sweep recorded before the filament model: its grid and step)."""
     try:
         record = json.loads((sweep_dir / "sweep.json").read_text())
-        return record.get("tier"), record.get("grid_and_step") or {}
-    except (OSError, ValueError, AttributeError):
+        return record.get("tier"), {**(record.get("grid_and_step") or {}), **(record.get("filament_model") or {})}
+    except (OSError, ValueError, AttributeError, TypeError):
         return None, {}
 
 
+def beam_width(sweep_dir: Path) -> float | None:
+    """The filament width of a sweep whose cases all run one filament of physical width (the
+    Gaussian kernel: the bending length must exceed it for the beam model to hold); None for
+    a grid-tied kernel, several widths, or a sweep.json that does not record it."""
+    _, recorded = sweep_tier(sweep_dir)
+    widths = recorded.get("ib.width") or []
+    return float(widths[0]) if recorded.get("ib.delta") == ["gaussian"] and len(widths) == 1 and widths[0] else None
+
+
 def check_same_tier(sweep_dir: Path, alone: Path) -> None:
-    """Refuse an isolation sweep run on another grid or time step than the sweep (by what both
-    sweep.json record, else by the tier's name)."""
+    """Refuse an isolation sweep run on another grid, time step or filament model than the sweep
+    (by what both sweep.json record, else by the tier's name)."""
     (tier, settings), (alone_tier, alone_settings) = sweep_tier(sweep_dir), sweep_tier(alone)
     differ = {k: (settings[k], alone_settings[k]) for k in settings.keys() & alone_settings.keys()
               if settings[k] != alone_settings[k]}
     if differ:
         raise ValueError(f"--alone {alone}: " + "; ".join(f"its {k} is {b} and this sweep's {a}" for k, (a, b) in differ.items())
-                         + "; the neighbour's effect compares runs on the same grid and time step (run the isolation "
-                         "sweep on that grid and time step)")
+                         + "; the neighbour's effect compares runs on the same grid, time step and filament model (run "
+                         "the isolation sweep with those)")
     if not (settings and alone_settings) and None not in (tier, alone_tier) and tier != alone_tier:
         raise ValueError(f"--alone {alone}: its tier is {alone_tier!r} and this sweep's {tier!r}; the neighbour's "
                          "effect compares runs on the same grid and time step (run the isolation sweep at that tier)")
@@ -136,6 +147,13 @@ class Study:
     screen_settings: dict[str, str] = field(default_factory=dict)  # screen folder -> its tier, grid and dt
     ensemble_dir: Path | None = None
     ensemble_rows: list[dict] | None = None
+    width: float | None = None  # the filament's width, where its sweep.json records one (beam_width)
+
+    @property
+    def outside_beam(self) -> set[tuple]:
+        """(L, G, Kb) of the finished cases whose bending length is below the filament's width:
+        outside the beam model (no claim is drawn from them); empty without a recorded width."""
+        return outside_beam(self.finished, self.width)
 
     @property
     def n_cases(self) -> int:
@@ -163,6 +181,13 @@ class Study:
     @property
     def n_finished(self) -> int:
         return len({r["case_id"] for r in self.finished})
+
+
+def outside_beam(rows: list[dict], width: float | None) -> set[tuple]:
+    """(L, G, Kb) of the rows whose bending length (Kb / mu G)^(1/3) is below ``width``."""
+    if width is None:
+        return set()
+    return {(r["L"], r["G"], r["Kb"]) for r in rows if bending_length(r["Kb"], float(r["mu"]), r["G"]) < width}
 
 
 def settings(sweep_dir: Path) -> str:
@@ -199,7 +224,7 @@ def read_study(sweep_dir: Path, alone: Path | None = None, progress=lambda msg: 
     return Study(sweep_dir, rows, finished, archive, fils, symmetric, shown, name,
                  None if alone is None else Path(alone), alone_rows, alone_archive,
                  screen_rows, {d: settings(Path(d)) for d in screen_rows},
-                 None if ensemble is None else Path(ensemble), ensemble_rows)
+                 None if ensemble is None else Path(ensemble), ensemble_rows, beam_width(sweep_dir))
 
 
 def neighbour_pairs(finished: list[dict], archive: dict, alone: list[dict], alone_archive: dict,

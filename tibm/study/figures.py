@@ -42,14 +42,31 @@ def _parameter_axes(ax, Ls, Gs, Kbs) -> None:
     ax.set_xlabel("Kb")
 
 
-def parameter_map(codes: dict[tuple, int], colours, labels, title: str, path: Path) -> Path:
+OUTSIDE_LABEL = "x: bending length below the width\n(outside the beam model)"
+
+
+def _mark_outside(ax, outside, Ls, Gs, Kbs):
+    """A cross on each cell (L, G, Kb) of ``outside``; its legend handle (None if none is shown)."""
+    cells = [(Kbs.index(Kb), Gs.index(G) * len(Ls) + Ls.index(L)) for L, G, Kb in outside
+             if L in Ls and G in Gs and Kb in Kbs]
+    if not cells:
+        return None
+    x, y = zip(*cells)
+    return ax.scatter(x, y, marker="x", s=22, color="black", linewidths=1.0)
+
+
+def parameter_map(codes: dict[tuple, int], colours, labels, title: str, path: Path, outside=frozenset()) -> Path:
     """A map over Kb (columns) and (G, L) (rows, G = 8 at the bottom) of ``codes`` ((L, G, Kb) ->
-    an index into ``colours`` and ``labels``), as the paper's Figs. 3-4 are laid out."""
+    an index into ``colours`` and ``labels``), as the paper's Figs. 3-4 are laid out; the cases of
+    ``outside`` (outside the beam model) crossed."""
     grid, Ls, Gs, Kbs = _over_the_parameters(codes)
     fig, ax = plt.subplots(figsize=(8, 3.8))
     ax.imshow(grid, origin="lower", cmap=ListedColormap(colours), vmin=-0.5, vmax=len(colours) - 0.5, aspect="auto")
     _parameter_axes(ax, Ls, Gs, Kbs)
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in colours]
+    crosses = _mark_outside(ax, outside, Ls, Gs, Kbs)
+    if crosses is not None:
+        handles, labels = [*handles, crosses], [*labels, OUTSIDE_LABEL]
     ax.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
@@ -58,25 +75,25 @@ def parameter_map(codes: dict[tuple, int], colours, labels, title: str, path: Pa
     return path
 
 
-def class_maps(rows: list[dict], out: Path, names: dict | None = None) -> list[Path]:
+def class_maps(rows: list[dict], out: Path, names: dict | None = None, outside=frozenset()) -> list[Path]:
     """Figs. 3-4: per filament, the class over Kb and (G, L) (:func:`parameter_map`); ``names``:
-    how the title names each filament (e.g. "F1 = F2")."""
+    how the title names each filament (e.g. "F1 = F2"); ``outside``: the cases crossed."""
     paths = []
     for fil in sorted({r["filament"] for r in rows}):
         codes = {(r["L"], r["G"], r["Kb"]): CLASSES.index(r["orbit_class"]) for r in rows
                  if r["filament"] == fil and r["orbit_class"] in CLASSES}
         paths.append(parameter_map(codes, CLASS_COLOURS, CLASSES, f"orbit class of {(names or {}).get(fil, fil)}",
-                                   out / f"class_map_{fil}.png"))
+                                   out / f"class_map_{fil}.png", outside))
     return paths
 
 
-def neighbour_map(pairs: list[dict], path: Path, name: str) -> Path:
+def neighbour_map(pairs: list[dict], path: Path, name: str, outside=frozenset()) -> Path:
     """Where the neighbour changes the orbit (:func:`parameter_map`): the same orbit, a changed
     tumble count, or a changed class."""
     codes = {(p["L"], p["G"], p["Kb"]): 2 if p["class_pair"] != p["class_alone"]
              else 1 if p["tumbles_pair"] != p["tumbles_alone"] else 0 for p in pairs}
     return parameter_map(codes, NEIGHBOUR_COLOURS, ("same class and tumbles", "tumble count changed", "class changed"),
-                         f"{name} beside its neighbour, against alone", path)
+                         f"{name} beside its neighbour, against alone", path, outside)
 
 
 def figure_set(archive: dict, rows, picks: list[tuple[float, float, float]], out: Path) -> tuple[list, list]:
@@ -93,9 +110,11 @@ def figure_set(archive: dict, rows, picks: list[tuple[float, float, float]], out
     return (combined_figures(runs, out) if runs else []), missing
 
 
-def value_map(values: dict[tuple, float], title: str, label: str, path: Path, log: bool = False) -> Path:
+def value_map(values: dict[tuple, float], title: str, label: str, path: Path, log: bool = False,
+              outside=frozenset()) -> Path:
     """A continuous quantity ((L, G, Kb) -> value, nan where it does not apply: blank) over Kb
-    (columns) and (G, L) (rows), laid out as :func:`parameter_map`."""
+    (columns) and (G, L) (rows), laid out as :func:`parameter_map`, the cases of ``outside``
+    crossed."""
     from matplotlib.colors import LogNorm
 
     grid, Ls, Gs, Kbs = _over_the_parameters(values)
@@ -105,22 +124,26 @@ def value_map(values: dict[tuple, float], title: str, label: str, path: Path, lo
     im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", cmap="viridis", aspect="auto", norm=norm)
     _parameter_axes(ax, Ls, Gs, Kbs)
     fig.colorbar(im, ax=ax, label=label)
-    ax.set_title(title, fontsize=9)
+    crosses = _mark_outside(ax, outside, Ls, Gs, Kbs)
+    if crosses is not None:
+        ax.legend([crosses], [OUTSIDE_LABEL], fontsize=6, loc="lower left", bbox_to_anchor=(0, 1.0), frameon=False)
+    ax.set_title(title, fontsize=9, loc="center" if crosses is None else "right")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
 
 
-def measure_maps(measures: dict[tuple, dict], name: str, out: Path) -> list[Path]:
+def measure_maps(measures: dict[tuple, dict], name: str, out: Path, outside=frozenset()) -> list[Path]:
     """Maps of G times the first tumble's time, G times the half period and the buckling time
-    (blank where the filament does not tumble, has no half period or does not buckle)."""
+    (blank where the filament does not tumble, has no half period or does not buckle); the cases
+    of ``outside`` crossed."""
     def pick(k, scale=lambda key: 1.0):
         return {key: scale(key) * m[k] for key, m in measures.items()}
 
     return [value_map(pick("first_tumble", lambda key: key[1]), f"{name}: G x time of the first tumble", "G t",
-                      out / "first_tumble_map.png"),
+                      out / "first_tumble_map.png", outside=outside),
             value_map(pick("half_period", lambda key: key[1]), f"{name}: G x half period (Jeffery fit for rigid "
-                      "and springy orbits)", "G T/2", out / "half_period_map.png", log=True),
+                      "and springy orbits)", "G T/2", out / "half_period_map.png", log=True, outside=outside),
             value_map(pick("buckling"), f"{name}: buckling time (bent past the springy limit)", "t",
-                      out / "buckling_map.png")]
+                      out / "buckling_map.png", outside=outside)]

@@ -11,6 +11,7 @@ import numpy as np
 from ..analysis import dataset
 from ..analysis.orbits import CLASSES
 from ..analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
+from ..geometry import bending_length
 from .data import number, rounded
 from .statistics import (BUCKLED, LINEAR_PHI_C, LINEAR_PHI_S, NEAR_RIGID, PAPER_FIG2, PAPER_ROTATIONS, PAPER_SPAN,
                          block_test, differs, jeffery_aspect_ratio, median_or_nan)
@@ -29,6 +30,38 @@ def cases(keys) -> str:
     return ", ".join(f"({a:g}, {b:g}, {c:g})" for a, b, c in keys)
 
 
+OUTSIDE_MARK = " ×"  # after Kb in a table: the case is outside the beam model (outside_section)
+
+
+def kb_cell(L: float, G: float, Kb: float, outside=frozenset()) -> str:
+    """Kb as a table cell, marked where (L, G, Kb) is outside the beam model."""
+    return f"{Kb:g}" + (OUTSIDE_MARK if any(np.allclose((L, G, Kb), k) for k in outside) else "")
+
+
+def outside_section(finished: list[dict], shown: list[str], name: dict, outside: set, width: float | None) -> str:
+    """The one place the cases outside the beam model are listed, with their numbers."""
+    if width is None:
+        return ""
+    md = ["\n## Cases outside the beam model\n\n"]
+    if not outside:
+        md.append(f"Every finished case has a bending length (Kb / mu G)^(1/3) of at least the filament's width "
+                  f"w = {width:g}: the beam model holds throughout.\n")
+        return "".join(md)
+    md.append(f"{plural(len(outside), 'case')} of {len({r['case_id'] for r in finished})} have a bending length "
+              f"l_b = (Kb / mu G)^(1/3) below the filament's width w = {width:g}. There the viscous stress strains the "
+              "cross-section by more than the bending resists (a beam with bending energy alone does not describe "
+              "it), and the shapes sharpen with each refinement of the grid instead of converging. They are listed "
+              f"here with their numbers, marked{OUTSIDE_MARK} after Kb in every table and crossed in every map, and "
+              "no claim below is drawn from them.\n\n")
+    md.append("| L | G | Kb | l_b / w | filament | class | tumbles | peak turning (deg) |\n|---|---|---|---|---|---|---|---|\n")
+    for r in sorted((r for r in finished if r["filament"] in shown and (r["L"], r["G"], r["Kb"]) in outside),
+                    key=lambda r: (r["L"], r["G"], r["Kb"], r["filament"])):
+        l_b = bending_length(r["Kb"], float(r["mu"]), r["G"])
+        md.append(f"| {r['L']:g} | {r['G']:g} | {r['Kb']:g} | {l_b / width:.2f} | {name[r['filament']]} | "
+                  f"{r['orbit_class']} | {r['tumbles']} | {number(r.get('peak_turning_deg')):.3g} |\n")
+    return "".join(md)
+
+
 def fmt_r(r: float) -> str:
     return "none (faster than any Jeffery orbit)" if np.isnan(r) else f"{r:.2f}"
 
@@ -45,9 +78,11 @@ def median_shift(values) -> str:
     return f"{np.median(v):+.3g} ({len(v)})" if v else "-"
 
 
-def neighbour_section(pairs: list[dict], map_path: Path | None, out: Path, name: str, alone_dir: Path) -> str:
+def neighbour_section(pairs: list[dict], map_path: Path | None, out: Path, name: str, alone_dir: Path,
+                      outside=frozenset()) -> str:
     """The report's section on what the neighbour changes, every number computed from ``pairs``
-    (:func:`tibm.study.data.neighbour_pairs`); ``map_path``: the neighbour map drawn from them."""
+    (:func:`tibm.study.data.neighbour_pairs`); ``map_path``: the neighbour map drawn from them;
+    the cases of ``outside`` (outside the beam model) marked where they are named."""
     md = [f"\n## The neighbour's effect ({name} against the same filament alone)\n\n",
           f"The isolation baseline `{Path(alone_dir).as_posix()}` runs each (L, G, Kb) case with one filament alone "
           f"in the same channel, at F1's place, on the same grid and time step. Matched cases: {len(pairs)}.\n\n"]
@@ -57,8 +92,8 @@ def neighbour_section(pairs: list[dict], map_path: Path | None, out: Path, name:
     md.append(_neighbour_changes(pairs))
     table, blocks = _neighbour_blocks(pairs)
     md.append(table)
-    md.append(_neighbour_rates(pairs))
-    md.append(_neighbour_classes(pairs))
+    md.append(_neighbour_rates(pairs, outside))
+    md.append(_neighbour_classes(pairs, outside))
     md.append(_neighbour_by_length_and_claim(pairs, blocks))
     return "".join(md)
 
@@ -118,7 +153,7 @@ def _median_ratio(values) -> str:
     return f"{np.median(v):.3g} ({len(v)})" if v else "-"
 
 
-def _neighbour_rates(pairs: list[dict]) -> str:
+def _neighbour_rates(pairs: list[dict], outside=frozenset()) -> str:
     """By how much the neighbour slows or speeds the rotation where it changes a rigid or springy
     orbit's tumble count but not its class: a count over a fixed time moves by one when a tumble
     falls just past the end, so the half periods say what the counts cannot."""
@@ -130,7 +165,8 @@ def _neighbour_rates(pairs: list[dict]) -> str:
     return (f"\nIn the {plural(len(moved), 'rigid or springy case')} whose tumble count the neighbour changes (class "
             f"unchanged) the half period beside the neighbour is {ratios.min():.3g} to {ratios.max():.3g} times that alone "
             f"(median {np.median(ratios):.3g}): " + "; ".join(
-                f"L = {p['L']:g}, G = {p['G']:g}, Kb = {p['Kb']:g}: tumbles {p['tumbles_pair']} / {p['tumbles_alone']}, "
+                f"L = {p['L']:g}, G = {p['G']:g}, Kb = {kb_cell(p['L'], p['G'], p['Kb'], outside)}: "
+                f"tumbles {p['tumbles_pair']} / {p['tumbles_alone']}, "
                 f"G T/2 {p['G'] * p['half_period_pair']:.3g} / {p['G'] * p['half_period_alone']:.3g}" for p in moved) + ".\n")
 
 
@@ -163,7 +199,7 @@ def continuous_section(measures: dict[tuple, dict], maps: list[Path], out: Path,
     return "".join(md)
 
 
-def _neighbour_classes(pairs: list[dict]) -> str:
+def _neighbour_classes(pairs: list[dict], outside=frozenset()) -> str:
     """The classes beside the neighbour and alone, and the cases whose class it changes."""
     changed = [p for p in pairs if p["class_pair"] != p["class_alone"]]
     if not changed:
@@ -174,7 +210,8 @@ def _neighbour_classes(pairs: list[dict]) -> str:
         f"{a} to {b} {k}" for (a, b), k in Counter((p["class_alone"], p["class_pair"]) for p in changed)
         .most_common()) + ".\n"
         "\nCases whose class the neighbour changes (paired / alone): "
-        + "; ".join(f"L = {p['L']:g}, G = {p['G']:g}, Kb = {p['Kb']:g}: {p['class_pair']} / {p['class_alone']}"
+        + "; ".join(f"L = {p['L']:g}, G = {p['G']:g}, Kb = {kb_cell(p['L'], p['G'], p['Kb'], outside)}: "
+                    f"{p['class_pair']} / {p['class_alone']}"
                     for p in changed) + ".\n")
 
 
@@ -266,8 +303,9 @@ def arrangement_section(finished: list[dict], archive: dict) -> str:
     return "".join(md)
 
 
-def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name: dict) -> str:
-    """The paper's tumbling counts, buckling onset and class map against ours (markdown)."""
+def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name: dict, outside=frozenset()) -> str:
+    """The paper's tumbling counts, buckling onset and class map against ours (markdown); the
+    cases of ``outside`` (outside the beam model) marked, and no claim drawn from them."""
     f0 = shown[0]
     rows = {(r["L"], r["G"], r["Kb"]): r for r in finished if r["filament"] == f0}
     md = ["\n## Against the paper\n\n",
@@ -282,14 +320,14 @@ def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name
     for (L, G, Kb), n in PAPER_ROTATIONS.items():
         r = next((v for k, v in rows.items() if np.allclose(k, (L, G, Kb))), None)
         if r is None:
-            md.append(f"| {L:g} | {G:g} | {Kb:g} | no finished case | | | | {n} | "
+            md.append(f"| {L:g} | {G:g} | {kb_cell(L, G, Kb, outside)} | no finished case | | | | {n} | "
                       f"{fmt_r(jeffery_aspect_ratio(G, n, PAPER_SPAN))} | {fmt_r(jeffery_aspect_ratio(G, 2 * n, PAPER_SPAN))} |\n")
             continue
         entry = archive.get(r["case_id"])
         a = next((f for f in entry[2]["filaments"] if f["name"] == f0), None) if entry else None
         by_span = sum(1 for t in a["tumbles"]["times"] if t <= PAPER_SPAN) if a else "not archived"
         fit = f"{a['jeffery']['aspect_ratio']:.2f}" if a and a.get("jeffery") else "-"
-        md.append(f"| {L:g} | {G:g} | {Kb:g} | {r['orbit_class']} | {by_span} | {r['tumbles']} | {fit} | {n} | "
+        md.append(f"| {L:g} | {G:g} | {kb_cell(L, G, Kb, outside)} | {r['orbit_class']} | {by_span} | {r['tumbles']} | {fit} | {n} | "
                   f"{fmt_r(jeffery_aspect_ratio(G, n, PAPER_SPAN))} | {fmt_r(jeffery_aspect_ratio(G, 2 * n, PAPER_SPAN))} |\n")
         if a:
             counts[L, G, Kb] = by_span
@@ -320,28 +358,38 @@ def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name
             block = [sub.count(c) for c in CLASSES]
             md.append(f"| {G:g} | {L:g} | " + " | ".join(str(c) for c in block)
                       + f" | {CLASSES[int(np.argmax(block))]} |\n")
-    md.append(paper_claims(rows, counts))
+    md.append(paper_claims(rows, counts, outside))
     return "".join(md)
 
 
-def _yes(holds: bool | None) -> str:
-    return "no case" if holds is None else "yes" if holds else "no"
+def _yes(holds: bool | None, outside: bool = False) -> str:
+    """The verdict on a claim: holds, does not hold, outside the model (a case it rests on is
+    outside the beam model), or no case (this sweep lacks one)."""
+    return "outside the model" if outside else "no case" if holds is None else "holds" if holds else "does not hold"
 
 
-def paper_claims(rows: dict, counts: dict) -> str:
+def paper_claims(rows: dict, counts: dict, outside=frozenset()) -> str:
     """The paper's claims one by one, against this sweep: (L, G, Kb) -> F1's row, and -> its
     tumbles by t = PAPER_SPAN. A count holds if ours equals the paper's read as half turns or as
-    full turns (twice as many of ours); a trend holds if ours orders the cases the same way, strictly."""
+    full turns (twice as many of ours); a trend holds if ours orders the cases the same way,
+    strictly. A claim on cases outside the beam model (``outside``) is not judged; a claim on a
+    block of cases is judged on its cases inside the model."""
     def lookup(table, key):
         return next((v for k, v in table.items() if np.allclose(k, key)), None)
 
-    md = ["\nThe paper's claims, one by one, on this sweep:\n\n| the paper | this sweep | holds |\n|---|---|---|\n"]
+    def out(keys):
+        return any(np.allclose(k, o) for k in keys for o in outside)
+
+    md = ["\nThe paper's claims, one by one, on this sweep:\n\n| the paper | this sweep | verdict |\n|---|---|---|\n"]
     for G, L, label in ((8, 0.1, "rigid"), (32, 0.3, "complex")):
-        sub = [v["orbit_class"] for k, v in rows.items() if np.isclose(k[1], G) and np.isclose(k[0], L)]
+        block = [k for k in rows if np.isclose(k[1], G) and np.isclose(k[0], L)]
+        sub = [rows[k]["orbit_class"] for k in block if not out([k])]
+        left = len(block) - len(sub)
         top = max(CLASSES, key=lambda c: (sub.count(c), -CLASSES.index(c))) if sub else None
         md.append(f"| G = {G:g}, L = {L:g} is mostly {label} (Figs. 3-4) | "
                   + (f"{top} most common, {label} {sub.count(label)} of {len(sub)}" if sub else "-")
-                  + f" | {_yes(top == label if sub else None)} |\n")
+                  + (f" (and {left} outside the model)" if left else "")
+                  + f" | {_yes(top == label if sub else None, bool(block) and not sub)} |\n")
     for title, keys in (("rotations fall with length at G = 32, Kb = 0.05 (Figs. 9-10): at L = 0.1, 0.2, 0.3",
                          [(L, 32, 0.05) for L in (0.1, 0.2, 0.3)]),
                         ("rotations rise with shear rate at L = 0.1, Kb = 0.025 (Figs. 11-12): at G = 32, 16, 8",
@@ -352,13 +400,14 @@ def paper_claims(rows: dict, counts: dict) -> str:
         exact = found and (ours == paper or ours == [2 * n for n in paper])
         trend = found and all(a > b for a, b in zip(ours, ours[1:]))
         md.append(f"| {title}: {', '.join(map(str, paper))} | our tumbles by t = {PAPER_SPAN:g}: "
-                  f"{', '.join('-' if n is None else str(n) for n in ours)} | counts {_yes(exact if found else None)}, "
-                  f"order {_yes(trend if found else None)} |\n")
+                  f"{', '.join('-' if n is None else str(n) for n in ours)} | counts {_yes(exact if found else None, out(keys))}, "
+                  f"order {_yes(trend if found else None, out(keys))} |\n")
     for (L, G, Kb), label in PAPER_FIG2.items():
         r = lookup(rows, (L, G, Kb))
         ours = r["orbit_class"] if r else None
         holds = ours in BUCKLED if ours and "/" in label else ours == label
-        md.append(f"| L = {L:g}, G = {G:g}, Kb = {Kb:g} is {label} (Fig. 2) | {ours or '-'} | {_yes(holds if ours else None)} |\n")
+        md.append(f"| L = {L:g}, G = {G:g}, Kb = {kb_cell(L, G, Kb, outside)} is {label} (Fig. 2) | {ours or '-'} | "
+                  f"{_yes(holds if ours else None, out([(L, G, Kb)]))} |\n")
     return "".join(md)
 
 
@@ -402,7 +451,7 @@ def _outcome(o: tuple[str, int]) -> str:
 
 def sensitivity_section(sensitive: dict, shared: dict[str, int], screens: dict[str, str], found: dict | None,
                         ensemble_dir: Path | None, shown: list[str], name: dict,
-                        shifts: dict[str, tuple[float, float] | None] | None = None) -> str:
+                        shifts: dict[str, tuple[float, float] | None] | None = None, outside=frozenset()) -> str:
     """Which outcomes a screen changes (:func:`tibm.study.ensemble.sensitive_cases`) and, with an
     ensemble, their class probabilities and tumble-count distributions; ``shifts``: per screen
     the largest and median relative change of peak turning (:func:`tibm.study.ensemble.peak_turning_shift`)."""
@@ -426,7 +475,7 @@ def sensitivity_section(sensitive: dict, shared: dict[str, int], screens: dict[s
     md.append(f"\n{plural(len(sensitive), 'case')} change:\n\n| L | G | Kb | screen | filament | this sweep | screen |\n"
               "|---|---|---|---|---|---|---|\n")
     for (L, G, Kb), changes in sensitive.items():
-        md.extend(f"| {L:g} | {G:g} | {Kb:g} | `{c.screen}` | {c.filament} | {_outcome(c.before)} | {_outcome(c.after)} |\n"
+        md.extend(f"| {L:g} | {G:g} | {kb_cell(L, G, Kb, outside)} | `{c.screen}` | {c.filament} | {_outcome(c.before)} | {_outcome(c.after)} |\n"
                   for c in changes)
     if found is None:
         md.append(f"\nNo ensemble was given (`--ensemble`). The ensemble sweep's grid for these cases ({MEMBERS} members, "
@@ -446,6 +495,6 @@ def sensitivity_section(sensitive: dict, shared: dict[str, int], screens: dict[s
                 continue
             probs = ", ".join(f"{c} {p:.2f}" for c, p in e.class_probabilities().items())
             tumbles = ", ".join(f"{t}: {n}" for t, n in sorted(e.tumbles.items()))
-            md.append(f"| {key[0]:g} | {key[1]:g} | {key[2]:g} | {name[f]} | {e.members} | {probs} | {tumbles} | "
+            md.append(f"| {key[0]:g} | {key[1]:g} | {kb_cell(*key, outside)} | {name[f]} | {e.members} | {probs} | {tumbles} | "
                       f"{e.majority} | {e.probability:.2f} |\n")
     return "".join(md)

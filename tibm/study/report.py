@@ -14,8 +14,8 @@ from .data import (PEAK_TURNING_ATOL_DEG, PEAK_TURNING_RTOL, Study, case_id, fir
                    neighbour_pairs, read_rows, read_study, read_sweep_archive)
 from .figures import class_maps, figure_set, measure_maps, neighbour_map
 from . import ensemble
-from .markdown import (arrangement_section, cases, continuous_section, discussion, md_image, neighbour_section,
-                       paper_comparison, plural, sensitivity_section)
+from .markdown import (arrangement_section, cases, continuous_section, discussion, kb_cell, md_image, neighbour_section,
+                       outside_section, paper_comparison, plural, sensitivity_section)
 
 
 def progress(msg: str) -> None:
@@ -35,21 +35,22 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
     md = [header(study)]
     progress("orbit-class maps")
     md.append(class_section(study, out))
+    md.append(outside_section(study.finished, study.shown, study.name, study.outside_beam, study.width))
     md.append(sensitive)
     name = study.name[study.shown[0]]
     measures = measures_by_case(study, study.shown[0])
     if measures:
         progress("the measures beside the counts")
-        md.append(continuous_section(measures, measure_maps(measures, name, out), out, name))
+        md.append(continuous_section(measures, measure_maps(measures, name, out, study.outside_beam), out, name))
     if study.paper:  # the paper's figures and claims, for a sweep of the paper's cases only
         md.extend(figure_sections(study, out))
         progress("against the paper")
-        md.append(paper_comparison(study.finished, study.archive, study.shown, study.name))
+        md.append(paper_comparison(study.finished, study.archive, study.shown, study.name, study.outside_beam))
     if alone is not None:
         progress(f"the neighbour's effect, against {alone}")
         pairs = neighbour_pairs(study.finished, study.archive, study.alone_rows, study.alone_archive, study.shown[0])
-        map_path = neighbour_map(pairs, out / "neighbour_map.png", name) if pairs else None
-        md.append(neighbour_section(pairs, map_path, out, name, Path(alone)))
+        map_path = neighbour_map(pairs, out / "neighbour_map.png", name, study.outside_beam) if pairs else None
+        md.append(neighbour_section(pairs, map_path, out, name, Path(alone), study.outside_beam))
     md.append(ml_section(study, out, repeats, labels))
     report = out / "report.md"
     report.write_text("".join(md))
@@ -86,7 +87,7 @@ def class_section(study: Study, out: Path) -> str:
     """Figs. 3-4: the class maps, the counts per class and each class's phi range."""
     finished, fils, shown, name = study.finished, study.filaments, study.shown, study.name
     md = ["\n## Orbit classes over G, L and Kb" + (" (Figs. 3-4)" if study.paper else "") + "\n\n"]
-    for p in class_maps([r for r in finished if r["filament"] in shown], out, name):
+    for p in class_maps([r for r in finished if r["filament"] in shown], out, name, study.outside_beam):
         md.append(md_image(p, out, f"orbit class of {name[p.stem.split('_')[-1]]}"))
     md.append("\n| filament | " + " | ".join(CLASSES) + " |\n|---|" + "---|" * len(CLASSES) + "\n")
     for f in shown:
@@ -160,7 +161,8 @@ def figure_sections(study: Study, out: Path) -> list[str]:
                                                      for a, b, c in picks)]
         if tumbles:
             md.append("\n| L | G | Kb | filament | tumbles | class |\n|---|---|---|---|---|---|\n")
-            md.extend(f"| {a:g} | {b:g} | {c:g} | {f} | {t} | {k} |\n" for a, b, c, f, t, k in tumbles)
+            md.extend(f"| {a:g} | {b:g} | {kb_cell(a, b, c, study.outside_beam)} | {f} | {t} | {k} |\n"
+                      for a, b, c, f, t, k in tumbles)
     md.append("\nThe paper counts 4, 2 and 1 rotations for F1 at L = 0.1, 0.2, 0.3 (G = 32, Kb = 0.05) over "
               "t = 2, and 4, 2, 1 for G = 32, 16, 8 at L = 0.1 (Kb = 0.025); our tumbles are half turns "
               "(passages through the vertical) over t = 3.\n")
@@ -177,7 +179,7 @@ def sensitivity(study: Study) -> tuple[str, dict | None]:
         ensemble.check_covered(sensitive, found, study.ensemble_dir.as_posix())
     shifts = {folder: ensemble.peak_turning_shift(study.finished, rows) for folder, rows in study.screens.items()}
     text = sensitivity_section(sensitive, shared, study.screen_settings, found, study.ensemble_dir, study.shown, study.name,
-                               shifts)
+                               shifts, study.outside_beam)
     return text, (ensemble.majority_labels(found) if found else None)
 
 
@@ -232,7 +234,30 @@ def ml_section(study: Study, out: Path, repeats: int, labels: dict | None = None
               f"set too, chosen inside each outer training fold; {plural(res['repeats'], 'repeat')}; "
               "95 % Wilson intervals):\n\n")
     md.append((out / "ml/honest.md").read_text())
+    md.append(inside_model_accuracy(study, datasets, res, repeats))
     md.append(discussion(res, name, finished, study.shown, study.paper))
+    return "".join(md)
+
+
+def inside_model_accuracy(study: Study, datasets: dict, res: dict, repeats: int) -> str:
+    """The honest estimate with the cases outside the beam model and without them (refitted on
+    the others alone, the same protocol); empty where no case is outside."""
+    from ..ml.report import selected_evaluation
+
+    outside = {r["case_id"] for r in study.finished if (r["L"], r["G"], r["Kb"]) in study.outside_beam}
+    if not outside:
+        return ""
+    progress(f"ML stage: the honest estimate without the {len(outside)} cases outside the beam model")
+    try:
+        inside = selected_evaluation({f: d.without(outside) for f, d in datasets.items()}, repeats=repeats)
+    except ValueError as exc:  # too few cases of a class once they are left out
+        return f"\nWithout the cases outside the beam model the ML stage could not run: {exc}\n"
+    md = [f"\nThe honest estimate with the {plural(len(outside), 'case')} outside the beam model and without them "
+          "(the same protocol, refitted on the others):\n\n| filament | with them | without them |\n|---|---|---|\n"]
+    for f in sorted(datasets):
+        a, b = res["selected"][f], inside[f]
+        md.append(f"| {study.name[f]} | {a['accuracy']:.3f} [{a['accuracy_low']:.2f}, {a['accuracy_high']:.2f}] "
+                  f"({a['n']} rows) | {b['accuracy']:.3f} [{b['accuracy_low']:.2f}, {b['accuracy_high']:.2f}] ({b['n']} rows) |\n")
     return "".join(md)
 
 
