@@ -71,3 +71,29 @@ def test_the_gci_of_each_class_is_the_largest_of_its_check_cases_inside_the_mode
     assert per_class["complex"]["first_tumble"]["cases"] == len(inside_complex) == 3  # the other 9 are outside
     assert per_class["complex"]["first_tumble"]["gci"] == pytest.approx(
         max(gcis[k]["first_tumble"]["gci"][0] for k in inside_complex))
+
+
+def test_bench_reads_the_acceptance_and_the_gci_from_sweep_folders(tmp_path):
+    """bench --only agreement on three sweep folders of the same check cases (the same runs on
+    each: every measure agrees and its GCI is 0), their sweep.json recording the width."""
+    from test_study import symmetric_sweep
+
+    from tibm.bench import _markdown_acceptance, bench_acceptance
+
+    cases = [(L, G, kb) for L in (0.1, 0.2, 0.3) for G in (16, 32) for kb in (1e-3, 0.1)]
+    folders = []
+    for name in ("study", "mid", "fine"):
+        folder = tmp_path / name
+        folder.mkdir()
+        symmetric_sweep(folder, cases=cases, t_end=1.0)
+        (folder / "sweep.json").write_text('{"name": "check", "tier": "t", "filament_model": {"ib.delta": ["gaussian"], '
+                                           '"ib.width": [0.016], "ib.cross_section": ["rotlet"]}}')
+        folders.append(folder)
+    acc = bench_acceptance(folders[0], folders[2], [(folders[0], 128), (folders[1], 192), (folders[2], 256)])
+    a = acc["acceptance"]
+    assert (a["cases"], a["class_agree"], a["tumbles_agree"]) == (12, 12, 12) and len(a["outside"]) == 3
+    assert all(g["gci"] == 0.0 for per in acc["gci"].values() for g in per.values())
+    md = "\n".join(_markdown_acceptance(acc))
+    assert "| classes | 12 of 12 | >= 23 of 24 |" in md and "(0.1, 32, 0.001), (0.2, 32, 0.001), (0.3, 32, 0.001)" in md
+    assert "## Grid uncertainty of the study tier by class" in md and "| rigid | " in md
+    assert bench_acceptance(tmp_path / "none", folders[2], []) is None  # before the sweeps have run

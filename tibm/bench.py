@@ -75,7 +75,7 @@ from typing import Callable
 
 import numpy as np
 
-from .analysis.dataset import ARCHIVE_FILE, ARRANGEMENT_COLUMNS, DATASET_FILE, read_rows
+from .analysis.dataset import ARRANGEMENT_COLUMNS, DATASET_FILE, read_rows
 from .benchmarks import jeffery
 from .analysis.convergence import observed_order, richardson_limit
 from .benchmarks.common import paper_pair, table as _table
@@ -609,6 +609,9 @@ AGREEMENT = (
     ("study tier: 512x128 against 1024x256 (the same width and dt)", ("paper-study",), ("check-study_fine",)),
     ("study tier: dt = 6.25e-4 against dt / 4 (512x128)", ("paper-study",), ("check-study_ref",)),
     ("study tier: against both initial angles 1e-3 deg off", ("paper-study",), ("check-study_perturbed",)),
+    # the study tier on the default model, the filament with a cross-section, on grids 1.5 and 2 times as fine
+    ("study tier, the cross-section: 512x128 against 768x192", ("paper-study_rotlet",), ("check-study_rotlet_768",)),
+    ("study tier, the cross-section: 512x128 against 1024x256", ("paper-study_rotlet",), ("check-study_rotlet_fine",)),
     # what the filament of physical width changes in the arrangement sweep: the grid-set width's
     # quick tier and the full tier's offset pairs against the study tier
     ("arrangement sweep, F1 and F2: quick tier against study tier", ("arrangement-quick",), ("arrangement-study",),
@@ -623,6 +626,10 @@ MEASURES = (
     ("study tier: against both initial angles 1e-3 deg off", "paper-study", "check-study_perturbed"),
 )
 MEASURES_RTOL = 0.03
+# the study tier on the default model against the grid twice as fine (the acceptance of
+# tibm.study.uncertainty), and the three grids of its grid convergence index: (folder, cells across)
+ACCEPTANCE = ("paper-study_rotlet", "check-study_rotlet_fine")
+GCI_GRIDS = (("paper-study_rotlet", 128), ("check-study_rotlet_768", 192), ("check-study_rotlet_fine", 256))
 # (label, the folder before, the folder after): what the converged step and the peskin4 kernel
 # changed against the sweeps made with ib.coupling: damped and ib.delta: cosine4 (kept in the
 # *-damped folders), and what the filament of physical width changed
@@ -715,23 +722,12 @@ def bench_measures(pairs, rtol: float = MEASURES_RTOL) -> list[dict]:
     dataset.csv and series.h5): for each measure, the cases where both have it, those within
     ``rtol`` of each other and the largest relative difference. A Jeffery r_e at the fit's bound
     in both agrees (a material line's orbit in both); at the bound in one only, it does not."""
-    from .analysis.dataset import read_archive
     from .analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
-    from .study.statistics import continuous_measures
-
-    def measures(folder: Path) -> dict:
-        if not (folder / DATASET_FILE).exists():
-            return {}
-        archive = read_archive(folder / ARCHIVE_FILE)
-        return {(float(r["L"]), float(r["G"]), float(r["Kb"])):
-                {"peak_turning": float(r["peak_turning_deg"]),
-                 **continuous_measures(archive[r["case_id"]], "F1", r["orbit_class"])}
-                for r in read_rows(folder / DATASET_FILE, finished=True)
-                if r["filament"] == "F1" and r["case_id"] in archive}
+    from .study.uncertainty import f1_measures
 
     rows = []
     for label, fast_dir, fine_dir in pairs:
-        fast, fine = measures(Path(fast_dir)), measures(Path(fine_dir))
+        fast, fine = f1_measures(Path(fast_dir)), f1_measures(Path(fine_dir))
         keys = sorted(k for k in fine if k in fast)
         if not keys:
             print(f"    {label}: no cases in both (run the sweeps first)", flush=True)
@@ -749,6 +745,33 @@ def bench_measures(pairs, rtol: float = MEASURES_RTOL) -> list[dict]:
         print(f"    {label}: " + ", ".join(f"{n} {row[n]['within']}/{row[n]['compared']}" for n in
                                            ("peak_turning", "first_tumble", "aspect_ratio", "buckling")), flush=True)
     return rows
+
+
+def bench_acceptance(coarse_dir: Path, fine_dir: Path, grids) -> dict | None:
+    """The study tier against the grid twice as fine by the acceptance criteria, and the grid
+    convergence index of each measure by class over three grids ((folder, cells across) coarse
+    to fine) (:mod:`tibm.study.uncertainty`); None before the sweeps have run."""
+    from .study.data import beam_width
+    from .study.uncertainty import acceptance, case_gci, class_uncertainty, f1_measures
+
+    coarse, fine = f1_measures(coarse_dir), f1_measures(fine_dir)
+    width = beam_width(Path(coarse_dir))
+    if not coarse or not fine:
+        print(f"    acceptance: {coarse_dir} or {fine_dir} not there yet (run the sweeps first)", flush=True)
+        return None
+    out = {"coarse": Path(coarse_dir).name, "fine": Path(fine_dir).name, "width": width,
+           "acceptance": acceptance(coarse, fine, width)}
+    measured = [(n, f1_measures(folder)) for folder, n in grids]
+    if all(m for _, m in measured):
+        gcis = case_gci(measured)
+        out["grids"] = [f"{Path(folder).name} ({n} across)" for folder, n in grids]
+        out["gci"] = class_uncertainty(gcis, coarse, width)
+        out["orders"] = {name: sorted(g[name]["order"] for g in gcis.values() if name in g and g[name]["order"] is not None)
+                         for name in ("first_tumble", "half_period", "aspect_ratio", "peak_turning")}
+    a = out["acceptance"]
+    print(f"    acceptance: {a['cases']} cases, class {a['class_agree']}, tumbles {a['tumbles_agree']}, outside the beam "
+          f"model {len(a['outside'])}", flush=True)
+    return out
 
 
 def bench_changes(pairs) -> list[dict]:
@@ -1021,7 +1044,10 @@ def _run_agreement(args) -> dict:
     agreement = [(label, _datasets(fast), _datasets(fine), *rest) for label, fast, fine, *rest in AGREEMENT]
     changes = [(label, *_datasets((before, after))) for label, before, after in CHANGES]
     measures = [(label, SWEEP_ROOT / fast, SWEEP_ROOT / fine) for label, fast, fine in MEASURES]
-    return {"rows": bench_agreement(agreement), "changes": bench_changes(changes), "measures": bench_measures(measures)}
+    accepted = bench_acceptance(SWEEP_ROOT / ACCEPTANCE[0], SWEEP_ROOT / ACCEPTANCE[1],
+                                [(SWEEP_ROOT / folder, n) for folder, n in GCI_GRIDS])
+    return {"rows": bench_agreement(agreement), "changes": bench_changes(changes), "measures": bench_measures(measures),
+            **({"acceptance": accepted} if accepted else {})}
 
 
 def _run_hard(args) -> dict:
@@ -1232,6 +1258,54 @@ def _markdown_agreement(sec: dict) -> list[str]:
                      ["comparison", "cases", "peak turning", "first tumble", "r_e", "buckling time"],
                      [f"| {r['comparison']} | {r['cases']} | {cell(r['peak_turning'])} | {cell(r['first_tumble'])} | "
                       f"{cell(r['aspect_ratio'])} | {cell(r['buckling'])} |" for r in sec["measures"]])
+    if sec.get("acceptance"):
+        md += _markdown_acceptance(sec["acceptance"])
+    return md
+
+
+NAMES = {"first_tumble": "first tumble", "half_period": "half period", "aspect_ratio": "r_e",
+         "peak_turning": "peak turning"}
+
+
+def _markdown_acceptance(acc: dict) -> list[str]:
+    """The study tier's acceptance against the grid twice as fine, and the GCI by class."""
+    from .study.uncertainty import CLASS_MIN, PEAK_ATOL_DEG, PEAK_SMALL_DEG, RTOL, TUMBLES_MIN
+
+    a = acc["acceptance"]
+    def cell(m, unit=" %", scale=100.0):
+        if not m["compared"]:
+            return "-"
+        return f"{m['within']} of {m['compared']} (worst {scale * m['worst']:.2g}{unit})"
+
+    rows = [f"| classes | {a['class_agree']} of {a['cases']} | >= {CLASS_MIN} of 24 |",
+            f"| tumble counts | {a['tumbles_agree']} of {a['cases']} | >= {TUMBLES_MIN} of 24 |"]
+    for name in ("first_tumble", "half_period", "aspect_ratio"):
+        rows.append(f"| {NAMES[name]} | {cell(a[name]['relative'])} | within {100 * RTOL:g} % |")
+    rows.append(f"| peak turning >= {PEAK_SMALL_DEG:g} deg | {cell(a['peak_turning']['relative'])} | within {100 * RTOL:g} % |")
+    rows.append(f"| peak turning < {PEAK_SMALL_DEG:g} deg | {cell(a['peak_turning']['small'], ' deg', 1.0)} | "
+                f"within {PEAK_ATOL_DEG:g} deg |")
+    outside = ", ".join(f"({L:g}, {G:g}, {Kb:g})" for L, G, Kb in a["outside"]) or "none"
+    md = _table(f"The study tier on the default model against the grid twice as fine ({acc['coarse']} against "
+                f"{acc['fine']})",
+                f"F1 of the check cases. The continuous measures are compared on the cases inside the beam model "
+                f"(bending length at least the width {acc['width']:g}); outside it, (L, G, Kb) = {outside}.",
+                ["measure", "agree", "criterion"], rows)
+    failing = [(NAMES[n], f) for n in NAMES for kind in a[n].values() for f in kind["failing"]]
+    if failing:
+        md += ["Outside the criterion: " + "; ".join(
+            f"{name} at (L, G, Kb) = ({f['case'][0]:g}, {f['case'][1]:g}, {f['case'][2]:g}): {f['study']:.4g} against "
+            f"{f['fine']:.4g}" for name, f in failing) + ".", ""]
+    if acc.get("gci"):
+        order = lambda v: f"{np.median(v):.2g} ({len(v)})" if v else "-"  # noqa: E731
+        md += _table("Grid uncertainty of the study tier by class",
+                     "Roache's grid convergence index of the study-tier value (tibm.analysis.convergence: F_s = 1.25 at "
+                     "the observed order, at most 2; 3 at order 2 where the three grids do not converge monotonically), "
+                     f"the largest over each class's check cases inside the beam model, on {', '.join(acc['grids'])}; "
+                     "in brackets the cases it rests on. Median observed order (cases with one): "
+                     + ", ".join(f"{NAMES[n]} {order(v)}" for n, v in acc["orders"].items()) + ".",
+                     ["class", *NAMES.values()],
+                     [f"| {c} | " + " | ".join(f"{100 * per[n]['gci']:.2g} % ({per[n]['cases']})" if n in per else "-"
+                                              for n in NAMES) + " |" for c, per in acc["gci"].items()])
     return md
 
 
