@@ -180,6 +180,33 @@ def test_cases_outside_the_beam_model_are_listed_marked_and_judged_apart(tmp_pat
     assert "| F1 = F2 | 0.750 [0.41, 0.93] (8 rows) | 1.000 [0.60, 1.00] (6 rows) |" in text
 
 
+def test_the_grid_uncertainty_goes_with_every_continuous_number_of_the_measures_table(tmp_path, capsys):
+    """--grids: the check cases on two finer grids (here the same runs, so every GCI is 0); a
+    grid that is not finer is refused with exit 2."""
+    cases = [(L, G, kb) for L in (0.15, 0.25) for G in (16, 32) for kb in (1e-3, 0.1)]
+    folders = []
+    for name, ny in (("own", 128), ("mid", 192), ("fine", 256)):
+        folder = tmp_path / name
+        folder.mkdir()
+        symmetric_sweep(folder, cases=cases)  # over t = 3: the rods tumble, a Jeffery fit each
+        (folder / "sweep.json").write_text(
+            f'{{"name": "{name}", "tier": "t", "grid_and_step": {{"domain.nx": [{4 * ny}], "domain.ny": [{ny}], '
+            '"time.dt": [6.25e-4]}, "filament_model": {"ib.delta": ["gaussian"], "ib.width": [0.016], '
+            '"ib.cross_section": ["rotlet"]}}')
+        folders.append(folder)
+    own, mid, fine = folders
+    assert main(["study", str(own), "--repeats", "1", "--grids", str(mid), str(fine)]) == 0
+    report = (own / "report/report.md").read_text()
+    section = report.split("## Beside the counts")[1].split("\n## ")[0]
+    assert f"from the 8 check cases run on {own.as_posix()} (128 across), {mid.as_posix()} (192 across)" in section
+    assert "| rigid | 0 % (" in section
+    table = [line for line in section.splitlines() if line.startswith("| 16 | 0.15 |") or line.startswith("| 32 | 0.15 |")]
+    assert "± 0 %" in table[0] and "(and 1 outside the model)" in table[1]  # Kb = 1e-3 at G = 32: outside
+    capsys.readouterr()
+    assert main(["study", str(own), "--grids", str(fine), str(mid)]) == 2
+    assert "--grids: the grids have 128, 256, 192 cells across" in capsys.readouterr().err
+
+
 def _paper_like(tmp_path):
     folder = tmp_path / "paper_like"
     folder.mkdir()

@@ -20,7 +20,9 @@ and says so. With ``--alone ISOLATION_DIR`` (``scenes/isolation_sweep.yaml``'s f
 neighbour's effect: each case's filament against the same filament alone. With ``--screen
 SCREEN_DIR`` (repeatable: the same cases under a 1e-3 deg nudge or half the dt) it adds the
 sensitive outcomes, and with ``--ensemble ENSEMBLE_DIR`` their class probabilities; the ML stage
-then trains on the ensembles' majority classes (:mod:`.ensemble`).
+then trains on the ensembles' majority classes (:mod:`.ensemble`). With ``--grids FINER_DIR
+FINEST_DIR`` (the check cases on two finer grids) every continuous number of the measures' table
+carries its grid uncertainty (:mod:`.uncertainty`).
 
 A sweep whose arrangement columns vary (``scenes/arrangement_sweep.yaml``) gets the interaction
 report instead: F1 against F2 by arrangement (D, offset), with the least gap between them, and
@@ -43,11 +45,11 @@ EXIT_BAD_INPUT = 2
 __all__ = ["build_report", "build_interaction_report", "report", "main"]
 
 
-def report(sweep_dir, *, out=None, alone=None, screens=(), ensemble=None, repeats: int = 2) -> Path:
+def report(sweep_dir, *, out=None, alone=None, screens=(), ensemble=None, repeats: int = 2, grids=()) -> Path:
     """The study report of a sweep folder (``tibm.study.report`` from Python, ``python -m tibm
     study`` from the command line): report.md and its figures in ``out`` (default
     SWEEP_DIR/report); returns report.md's path. A sweep over arrangements gets the interaction
-    report, which takes no ``alone``, ``screens`` or ``ensemble``. ValueError, with the command
+    report, which takes no ``alone``, ``screens``, ``ensemble`` or ``grids``. ValueError, with the command
     line's message, for a folder or an option that cannot be used."""
     from ..ml.interaction import arrangement_inputs
 
@@ -56,13 +58,14 @@ def report(sweep_dir, *, out=None, alone=None, screens=(), ensemble=None, repeat
     screens = [Path(d) for d in screens]
     if (sweep_dir / "dataset.csv").exists() and arrangement_inputs(sweep_dir / "dataset.csv"):
         given = [f"--{k} {v}" for k, v in (("alone", alone), ("screen", screens[0] if screens else None),
-                                           ("ensemble", ensemble)) if v is not None]
+                                           ("ensemble", ensemble), ("grids", grids[0] if grids else None))
+                 if v is not None]
         if given:  # the isolation baseline, screens and ensembles are per (L, G, Kb) of the paper's arrangement
             raise ValueError(f"{given[0]}: {sweep_dir} is a sweep over arrangements; the neighbour's effect and "
                              "the sensitive outcomes are measured on a sweep of the paper's arrangement "
                              "(scenes/paper_sweep.yaml)")
         return build_interaction_report(sweep_dir, out, repeats)
-    return build_report(sweep_dir, out, repeats, alone, screens, ensemble)
+    return build_report(sweep_dir, out, repeats, alone, screens, ensemble, [Path(g) for g in grids])
 
 
 def main(argv: list[str]) -> int:
@@ -78,10 +81,13 @@ def main(argv: list[str]) -> int:
     p.add_argument("--ensemble", type=Path, metavar="ENSEMBLE_DIR",
                    help="the ensemble sweep's folder (its grid: the report's section \"Sensitive outcomes\"): the "
                         "sensitive cases' class probabilities; the ML stage trains on their majority class")
+    p.add_argument("--grids", type=Path, nargs=2, default=(), metavar=("FINER_DIR", "FINEST_DIR"),
+                   help="the check cases on two finer grids (check_sweep.yaml's tiers study_rotlet_768, "
+                        "study_rotlet_fine): the grid uncertainty of the continuous numbers")
     args = p.parse_args(argv)
     try:
         report(args.sweep_dir, out=args.out, alone=args.alone, screens=args.screen, ensemble=args.ensemble,
-               repeats=args.repeats)
+               repeats=args.repeats, grids=args.grids)
     except ValueError as exc:
         print(f"error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_BAD_INPUT

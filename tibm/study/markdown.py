@@ -170,8 +170,11 @@ def _neighbour_rates(pairs: list[dict], outside=frozenset()) -> str:
                 f"G T/2 {p['G'] * p['half_period_pair']:.3g} / {p['G'] * p['half_period_alone']:.3g}" for p in moved) + ".\n")
 
 
-def continuous_section(measures: dict[tuple, dict], maps: list[Path], out: Path, name: str) -> str:
-    """The measures beside the counts (statistics.continuous_measures), maps and a table by (G, L) block."""
+def continuous_section(measures: dict[tuple, dict], maps: list[Path], out: Path, name: str, outside=frozenset(),
+                       uncertainty: dict | None = None) -> str:
+    """The measures beside the counts (statistics.continuous_measures), maps and a table by (G, L)
+    block: medians over the block's cases inside the beam model (``outside`` left out), each with
+    its grid uncertainty where ``uncertainty`` (uncertainty.sweep_uncertainty) gives one."""
     md = [f"\n## Beside the counts: first tumble, half period, buckling ({name})\n\n",
           "A count of tumbles over the run cannot tell a slower rotation from a tumble falling just past the end, "
           "and a class from a shape at the edge of its class. Per case, from series.h5: the time of the first "
@@ -183,20 +186,52 @@ def continuous_section(measures: dict[tuple, dict], maps: list[Path], out: Path,
           "alignment, no period); the fitted r_e; and the buckling time, "
           "the first output bent past the springy limit. Blank: the measure does not apply.\n\n"]
     md.extend(md_image(p, out, p.stem.replace("_", " ")) for p in maps)
+    if uncertainty:
+        md.append(uncertainty_text(uncertainty))
     md.append("\n| G | L | cases | median G t of the first tumble | median G T/2 | median r_e (rigid, springy) | buckled "
               "| median buckling time |\n|---|---|---|---|---|---|---|---|\n")
     fmt = lambda v: "-" if not np.isfinite(v) else f"{v:.3g}"  # noqa: E731
     bound = lambda v: f">= {JEFFERY_MAX_ASPECT_RATIO:g} (bound)" if v >= 0.99 * JEFFERY_MAX_ASPECT_RATIO else fmt(v)  # noqa: E731
+
+    def pm(sub, key, text):  # the value with the largest grid uncertainty of the classes it is the median of
+        if not uncertainty or text == "-" or "bound" in text:
+            return text
+        classes = {m["class"] for m in sub if np.isfinite(m[key])}
+        per = [uncertainty["by_class"].get(c, {}).get(key) for c in classes]
+        if not per or None in per:
+            return f"{text} (no grid estimate)"
+        return f"{text} ± {100 * max(g['gci'] for g in per):.2g} %"
+
     for G in sorted({k[1] for k in measures}):
         for L in sorted({k[0] for k in measures}):
-            sub = [m for k, m in measures.items() if k[1] == G and k[0] == L]
-            if not sub:
+            block = [k for k in measures if k[1] == G and k[0] == L]
+            sub = [measures[k] for k in block if k not in outside]
+            left = len(block) - len(sub)
+            if not block:
                 continue
             bent = [m["buckling"] for m in sub if np.isfinite(m["buckling"])]
-            md.append(f"| {G:g} | {L:g} | {len(sub)} | {fmt(G * median_or_nan(m['first_tumble'] for m in sub))} | "
-                      f"{fmt(G * median_or_nan(m['half_period'] for m in sub))} | "
-                      f"{bound(median_or_nan(m['aspect_ratio'] for m in sub))} | {len(bent)} | {fmt(median_or_nan(bent))} |\n")
+            first = fmt(G * median_or_nan(m['first_tumble'] for m in sub))
+            half = fmt(G * median_or_nan(m['half_period'] for m in sub))
+            r_e = bound(median_or_nan(m['aspect_ratio'] for m in sub))
+            md.append(f"| {G:g} | {L:g} | {len(sub)}" + (f" (and {left} outside the model)" if left else "")
+                      + f" | {pm(sub, 'first_tumble', first)} | {pm(sub, 'half_period', half)} | "
+                      f"{pm(sub, 'aspect_ratio', r_e)} | {len(bent)} | {fmt(median_or_nan(bent))} |\n")
     return "".join(md)
+
+
+def uncertainty_text(uncertainty: dict) -> str:
+    """What the ± of the study's continuous numbers are, and their values by class."""
+    names = {"first_tumble": "first tumble", "half_period": "half period", "aspect_ratio": "r_e",
+             "peak_turning": "peak turning"}
+    rows = [f"| {c} | " + " | ".join(f"{100 * per[n]['gci']:.2g} % ({per[n]['cases']})" if n in per else "-"
+                                     for n in names) + " |\n" for c, per in uncertainty["by_class"].items()]
+    return ("\nGrid uncertainty: Roache's grid convergence index of each measure (F_s = 1.25 at the observed order, at "
+            "most 2; 3 at order 2 where the grids do not converge monotonically), from the "
+            f"{plural(uncertainty['cases'], 'check case')} run on " + ", ".join(uncertainty["grids"])
+            + "; a measure's uncertainty in a class is the largest over that class's check cases inside the beam "
+            "model (in brackets: how many), and a number below carries the largest of the classes it is taken over "
+            "(\"no grid estimate\": a class without such a check case).\n\n| class | "
+            + " | ".join(names.values()) + " |\n|---|" + "---|" * len(names) + "\n" + "".join(rows))
 
 
 def _neighbour_classes(pairs: list[dict], outside=frozenset()) -> str:

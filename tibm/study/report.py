@@ -23,13 +23,15 @@ def progress(msg: str) -> None:
 
 
 def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | None = None, screens=(),
-                 ensemble: Path | None = None) -> Path:
+                 ensemble: Path | None = None, grids=()) -> Path:
     """report.md (and its figures) in ``out`` from the sweep folder; with ``alone``, an isolation
     sweep's folder, also the neighbour's effect; with ``screens`` (sweep folders of the same
     cases under a nudge or a finer dt), the sensitive outcomes, and with ``ensemble`` (the
-    ensemble sweep's folder) their distributions, whose majority classes the ML stage trains on."""
+    ensemble sweep's folder) their distributions, whose majority classes the ML stage trains on;
+    with ``grids`` (the check cases on two finer grids), the grid uncertainty of its continuous
+    numbers (:mod:`.uncertainty`)."""
     sweep_dir, out = Path(sweep_dir), Path(out)
-    study = read_study(sweep_dir, alone, progress, screens, ensemble)
+    study = read_study(sweep_dir, alone, progress, screens, ensemble, grids)
     sensitive, labels = sensitivity(study) if study.screens else ("", None)  # an ensemble short of a case: said first
     out.mkdir(parents=True, exist_ok=True)
     md = [header(study)]
@@ -41,7 +43,8 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
     measures = measures_by_case(study, study.shown[0])
     if measures:
         progress("the measures beside the counts")
-        md.append(continuous_section(measures, measure_maps(measures, name, out, study.outside_beam), out, name))
+        md.append(continuous_section(measures, measure_maps(measures, name, out, study.outside_beam), out, name,
+                                     study.outside_beam, study.uncertainty))
     if study.paper:  # the paper's figures and claims, for a sweep of the paper's cases only
         md.extend(figure_sections(study, out))
         progress("against the paper")

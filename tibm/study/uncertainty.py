@@ -133,3 +133,27 @@ def class_uncertainty(gcis: dict[tuple, dict[str, dict]], coarse: dict, width: f
             slot["gci"] = max(slot["gci"], rel)
             slot["cases"] += 1
     return out
+
+
+def sweep_uncertainty(sweep_dir: Path, grids, width: float | None) -> dict:
+    """The class uncertainty (:func:`class_uncertainty`) of a sweep's measures from its own runs
+    of the check cases and the same cases on finer grids (``grids``: two sweep folders, coarse to
+    fine, their cells across read from their sweep.json). ValueError for a folder without a
+    dataset or a grid that is not finer than the one before."""
+    from .data import sweep_tier
+
+    folders = [Path(sweep_dir), *(Path(g) for g in grids)]
+    cells = []
+    for folder in folders:
+        ny = sweep_tier(folder)[1].get("domain.ny") or []
+        if not (folder / dataset.DATASET_FILE).exists() or len(ny) != 1:
+            raise ValueError(f"--grids {folder}: no dataset.csv, or a sweep.json that does not record one grid "
+                             "(run python -m tibm sweep first)")
+        cells.append(int(ny[0]))
+    if not cells[0] < cells[1] < cells[2]:
+        raise ValueError(f"--grids: the grids have {', '.join(map(str, cells))} cells across; two sweeps on grids "
+                         "finer than this sweep's, coarse to fine, are required")
+    measured = [(n, f1_measures(folder)) for n, folder in zip(cells, folders)]
+    gcis = case_gci(measured)
+    return {"grids": [f"{folder.as_posix()} ({n} across)" for n, folder in zip(cells, folders)],
+            "cases": len(gcis), "by_class": class_uncertainty(gcis, measured[0][1], width)}
