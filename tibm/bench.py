@@ -624,6 +624,7 @@ MEASURES = (
     ("study tier: 512x128 against 1024x256", "paper-study", "check-study_fine"),
     ("study tier: dt = 6.25e-4 against dt / 4", "paper-study", "check-study_ref"),
     ("study tier: against both initial angles 1e-3 deg off", "paper-study", "check-study_perturbed"),
+    ("study tier: force-only points against the cross-section", "paper-study", "paper-study_rotlet"),
 )
 MEASURES_RTOL = 0.03
 # the study tier on the default model against the grid twice as fine (the acceptance of
@@ -638,6 +639,9 @@ CHANGES = (
     ("full tier", "paper-full-damped", "paper-full"),
     # the filament of physical width against the grid's: the study tier against the full tier
     ("study tier against full tier", "paper-full", "paper-study"),
+    # the default model against the material line it replaced: the cross-section's torques on
+    # the same study tier (the force-only points of paper-study against paper-study_rotlet)
+    ("study tier: the cross-section against force-only points", "paper-study", "paper-study_rotlet"),
 )
 
 
@@ -1236,11 +1240,12 @@ def _markdown_agreement(sec: dict) -> list[str]:
     if sec.get("changes"):
         from .analysis.orbits import CLASSES
 
-        md += _table("What the converged step and the physical width changed",
+        md += _table("What the converged step, the physical width and the cross-section changed",
                      "F1's class and tumble count, before -> after: on the quick and full tiers the defaults "
                      "(implicit coupling, peskin4) against the same cases made with `ib.coupling: damped` and "
                      "`ib.delta: cosine4`; on the study tier the filament 0.016 wide (Gaussian kernel, dt = "
-                     "6.25e-4) against the full tier's grid-set width (peskin4, dt = 1e-4).",
+                     "6.25e-4) against the full tier's grid-set width (peskin4, dt = 1e-4), and the filament with "
+                     "a cross-section (the default model) against the same filament of force-only points.",
                      ["tier", "cases", "class changed", "tumbles changed",
                       *CLASSES, "changed cases (L, G, Kb: before / after)"],
                      [f"| {r['tier']} | {r['cases']} | {r['class_changed']} | {r['tumbles_changed']} | "
