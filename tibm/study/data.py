@@ -148,7 +148,8 @@ class Study:
     ensemble_dir: Path | None = None
     ensemble_rows: list[dict] | None = None
     width: float | None = None  # the filament's width, where its sweep.json records one (beam_width)
-    uncertainty: dict | None = None  # the grid uncertainty by class (uncertainty.sweep_uncertainty, --grids)
+    uncertainty: dict | None = None  # the grid uncertainty by class (uncertainty.sweep_uncertainty, --grids),
+    # set by the report
 
     @property
     def outside_beam(self) -> set[tuple]:
@@ -203,7 +204,7 @@ def settings(sweep_dir: Path) -> str:
 
 
 def read_study(sweep_dir: Path, alone: Path | None = None, progress=lambda msg: None, screens=(),
-               ensemble: Path | None = None, grids=()) -> Study:
+               ensemble: Path | None = None) -> Study:
     """The sweep folder (and the isolation sweep's, the screens' and the ensemble's, read first: a
     wrong folder is said before anything is drawn)."""
     rows = read_rows(sweep_dir)
@@ -222,17 +223,10 @@ def read_study(sweep_dir: Path, alone: Path | None = None, progress=lambda msg: 
     shown = fils[:1] if symmetric else fils
     name = {f: (" = ".join(fils) if symmetric else f) for f in shown}
     alone_archive = read_sweep_archive(Path(alone), alone_rows) if alone is not None else None
-    width = beam_width(sweep_dir)
-    uncertainty = None
-    if grids:
-        from .uncertainty import sweep_uncertainty
-
-        progress(f"the grid uncertainty, against {', '.join(Path(g).as_posix() for g in grids)}")
-        uncertainty = sweep_uncertainty(sweep_dir, grids, width)
     return Study(sweep_dir, rows, finished, archive, fils, symmetric, shown, name,
                  None if alone is None else Path(alone), alone_rows, alone_archive,
                  screen_rows, {d: settings(Path(d)) for d in screen_rows},
-                 None if ensemble is None else Path(ensemble), ensemble_rows, width, uncertainty)
+                 None if ensemble is None else Path(ensemble), ensemble_rows, beam_width(sweep_dir))
 
 
 def neighbour_pairs(finished: list[dict], archive: dict, alone: list[dict], alone_archive: dict,

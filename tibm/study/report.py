@@ -13,6 +13,7 @@ from ..analysis.orbits import CLASSES
 from .data import (PEAK_TURNING_ATOL_DEG, PEAK_TURNING_RTOL, Study, case_id, first_of_class, measures_by_case,
                    neighbour_pairs, read_rows, read_study, read_sweep_archive)
 from .figures import class_maps, figure_set, measure_maps, neighbour_map
+from .uncertainty import sweep_uncertainty
 from . import ensemble
 from .markdown import (arrangement_section, cases, continuous_section, discussion, kb_cell, md_image, neighbour_section,
                        outside_section, paper_comparison, plural, sensitivity_section)
@@ -31,7 +32,10 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
     with ``grids`` (the check cases on two finer grids), the grid uncertainty of its continuous
     numbers (:mod:`.uncertainty`)."""
     sweep_dir, out = Path(sweep_dir), Path(out)
-    study = read_study(sweep_dir, alone, progress, screens, ensemble, grids)
+    study = read_study(sweep_dir, alone, progress, screens, ensemble)
+    if grids:  # read before anything is drawn, as the other folders
+        progress(f"the grid uncertainty, against {', '.join(Path(g).as_posix() for g in grids)}")
+        study.uncertainty = sweep_uncertainty(sweep_dir, grids, study.width)
     sensitive, labels = sensitivity(study) if study.screens else ("", None)  # an ensemble short of a case: said first
     out.mkdir(parents=True, exist_ok=True)
     md = [header(study)]
