@@ -180,6 +180,22 @@ def test_cases_outside_the_beam_model_are_listed_marked_and_judged_apart(tmp_pat
     assert "| F1 = F2 | 0.750 [0.41, 0.93] (8 rows) | 1.000 [0.60, 1.00] (6 rows) |" in text
 
 
+def test_a_figure_of_a_case_outside_the_beam_model_says_so(tmp_path):
+    from tibm.study.data import read_study
+    from tibm.study.report import figure_sections
+
+    folder = tmp_path / "one"
+    folder.mkdir()
+    symmetric_sweep(folder, cases=[(0.3, 8, 1e-4)])  # Fig. 8's first case: l_b = (1e-4 / 80)^(1/3) = 0.0108
+    study = read_study(folder)
+    study.width = 0.016
+    text = "".join(figure_sections(study, tmp_path / "report"))
+    fig08 = text.split("## Time at each inclination, complex filaments")[1].split("\n## ")[0]
+    assert "Outside the beam model (its bending length below the width, no claim drawn): (L, G, Kb) = (0.3, 8, 0.0001)." in fig08
+    assert "| 0.3 | 8 | 0.0001 × | F1 = F2 |" in fig08
+    assert "Outside the beam model" not in text.split("## Time at each inclination, complex filaments")[0]
+
+
 def test_the_grid_uncertainty_goes_with_every_continuous_number_of_the_measures_table(tmp_path, capsys):
     """--grids: the check cases on two finer grids (here the same runs, so every GCI is 0); a
     grid that is not finer is refused with exit 2."""

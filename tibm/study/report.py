@@ -155,6 +155,10 @@ def figure_sections(study: Study, out: Path) -> list[str]:
             for f in shown:
                 if f"{kind}_{f}.png" in written:
                     md.append(md_image(out / folder / f"{kind}_{f}.png", out, f"{kind} {name[f]}"))
+        shown_outside = [k for k in picks if k not in missing and any(np.allclose(k, o) for o in study.outside_beam)]
+        if shown_outside:
+            md.append(f"\nOutside the beam model (its bending length below the width, no claim drawn): (L, G, Kb) = "
+                      f"{cases(shown_outside)}.\n")
         absent = [k for k in missing if case_id(finished, *k) is None]
         unarchived = [k for k in missing if k not in absent]
         if absent:
