@@ -133,6 +133,12 @@ def test_interrupted_sweep_resumes_without_running_a_case_twice(tmp_path):
     assert ("steps of dt = 0.001 from t = " in (out / "cases" / stopped[0] / "log.txt").read_text()) == mid_run
     assert not list((out / "cases").glob("*/checkpoint.npz"))  # finished cases keep none
     assert [r["status"] for r in read_dataset(out)] == ["finished"] * 8
+    # the record keeps each invocation that ran to its end: the one that finished the sweep, then
+    # one that found nothing to run (the interrupted one is not among them)
+    assert subprocess.run(cmd, cwd=ROOT, capture_output=True).returncode == 0
+    runs = json.loads((out / "sweep.json").read_text())["invocations"]
+    assert [(r["cases_run"], r["workers"]) for r in runs] == [(4 - len(first), 1), (0, 1)]
+    assert runs[0]["wall_s"] > runs[1]["wall_s"] > 0
 
 
 def test_cases_whose_folders_are_gone_keep_their_rows_and_are_not_run_again(tmp_path, capsys):

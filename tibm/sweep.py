@@ -570,7 +570,7 @@ def run_sweep(sweep: Sweep, out, executor: Executor, workers: int, arch: str | N
     n_total, n_before = len(dirs), len(dirs) - len(todo)
     print(f"[tibm sweep] {sweep.name} (tier {sweep.tier or '-'}): {n_total} cases, {n_before} already done, "
           f"{len(todo)} to run on {workers} worker(s) -> {out}", file=log, flush=True)
-    start = time.perf_counter()
+    start, started = time.perf_counter(), time.strftime("%Y-%m-%d %H:%M:%S")
     persistent = isinstance(executor, ThreadPoolExecutor)  # the local pool: one case worker a thread
     futures = {executor.submit(run_case, str(d), arch, persistent): d for d in todo}
     pending, done_now, failed, walls = set(futures), 0, 0, []
@@ -596,8 +596,19 @@ def run_sweep(sweep: Sweep, out, executor: Executor, workers: int, arch: str | N
         raise
     record = write_outputs(sweep, out, dirs)
     record["wall_s_this_invocation"] = time.perf_counter() - start
+    record["invocations"] = [*_invocations(out), {"started": started, "wall_s": record["wall_s_this_invocation"],
+                                                  "cases_run": done_now, "workers": workers}]
     write_json_atomic(out / "sweep.json", record)
     return record
+
+
+def _invocations(out: Path) -> list[dict]:
+    """The invocations that ran the sweep folder to its end before (its sweep.json's): when each
+    started, its wall, the cases it ran and on how many workers; a sweep's wall is their sum."""
+    try:
+        return list(json.loads((out / "sweep.json").read_text()).get("invocations") or [])
+    except (OSError, ValueError, AttributeError):
+        return []
 
 
 def dataset_rows(case: Case, case_dir: Path, marker: dict | None) -> list[dict]:
