@@ -604,8 +604,8 @@ def run_sweep(sweep: Sweep, out, executor: Executor, workers: int, arch: str | N
 
 def _invocations(out: Path) -> list[dict]:
     """The invocations that ran the sweep folder to its end before (its sweep.json's): when each
-    started, its wall, the cases it ran and on how many workers (an interrupted one is not among
-    them: what it ran is counted by the invocation that finishes the sweep)."""
+    started, its wall, the cases it ran and on how many workers. An interrupted invocation is not
+    among them, so their walls add up to the sweep's wall only for a sweep never interrupted."""
     try:
         return list(json.loads((out / "sweep.json").read_text()).get("invocations") or [])
     except (OSError, ValueError, AttributeError):
