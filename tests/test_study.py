@@ -466,6 +466,25 @@ def test_the_papers_claims_are_checked_one_by_one():
     assert "complex 0 of 2 (and 1 outside the model) | does not hold |" in table
     assert "at G = 32, 16, 8: 4, 2, 1 | our tumbles by t = 2: 5, 3, 1 | counts outside the model, order outside the model |" in table
     assert "at L = 0.1, 0.2, 0.3: 4, 2, 1 | our tumbles by t = 2: 8, 4, 2 | counts holds, order holds |" in table
+    # F2 against F1 (Figs. 9-10: 6, 4 against 4, 2): the symmetric set-up's F2 is F1's image
+    same = {f: {(0.1, 32, 0.05): 4, (0.2, 32, 0.05): 2} for f in ("F1", "F2")}
+    assert ("| F2 tumbles more than F1 at G = 32, Kb = 0.05 (Figs. 9-10): at L = 0.1, 0.2, F2 6, 4 against F1 4, 2 "
+            "| our tumbles by t = 2: F2 4, 2 against F1 4, 2 | does not hold |") in paper_claims(rows, counts, by_filament=same)
+    more = {"F1": same["F1"], "F2": {(0.1, 32, 0.05): 6, (0.2, 32, 0.05): 3}}
+    assert "F2 6, 3 against F1 4, 2 | holds |" in paper_claims(rows, counts, by_filament=more)
+    assert "F2 -, - against F1 4, 2 | no case |" in paper_claims(rows, counts, by_filament={"F1": same["F1"]})
+    # the neighbour's effect in the L ~ 0.2, G ~ 32 block against elsewhere, Fisher's exact test
+    assert "in 5 of 6" in paper_claims(rows, counts, interaction=(5, 6, 3, 100)) and \
+        "| holds |" in paper_claims(rows, counts, interaction=(5, 6, 3, 100)).splitlines()[-1]
+    assert paper_claims(rows, counts, interaction=(1, 6, 10, 100)).splitlines()[-1].endswith("| does not hold |")
+    from tibm.study.markdown import interaction_counts
+
+    pair = lambda L, G, Kb, changed: {"L": L, "G": G, "Kb": Kb, "class_pair": "c-shape",  # noqa: E731
+                                      "class_alone": "complex" if changed else "c-shape"}
+    pairs = [pair(0.2, 32, 1e-4, True), pair(0.2, 32, 0.01, True), pair(0.2, 32, 0.1, False),
+             pair(0.1, 8, 0.01, True), pair(0.1, 8, 0.1, False), pair(0.3, 16, 1e-4, True)]
+    assert interaction_counts(pairs) == (2, 3, 2, 3)
+    assert interaction_counts(pairs, {(0.2, 32, 1e-4), (0.3, 16, 1e-4)}) == (1, 2, 1, 2)  # inside the model only
     only_outside = {k: v for k, v in rows.items() if k == (0.3, 32, 1e-4)}
     assert "| G = 32, L = 0.3 is mostly complex (Figs. 3-4) | - (and 1 outside the model) | outside the model |" \
         in paper_claims(only_outside, counts, outside)

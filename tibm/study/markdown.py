@@ -338,9 +338,37 @@ def arrangement_section(finished: list[dict], archive: dict) -> str:
     return "".join(md)
 
 
-def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name: dict, outside=frozenset()) -> str:
+def tumbles_by_span(finished: list[dict], archive: dict, filament: str, keys) -> dict:
+    """(L, G, Kb) -> the filament's tumbles by t = PAPER_SPAN, for the keys this sweep has archived."""
+    out = {}
+    for key in keys:
+        r = next((r for r in finished if r["filament"] == filament and np.allclose((r["L"], r["G"], r["Kb"]), key)), None)
+        entry = archive.get(r["case_id"]) if r else None
+        a = next((f for f in entry[2]["filaments"] if f["name"] == filament), None) if entry else None
+        if a:
+            out[key] = sum(1 for t in a["tumbles"]["times"] if t <= PAPER_SPAN)
+    return out
+
+
+def interaction_counts(pairs: list[dict], outside=frozenset()) -> tuple[int, int, int, int] | None:
+    """The neighbour's class changes in the paper's L ~ 0.2, G ~ 32 block and elsewhere, over the
+    cases inside the beam model: (changed in the block, its cases, changed elsewhere, cases
+    elsewhere); None without such a block."""
+    inside = [p for p in pairs if not any(np.allclose((p["L"], p["G"], p["Kb"]), o) for o in outside)]
+    block = [p for p in inside if np.isclose(p["L"], 0.2) and np.isclose(p["G"], 32)]
+    if not block:
+        return None
+    rest = [p for p in inside if p not in block]
+    changed = lambda ps: sum(p["class_pair"] != p["class_alone"] for p in ps)  # noqa: E731
+    return changed(block), len(block), changed(rest), len(rest)
+
+
+def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name: dict, outside=frozenset(),
+                     interaction: tuple | None = None) -> str:
     """The paper's tumbling counts, buckling onset and class map against ours (markdown); the
-    cases of ``outside`` (outside the beam model) marked, and no claim drawn from them."""
+    cases of ``outside`` (outside the beam model) marked, and no claim drawn from them;
+    ``interaction`` (:func:`interaction_counts`, with an isolation sweep) judges the paper's
+    claim that F1 acts on F2 at L ~ 0.2, G ~ 32."""
     f0 = shown[0]
     rows = {(r["L"], r["G"], r["Kb"]): r for r in finished if r["filament"] == f0}
     md = ["\n## Against the paper\n\n",
@@ -393,7 +421,9 @@ def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name
             block = [sub.count(c) for c in CLASSES]
             md.append(f"| {G:g} | {L:g} | " + " | ".join(str(c) for c in block)
                       + f" | {CLASSES[int(np.argmax(block))]} |\n")
-    md.append(paper_claims(rows, counts, outside))
+    pair_keys = [(L, 32, 0.05) for L in (0.1, 0.2)]
+    by_filament = {f: tumbles_by_span(finished, archive, f, pair_keys) for f in ("F1", "F2")}
+    md.append(paper_claims(rows, counts, outside, by_filament, interaction))
     return "".join(md)
 
 
@@ -403,7 +433,8 @@ def _yes(holds: bool | None, outside: bool = False) -> str:
     return "outside the model" if outside else "no case" if holds is None else "holds" if holds else "does not hold"
 
 
-def paper_claims(rows: dict, counts: dict, outside=frozenset()) -> str:
+def paper_claims(rows: dict, counts: dict, outside=frozenset(), by_filament: dict | None = None,
+                 interaction: tuple | None = None) -> str:
     """The paper's claims one by one, against this sweep: (L, G, Kb) -> F1's row, and -> its
     tumbles by t = PAPER_SPAN. A count holds if ours equals the paper's read as half turns or as
     full turns (twice as many of ours); a trend holds if ours orders the cases the same way,
@@ -443,7 +474,36 @@ def paper_claims(rows: dict, counts: dict, outside=frozenset()) -> str:
         holds = ours in BUCKLED if ours and "/" in label else ours == label
         md.append(f"| L = {L:g}, G = {G:g}, Kb = {kb_cell(L, G, Kb, outside)} is {label} (Fig. 2) | {ours or '-'} | "
                   f"{_yes(holds if ours else None, out([(L, G, Kb)]))} |\n")
+    if by_filament is not None:
+        md.append(_f2_claim(by_filament, out))
+    if interaction is not None:
+        md.append(_interaction_claim(*interaction))
     return "".join(md)
+
+
+PAPER_F2_ROTATIONS = {(0.1, 32, 0.05): 6, (0.2, 32, 0.05): 4}  # Fig. 10: F2 over t = 2, against F1's 4 and 2
+
+
+def _f2_claim(by_filament: dict, out) -> str:
+    """The paper's F2 tumbling more than F1 at G = 32, Kb = 0.05 (Figs. 9-10), against ours."""
+    keys = list(PAPER_F2_ROTATIONS)
+    f1, f2 = ([by_filament.get(f, {}).get(k) for k in keys] for f in ("F1", "F2"))
+    found = None not in f1 + f2
+    holds = found and all(b > a for a, b in zip(f1, f2))
+    fmt = lambda v: ", ".join("-" if n is None else str(n) for n in v)  # noqa: E731
+    return (f"| F2 tumbles more than F1 at G = 32, Kb = 0.05 (Figs. 9-10): at L = 0.1, 0.2, F2 "
+            f"{', '.join(str(PAPER_F2_ROTATIONS[k]) for k in keys)} against F1 {', '.join(str(PAPER_ROTATIONS[k]) for k in keys)} "
+            f"| our tumbles by t = {PAPER_SPAN:g}: F2 {fmt(f2)} against F1 {fmt(f1)} | {_yes(holds if found else None, out(keys))} |\n")
+
+
+def _interaction_claim(k: int, m: int, rest_k: int, rest_m: int) -> str:
+    """The paper's "F1 significantly impacts F2" at L ~ 0.2, G ~ 32: the neighbour's class changes
+    there against elsewhere (cases inside the beam model), Fisher's exact test at 5 %."""
+    p_value = block_test(k, m, rest_k, rest_m) if rest_m else float("nan")
+    holds = rest_m > 0 and p_value < 0.05 and k / m > rest_k / rest_m
+    return (f"| the neighbour acts on the filament most at L ~ 0.2, G ~ 32 (the abstract: F1 \"significantly "
+            f"impacts\" F2) | class changed beside the neighbour in {_share(k, m)} there, {_share(rest_k, rest_m)} "
+            f"elsewhere; Fisher's exact test p = {p_value:.2g} | {_yes(holds if rest_m else None)} |\n")
 
 
 def discussion(res: dict, name: dict, finished: list[dict], shown: list[str], paper: bool = True) -> str:

@@ -15,8 +15,8 @@ from .data import (PEAK_TURNING_ATOL_DEG, PEAK_TURNING_RTOL, Study, case_id, fir
 from .figures import class_maps, figure_set, measure_maps, neighbour_map
 from .uncertainty import sweep_uncertainty
 from . import ensemble
-from .markdown import (arrangement_section, cases, continuous_section, discussion, kb_cell, md_image, neighbour_section,
-                       outside_section, paper_comparison, plural, sensitivity_section)
+from .markdown import (arrangement_section, cases, continuous_section, discussion, interaction_counts, kb_cell, md_image,
+                       neighbour_section, outside_section, paper_comparison, plural, sensitivity_section)
 
 
 def progress(msg: str) -> None:
@@ -49,13 +49,15 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
         progress("the measures beside the counts")
         md.append(continuous_section(measures, measure_maps(measures, name, out, study.outside_beam), out, name,
                                      study.outside_beam, study.uncertainty))
+    pairs = (neighbour_pairs(study.finished, study.archive, study.alone_rows, study.alone_archive, study.shown[0])
+             if alone is not None else None)
     if study.paper:  # the paper's figures and claims, for a sweep of the paper's cases only
         md.extend(figure_sections(study, out))
         progress("against the paper")
-        md.append(paper_comparison(study.finished, study.archive, study.shown, study.name, study.outside_beam))
+        md.append(paper_comparison(study.finished, study.archive, study.shown, study.name, study.outside_beam,
+                                   interaction_counts(pairs, study.outside_beam) if pairs else None))
     if alone is not None:
         progress(f"the neighbour's effect, against {alone}")
-        pairs = neighbour_pairs(study.finished, study.archive, study.alone_rows, study.alone_archive, study.shown[0])
         map_path = neighbour_map(pairs, out / "neighbour_map.png", name, study.outside_beam) if pairs else None
         md.append(neighbour_section(pairs, map_path, out, name, Path(alone), study.outside_beam))
     md.append(ml_section(study, out, repeats, labels))
