@@ -125,23 +125,18 @@ def last_frame(movie: Path):
     return None if frame is None else frame.to_ndarray(format="rgb24")
 
 
-def final_frame(out: Path):
-    """The run's last frame: drawn now from its last field output where it saved fields (exact,
-    and in the current frame style), else the last frame of its movie; None without either."""
-    from .io import load_run
+def final_frame(loaded):
+    """A loaded run's last frame: drawn now from its last field output where it saved fields
+    (exact, and in the current frame style), else the last frame of its movie; None without either."""
     from .render.live import draw_output, drawer_for
 
-    run = load_run(out)
-    if run.field_time is not None and len(run.field_time):
-        scene = run.scene
-        if scene.render is None:
-            scene = scene.model_copy(update={"render": type(scene).model_fields["render"].default})
-        drawer = drawer_for(scene)
+    if loaded.field_time is not None and len(loaded.field_time):
+        drawer = drawer_for(loaded.scene)
         try:
-            return draw_output(run, len(run.field_time) - 1, drawer)
+            return draw_output(loaded, len(loaded.field_time) - 1, drawer)
         finally:
             drawer.close()
-    movie = out / "movie.mp4"
+    movie = loaded.path / "movie.mp4"
     return last_frame(movie) if movie.exists() else None
 
 
@@ -190,7 +185,7 @@ def _images(loaded, out: Path, target: Path) -> tuple[list[str], dict | None]:
     from .render.figures import shape_strip
 
     written = []
-    frame = final_frame(out)
+    frame = final_frame(loaded)
     if frame is not None:
         iio.imwrite(target / "frame.png", frame)
         written.append("frame.png")

@@ -367,6 +367,13 @@ def open_h5(path) -> h5py.File:
     return h5py.File(path, "r", swmr=True)
 
 
+def field_output(path, k: int) -> dict[str, np.ndarray]:
+    """The flow fields of a run folder's k-th field output alone (u, v, p, vorticity, ...), read
+    without the others: what a single frame of a run loaded with ``fields=False`` needs."""
+    with open_h5(Path(path) / RUN_FILE) as h5:
+        return {name: h5["fields"][name][k] for name in h5["fields"] if name != "time"}
+
+
 def load_run(path, fields: bool = True) -> Run:
     """Read a run folder written by ``python -m tibm``; ``fields=False`` skips the flow fields."""
     path = Path(path)

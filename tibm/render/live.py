@@ -20,7 +20,7 @@ from .movie import MovieWriter
 def drawer_for(scene, disturbance: bool = False, **options) -> FrameDrawer:
     """The scene's frame drawer (its render section); ``disturbance``: of the flow less the base
     shear; ``options`` go to :class:`FrameDrawer`."""
-    d, r = scene.domain, scene.render
+    d, r = scene.domain, scene.render or type(scene).model_fields["render"].default  # render: off: the defaults
     geom = Grid.from_scene(scene)
     shear = scene.flow.shear_rate if scene.boundary.y == "walls" else 0.0
     options.setdefault("clim", colour_range(r.field, shear, d.ly, scene.fluid.mu, disturbance))
@@ -60,9 +60,15 @@ def redrawn_names(field: str) -> tuple[str, str]:
 
 
 def draw_output(run, k: int, drawer: FrameDrawer) -> np.ndarray:
-    """The frame of a saved run's k-th field output (its filaments at the output time nearest it)."""
+    """The frame of a saved run's k-th field output (its filaments at the output time nearest it);
+    a run loaded without its fields has that output read alone."""
+    from ..io import field_output
+
     t = float(run.field_time[k])
-    fields = {name: run.fields[name][k] for name in ("u", "v", "p", "vorticity")}
+    if run.fields:
+        fields = {name: run.fields[name][k] for name in ("u", "v", "p", "vorticity")}
+    else:
+        fields = field_output(run.path, k)
     points = None if run.points is None else run.points[int(np.argmin(np.abs(run.time - t)))]
     return drawer.draw(fields, points, t, title_for(run.scene, t))
 
