@@ -82,18 +82,22 @@ def test_bench_reads_the_acceptance_and_the_gci_from_sweep_folders(tmp_path):
 
     cases = [(L, G, kb) for L in (0.1, 0.2, 0.3) for G in (16, 32) for kb in (1e-3, 0.1)]
     folders = []
-    for name in ("study", "mid", "fine"):
+    for name, ny in (("study", 128), ("mid", 192), ("fine", 256)):
         folder = tmp_path / name
         folder.mkdir()
         symmetric_sweep(folder, cases=cases, t_end=1.0)
-        (folder / "sweep.json").write_text('{"name": "check", "tier": "t", "filament_model": {"ib.delta": ["gaussian"], '
-                                           '"ib.width": [0.016], "ib.cross_section": ["rotlet"]}}')
+        (folder / "sweep.json").write_text(
+            f'{{"name": "check", "tier": "t", "grid_and_step": {{"domain.ny": [{ny}]}}, "filament_model": '
+            '{"ib.delta": ["gaussian"], "ib.width": [0.016], "ib.cross_section": ["rotlet"]}}')
         folders.append(folder)
-    acc = bench_acceptance(folders[0], folders[2], [(folders[0], 128), (folders[1], 192), (folders[2], 256)])
+    acc = bench_acceptance(folders)
     a = acc["acceptance"]
     assert (a["cases"], a["class_agree"], a["tumbles_agree"]) == (12, 12, 12) and len(a["outside"]) == 3
-    assert all(g["gci"] == 0.0 for per in acc["gci"].values() for g in per.values())
+    assert all(g["gci"] == 0.0 for per in acc["uncertainty"]["by_class"].values() for g in per.values())
+    assert acc["uncertainty"]["grids"][1] == f"{folders[1].as_posix()} (192 across)"
     md = "\n".join(_markdown_acceptance(acc))
     assert "| classes | 12 of 12 | >= 23 of 24 |" in md and "(0.1, 32, 0.001), (0.2, 32, 0.001), (0.3, 32, 0.001)" in md
     assert "## Grid uncertainty of the study tier by class" in md and "| rigid | " in md
-    assert bench_acceptance(tmp_path / "none", folders[2], []) is None  # before the sweeps have run
+    assert bench_acceptance([tmp_path / "none", folders[1], folders[2]]) is None  # before the sweeps have run
+    only_two = bench_acceptance([folders[0], tmp_path / "none", folders[2]])  # the middle grid not yet run
+    assert only_two["acceptance"]["class_agree"] == 12 and "uncertainty" not in only_two

@@ -627,10 +627,10 @@ MEASURES = (
     ("study tier: force-only points against the cross-section", "paper-study", "paper-study_rotlet"),
 )
 MEASURES_RTOL = 0.03
-# the study tier on the default model against the grid twice as fine (the acceptance of
-# tibm.study.uncertainty), and the three grids of its grid convergence index: (folder, cells across)
-ACCEPTANCE = ("paper-study_rotlet", "check-study_rotlet_fine")
-GCI_GRIDS = (("paper-study_rotlet", 128), ("check-study_rotlet_768", 192), ("check-study_rotlet_fine", 256))
+# the study tier on the default model and its check cases on two finer grids: the grids of the
+# grid convergence index, coarse to fine; the acceptance (tibm.study.uncertainty) is the first
+# against the last, twice as fine
+CHECK_GRIDS = ("paper-study_rotlet", "check-study_rotlet_768", "check-study_rotlet_fine")
 # (label, the folder before, the folder after): what the converged step and the peskin4 kernel
 # changed against the sweeps made with ib.coupling: damped and ib.delta: cosine4 (kept in the
 # *-damped folders), and what the filament of physical width changed
@@ -751,27 +751,27 @@ def bench_measures(pairs, rtol: float = MEASURES_RTOL) -> list[dict]:
     return rows
 
 
-def bench_acceptance(coarse_dir: Path, fine_dir: Path, grids) -> dict | None:
-    """The study tier against the grid twice as fine by the acceptance criteria, and the grid
-    convergence index of each measure by class over three grids ((folder, cells across) coarse
-    to fine) (:mod:`tibm.study.uncertainty`); None before the sweeps have run."""
+def bench_acceptance(folders) -> dict | None:
+    """The study tier (the first of ``folders``) against the grid twice as fine (the last) by the
+    acceptance criteria, and, with the middle grid, the grid uncertainty of each measure by class
+    (:mod:`tibm.study.uncertainty`); None before the sweeps have run."""
     from .study.data import beam_width
-    from .study.uncertainty import acceptance, case_gci, class_uncertainty, f1_measures
+    from .study.uncertainty import acceptance, f1_measures, grid_cells, uncertainty_of
 
-    coarse, fine = f1_measures(coarse_dir), f1_measures(fine_dir)
-    width = beam_width(Path(coarse_dir))
+    folders = [Path(f) for f in folders]
+    measured = [f1_measures(folder) for folder in folders]
+    coarse, fine = measured[0], measured[-1]
     if not coarse or not fine:
-        print(f"    acceptance: {coarse_dir} or {fine_dir} not there yet (run the sweeps first)", flush=True)
+        print(f"    acceptance: {folders[0]} or {folders[-1]} not there yet (run the sweeps first)", flush=True)
         return None
-    out = {"coarse": Path(coarse_dir).name, "fine": Path(fine_dir).name, "width": width,
+    width = beam_width(folders[0])
+    out = {"coarse": folders[0].name, "fine": folders[-1].name, "width": width,
            "acceptance": acceptance(coarse, fine, width)}
-    measured = [(n, f1_measures(folder)) for folder, n in grids]
-    if all(m for _, m in measured):
-        gcis = case_gci(measured)
-        out["grids"] = [f"{Path(folder).name} ({n} across)" for folder, n in grids]
-        out["gci"] = class_uncertainty(gcis, coarse, width)
-        out["orders"] = {name: sorted(g[name]["order"] for g in gcis.values() if name in g and g[name]["order"] is not None)
-                         for name in ("first_tumble", "half_period", "aspect_ratio", "peak_turning")}
+    try:
+        if all(measured):
+            out["uncertainty"] = uncertainty_of(folders, list(zip(grid_cells(folders), measured)), width)
+    except ValueError as exc:  # a sweep.json without its grid: the acceptance alone
+        print(f"    grid uncertainty: {exc}", flush=True)
     a = out["acceptance"]
     print(f"    acceptance: {a['cases']} cases, class {a['class_agree']}, tumbles {a['tumbles_agree']}, outside the beam "
           f"model {len(a['outside'])}", flush=True)
@@ -1048,8 +1048,7 @@ def _run_agreement(args) -> dict:
     agreement = [(label, _datasets(fast), _datasets(fine), *rest) for label, fast, fine, *rest in AGREEMENT]
     changes = [(label, *_datasets((before, after))) for label, before, after in CHANGES]
     measures = [(label, SWEEP_ROOT / fast, SWEEP_ROOT / fine) for label, fast, fine in MEASURES]
-    accepted = bench_acceptance(SWEEP_ROOT / ACCEPTANCE[0], SWEEP_ROOT / ACCEPTANCE[1],
-                                [(SWEEP_ROOT / folder, n) for folder, n in GCI_GRIDS])
+    accepted = bench_acceptance([SWEEP_ROOT / folder for folder in CHECK_GRIDS])
     return {"rows": bench_agreement(agreement), "changes": bench_changes(changes), "measures": bench_measures(measures),
             **({"acceptance": accepted} if accepted else {})}
 
@@ -1268,13 +1267,10 @@ def _markdown_agreement(sec: dict) -> list[str]:
     return md
 
 
-NAMES = {"first_tumble": "first tumble", "half_period": "half period", "aspect_ratio": "r_e",
-         "peak_turning": "peak turning"}
-
-
 def _markdown_acceptance(acc: dict) -> list[str]:
     """The study tier's acceptance against the grid twice as fine, and the GCI by class."""
-    from .study.uncertainty import CLASS_MIN, PEAK_ATOL_DEG, PEAK_SMALL_DEG, RTOL, TUMBLES_MIN
+    from .study.markdown import uncertainty_text
+    from .study.uncertainty import CLASS_MIN, MEASURE_NAMES, PEAK_ATOL_DEG, PEAK_SMALL_DEG, RTOL, TUMBLES_MIN
 
     a = acc["acceptance"]
     def cell(m, unit=" %", scale=100.0):
@@ -1285,7 +1281,7 @@ def _markdown_acceptance(acc: dict) -> list[str]:
     rows = [f"| classes | {a['class_agree']} of {a['cases']} | >= {CLASS_MIN} of 24 |",
             f"| tumble counts | {a['tumbles_agree']} of {a['cases']} | >= {TUMBLES_MIN} of 24 |"]
     for name in ("first_tumble", "half_period", "aspect_ratio"):
-        rows.append(f"| {NAMES[name]} | {cell(a[name]['relative'])} | within {100 * RTOL:g} % |")
+        rows.append(f"| {MEASURE_NAMES[name]} | {cell(a[name]['relative'])} | within {100 * RTOL:g} % |")
     rows.append(f"| peak turning >= {PEAK_SMALL_DEG:g} deg | {cell(a['peak_turning']['relative'])} | within {100 * RTOL:g} % |")
     rows.append(f"| peak turning < {PEAK_SMALL_DEG:g} deg | {cell(a['peak_turning']['small'], ' deg', 1.0)} | "
                 f"within {PEAK_ATOL_DEG:g} deg |")
@@ -1295,22 +1291,13 @@ def _markdown_acceptance(acc: dict) -> list[str]:
                 f"F1 of the check cases. The continuous measures are compared on the cases inside the beam model "
                 f"(bending length at least the width {acc['width']:g}); outside it, (L, G, Kb) = {outside}.",
                 ["measure", "agree", "criterion"], rows)
-    failing = [(NAMES[n], f) for n in NAMES for kind in a[n].values() for f in kind["failing"]]
+    failing = [(MEASURE_NAMES[n], f) for n in MEASURE_NAMES for kind in a[n].values() for f in kind["failing"]]
     if failing:
         md += ["Outside the criterion: " + "; ".join(
             f"{name} at (L, G, Kb) = ({f['case'][0]:g}, {f['case'][1]:g}, {f['case'][2]:g}): {f['study']:.4g} against "
             f"{f['fine']:.4g}" for name, f in failing) + ".", ""]
-    if acc.get("gci"):
-        order = lambda v: f"{np.median(v):.2g} ({len(v)})" if v else "-"  # noqa: E731
-        md += _table("Grid uncertainty of the study tier by class",
-                     "Roache's grid convergence index of the study-tier value (tibm.analysis.convergence: F_s = 1.25 at "
-                     "the observed order, at most 2; 3 at order 2 where the three grids do not converge monotonically), "
-                     f"the largest over each class's check cases inside the beam model, on {', '.join(acc['grids'])}; "
-                     "in brackets the cases it rests on. Median observed order (cases with one): "
-                     + ", ".join(f"{NAMES[n]} {order(v)}" for n, v in acc["orders"].items()) + ".",
-                     ["class", *NAMES.values()],
-                     [f"| {c} | " + " | ".join(f"{100 * per[n]['gci']:.2g} % ({per[n]['cases']})" if n in per else "-"
-                                              for n in NAMES) + " |" for c, per in acc["gci"].items()])
+    if acc.get("uncertainty"):
+        md += ["## Grid uncertainty of the study tier by class\n", uncertainty_text(acc["uncertainty"]).strip() + "\n"]
     return md
 
 

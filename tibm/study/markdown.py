@@ -220,18 +220,21 @@ def continuous_section(measures: dict[tuple, dict], maps: list[Path], out: Path,
 
 
 def uncertainty_text(uncertainty: dict) -> str:
-    """What the ± of the study's continuous numbers are, and their values by class."""
-    names = {"first_tumble": "first tumble", "half_period": "half period", "aspect_ratio": "r_e",
-             "peak_turning": "peak turning"}
+    """What the ± of the study's continuous numbers are, and their values by class
+    (:func:`tibm.study.uncertainty.uncertainty_of`)."""
+    from .uncertainty import MEASURE_NAMES as names
+
     rows = [f"| {c} | " + " | ".join(f"{100 * per[n]['gci']:.2g} % ({per[n]['cases']})" if n in per else "-"
                                      for n in names) + " |\n" for c, per in uncertainty["by_class"].items()]
+    order = lambda v: f"{np.median(v):.2g} ({len(v)})" if v else "-"  # noqa: E731
     return ("\nGrid uncertainty: Roache's grid convergence index of each measure (F_s = 1.25 at the observed order, at "
             "most 2; 3 at order 2 where the grids do not converge monotonically), from the "
             f"{plural(uncertainty['cases'], 'check case')} run on " + ", ".join(uncertainty["grids"])
             + "; a measure's uncertainty in a class is the largest over that class's check cases inside the beam "
             "model (in brackets: how many), and a number below carries the largest of the classes it is taken over "
-            "(\"no grid estimate\": a class without such a check case).\n\n| class | "
-            + " | ".join(names.values()) + " |\n|---|" + "---|" * len(names) + "\n" + "".join(rows))
+            "(\"no grid estimate\": a class without such a check case). The median observed order (of the cases "
+            "with one): " + ", ".join(f"{names[n]} {order(v)}" for n, v in uncertainty["orders"].items())
+            + ".\n\n| class | " + " | ".join(names.values()) + " |\n|---|" + "---|" * len(names) + "\n" + "".join(rows))
 
 
 def _neighbour_classes(pairs: list[dict], outside=frozenset()) -> str:

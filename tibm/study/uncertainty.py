@@ -29,6 +29,8 @@ from ..analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
 from .statistics import continuous_measures
 
 MEASURES = ("first_tumble", "half_period", "aspect_ratio", "peak_turning")
+MEASURE_NAMES = {"first_tumble": "first tumble", "half_period": "half period", "aspect_ratio": "r_e",
+                 "peak_turning": "peak turning"}
 RTOL = 0.03
 PEAK_SMALL_DEG, PEAK_ATOL_DEG = 2.0, 0.1
 CLASS_MIN, TUMBLES_MIN = 23, 22  # of the 24 check cases
@@ -135,25 +137,39 @@ def class_uncertainty(gcis: dict[tuple, dict[str, dict]], coarse: dict, width: f
     return out
 
 
-def sweep_uncertainty(sweep_dir: Path, grids, width: float | None) -> dict:
-    """The class uncertainty (:func:`class_uncertainty`) of a sweep's measures from its own runs
-    of the check cases and the same cases on finer grids (``grids``: two sweep folders, coarse to
-    fine, their cells across read from their sweep.json). ValueError for a folder without a
-    dataset or a grid that is not finer than the one before."""
+def grid_cells(folders) -> list[int]:
+    """The cells across of each sweep folder's one grid (its sweep.json), coarse to fine.
+    ValueError for a folder without a dataset or a single recorded grid, or grids not finer each
+    than the one before."""
     from .data import sweep_tier
 
-    folders = [Path(sweep_dir), *(Path(g) for g in grids)]
     cells = []
-    for folder in folders:
+    for folder in map(Path, folders):
         ny = sweep_tier(folder)[1].get("domain.ny") or []
         if not (folder / dataset.DATASET_FILE).exists() or len(ny) != 1:
             raise ValueError(f"--grids {folder}: no dataset.csv, or a sweep.json that does not record one grid "
                              "(run python -m tibm sweep first)")
         cells.append(int(ny[0]))
-    if not cells[0] < cells[1] < cells[2]:
+    if not all(a < b for a, b in zip(cells, cells[1:])):
         raise ValueError(f"--grids: the grids have {', '.join(map(str, cells))} cells across; two sweeps on grids "
                          "finer than this sweep's, coarse to fine, are required")
-    measured = [(n, f1_measures(folder)) for n, folder in zip(cells, folders)]
+    return cells
+
+
+def uncertainty_of(folders, measured: list[tuple[int, dict]], width: float | None) -> dict:
+    """The grid uncertainty from three grids' measures ((cells across, f1_measures) coarse to
+    fine, of ``folders``): the grids, the check cases, the class uncertainty
+    (:func:`class_uncertainty`) and each measure's observed orders."""
     gcis = case_gci(measured)
-    return {"grids": [f"{folder.as_posix()} ({n} across)" for n, folder in zip(cells, folders)],
-            "cases": len(gcis), "by_class": class_uncertainty(gcis, measured[0][1], width)}
+    return {"grids": [f"{Path(folder).as_posix()} ({n} across)" for folder, (n, _) in zip(folders, measured)],
+            "cases": len(gcis), "by_class": class_uncertainty(gcis, measured[0][1], width),
+            "orders": {name: sorted(g[name]["order"] for g in gcis.values() if name in g and g[name]["order"] is not None)
+                       for name in MEASURES}}
+
+
+def sweep_uncertainty(sweep_dir: Path, grids, width: float | None) -> dict:
+    """:func:`uncertainty_of` a sweep from its own runs of the check cases and the same cases on
+    two finer grids (``grids``, coarse to fine); ValueError as :func:`grid_cells`."""
+    folders = [Path(sweep_dir), *(Path(g) for g in grids)]
+    cells = grid_cells(folders)
+    return uncertainty_of(folders, [(n, f1_measures(folder)) for n, folder in zip(cells, folders)], width)
