@@ -155,7 +155,7 @@ class Study:
     def outside_beam(self) -> set[tuple]:
         """(L, G, Kb) of the finished cases whose bending length is below the filament's width:
         outside the beam model (no claim is drawn from them); empty without a recorded width."""
-        return outside_beam(self.finished, self.width)
+        return outside_beam(((r["L"], r["G"], r["Kb"], float(r["mu"])) for r in self.finished), self.width)
 
     @property
     def n_cases(self) -> int:
@@ -185,11 +185,12 @@ class Study:
         return len({r["case_id"] for r in self.finished})
 
 
-def outside_beam(rows: list[dict], width: float | None) -> set[tuple]:
-    """(L, G, Kb) of the rows whose bending length (Kb / mu G)^(1/3) is below ``width``."""
+def outside_beam(cases, width: float | None) -> set[tuple]:
+    """(L, G, Kb) of the cases ((L, G, Kb, mu) each) whose bending length (Kb / mu G)^(1/3) is
+    below ``width``: outside the beam model; none without a width."""
     if width is None:
         return set()
-    return {(r["L"], r["G"], r["Kb"]) for r in rows if bending_length(r["Kb"], float(r["mu"]), r["G"]) < width}
+    return {(L, G, Kb) for L, G, Kb, mu in cases if bending_length(Kb, mu, G) < width}
 
 
 def settings(sweep_dir: Path) -> str:

@@ -24,7 +24,6 @@ import numpy as np
 
 from ..analysis import dataset
 from ..analysis.convergence import grid_convergence_index
-from ..geometry import bending_length
 from ..analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
 from .statistics import continuous_measures
 
@@ -57,10 +56,10 @@ def _at_bound(r_e: float) -> bool:
 
 
 def outside_keys(cases: dict[tuple, dict], width: float | None) -> set[tuple]:
-    """The cases (L, G, Kb) whose bending length is below ``width`` (none without a width)."""
-    if width is None:
-        return set()
-    return {k for k, m in cases.items() if bending_length(k[2], m["mu"], k[1]) < width}
+    """The cases (L, G, Kb) of f1_measures outside the beam model (:func:`tibm.study.data.outside_beam`)."""
+    from .data import outside_beam
+
+    return outside_beam(((*k, m["mu"]) for k, m in cases.items()), width)
 
 
 def acceptance(coarse: dict, fine: dict, width: float | None) -> dict:
