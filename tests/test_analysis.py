@@ -213,6 +213,13 @@ def test_spectrum_peak_and_bands():
     assert bands["count"] == 3 and np.allclose(bands["times"], [0.6, 1.5, 2.4], atol=0.05)
     assert np.allclose(bands["gaps"], 0.9, atol=0.05)
     assert energy_bands(*deformation_spectrogram(t, 1e-5 * burst))["count"] == 0  # below the floor
+    # the count at each level: a burst of 0.3 times the others' amplitude has 0.09 of their column
+    # power, a band at level 0.05 and not at 0.1 or 0.2
+    from tibm.analysis.spectra import BAND_LEVELS, band_counts
+
+    weak = sum(a * np.exp(-((t - c) / 0.05) ** 2) * np.sin(2 * np.pi * 10 * t) for a, c in ((1, 0.6), (0.3, 1.5), (1, 2.4)))
+    assert BAND_LEVELS == (0.05, 0.1, 0.2)
+    assert band_counts(t, 1 - 0.05 * weak) == [3, 2, 2]
 
 
 def test_spectrum_takes_a_short_last_interval_and_refuses_uneven_outputs():

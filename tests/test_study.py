@@ -477,6 +477,20 @@ def test_the_papers_claims_are_checked_one_by_one():
     assert "in 5 of 6" in paper_claims(rows, counts, interaction=(5, 6, 3, 100)) and \
         "| holds |" in paper_claims(rows, counts, interaction=(5, 6, 3, 100)).splitlines()[-1]
     assert paper_claims(rows, counts, interaction=(1, 6, 10, 100)).splitlines()[-1].endswith("| does not hold |")
+    # the energy bands (Fig. 13: F1's 2, 6, 14 at G = 8, 16, 32; F1 more than F2 at G = 32), at the levels 0.05, 0.1, 0.2
+    keys = [(0.3, G, 0.01) for G in (8, 16, 32)]
+    bands = {"F1": dict(zip(keys, ([1, 2, 2], [1, 1, 1], [2, 2, 3]))), "F2": dict(zip(keys, ([1, 2, 2], [1, 1, 1], [2, 2, 3])))}
+    table = paper_claims(rows, counts, bands=bands)
+    assert ("at G = 8, 16, 32, 2, 6, 14 | our bands over the run (Kb = 0.01, level 0.1): 2, 1, 2; at levels 0.05-0.2: "
+            "1-2, 1-1, 2-3 | counts does not hold, order does not hold |") in table
+    assert "| F1 2 against F2 2 (Kb = 0.01; at levels 0.05-0.2: 2-3 against 2-3) | does not hold |" in table
+    rising = {"F1": dict(zip(keys, ([2, 2, 2], [5, 6, 6], [12, 14, 15]))), "F2": dict(zip(keys, ([2, 2, 2], [3, 3, 3], [4, 5, 5])))}
+    table = paper_claims(rows, counts, bands=rising)
+    assert "level 0.1): 2, 6, 14; at levels 0.05-0.2: 2-2, 5-6, 12-15 | counts holds, order holds |" in table
+    assert "| F1 14 against F2 5 (Kb = 0.01; at levels 0.05-0.2: 12-15 against 4-5) | holds |" in table
+    assert "counts outside the model, order outside the model |" in paper_claims(rows, counts, {(0.3, 16, 0.01)}, bands=rising)
+    assert "our bands over the run (Kb = 0.01, level 0.1): 2, -, 14" in paper_claims(
+        rows, counts, bands={"F1": {k: v for k, v in rising["F1"].items() if k != keys[1]}})
     from tibm.study.markdown import interaction_counts
 
     pair = lambda L, G, Kb, changed: {"L": L, "G": G, "Kb": Kb, "class_pair": "c-shape",  # noqa: E731

@@ -26,6 +26,7 @@ from scipy.signal import spectrogram as _spectrogram
 SPECTROGRAM_SEGMENT = 32  # outputs per spectrogram segment
 BAND_LEVEL = 0.1  # a band's column power is at least this fraction of the largest
 BAND_FLOOR = 1.0e-6  # ... and at least this (variance of d, i.e. rms deformation 1e-3)
+BAND_LEVELS = (0.05, BAND_LEVEL, 0.2)  # the levels a band count is read at to show how firm it is
 
 
 def deformation(end_to_end_ratio) -> np.ndarray:
@@ -85,6 +86,13 @@ def energy_bands(f, tc, S, level: float = BAND_LEVEL, floor: float = BAND_FLOOR)
     centres_a = np.array(centres)
     return {"count": len(centres), "times": centres_a.tolist(), "gaps": np.diff(centres_a).tolist(),
             "peak_power": float(power.max()) if power.size else 0.0}
+
+
+def band_counts(t, end_to_end_ratio, levels=BAND_LEVELS) -> list[int]:
+    """The energy-band count of d = 1 - R/L at each level: a count that moves with the level is
+    set by the threshold rather than by the motion."""
+    f, tc, S = deformation_spectrogram(t, deformation(end_to_end_ratio))
+    return [energy_bands(f, tc, S, level)["count"] for level in levels]
 
 
 def spectral_summary(t, end_to_end_ratio) -> dict:

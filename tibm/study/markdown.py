@@ -10,10 +10,11 @@ import numpy as np
 
 from ..analysis import dataset
 from ..analysis.orbits import CLASSES
+from ..analysis.spectra import BAND_LEVEL, BAND_LEVELS, band_counts
 from ..analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
 from ..geometry import bending_length
 from .data import number, rounded
-from .statistics import (BUCKLED, LINEAR_PHI_C, LINEAR_PHI_S, NEAR_RIGID, PAPER_FIG2, PAPER_ROTATIONS, PAPER_SPAN,
+from .statistics import (BUCKLED, LINEAR_PHI_C, LINEAR_PHI_S, NEAR_RIGID, PAPER_BANDS, PAPER_FIG2, PAPER_ROTATIONS, PAPER_SPAN,
                          block_test, differs, jeffery_aspect_ratio, median_or_nan)
 
 
@@ -353,6 +354,19 @@ def tumbles_by_span(finished: list[dict], archive: dict, filament: str, keys) ->
     return out
 
 
+def band_counts_of(finished: list[dict], archive: dict, filament: str, keys) -> dict:
+    """(L, G, Kb) -> the filament's energy-band counts over the run at spectra.BAND_LEVELS, for the
+    keys this sweep has archived."""
+    out = {}
+    for key in keys:
+        r = next((r for r in finished if r["filament"] == filament and np.allclose((r["L"], r["G"], r["Kb"]), key)), None)
+        entry = archive.get(r["case_id"]) if r else None
+        i = next((i for i, f in enumerate(entry[2]["filaments"]) if f["name"] == filament), None) if entry else None
+        if i is not None:
+            out[key] = band_counts(entry[0], entry[1][i]["end_to_end"])
+    return out
+
+
 def interaction_counts(pairs: list[dict], outside=frozenset()) -> tuple[int, int, int, int] | None:
     """The neighbour's class changes in the paper's L ~ 0.2, G ~ 32 block and elsewhere, over the
     cases inside the beam model: (changed in the block, its cases, changed elsewhere, cases
@@ -426,7 +440,8 @@ def paper_comparison(finished: list[dict], archive: dict, shown: list[str], name
                       + f" | {CLASSES[int(np.argmax(block))]} |\n")
     pair_keys = [(L, 32, 0.05) for L in (0.1, 0.2)]
     by_filament = {f: tumbles_by_span(finished, archive, f, pair_keys) for f in ("F1", "F2")}
-    md.append(paper_claims(rows, counts, outside, by_filament, interaction))
+    bands = {f: band_counts_of(finished, archive, f, BAND_KEYS) for f in ("F1", "F2")}
+    md.append(paper_claims(rows, counts, outside, by_filament, interaction, bands))
     return "".join(md)
 
 
@@ -437,7 +452,7 @@ def _yes(holds: bool | None, outside: bool = False) -> str:
 
 
 def paper_claims(rows: dict, counts: dict, outside=frozenset(), by_filament: dict | None = None,
-                 interaction: tuple | None = None) -> str:
+                 interaction: tuple | None = None, bands: dict | None = None) -> str:
     """The paper's claims one by one, against this sweep: (L, G, Kb) -> F1's row, and -> its
     tumbles by t = PAPER_SPAN. A count holds if ours equals the paper's read as half turns or as
     full turns (twice as many of ours); a trend holds if ours orders the cases the same way,
@@ -481,6 +496,41 @@ def paper_claims(rows: dict, counts: dict, outside=frozenset(), by_filament: dic
         md.append(_f2_claim(by_filament, out))
     if interaction is not None:
         md.append(_interaction_claim(*interaction))
+    if bands is not None:
+        md.append(_band_claims(bands, out))
+    return "".join(md)
+
+
+BAND_KEYS = [(0.3, G, 0.01) for G in PAPER_BANDS]  # the cases of our Figs. 13-14
+
+
+def _band_claims(bands: dict, out) -> str:
+    """The paper's energy bands (Figs. 13-14, 17): F1's count rising with G at L = 0.3 (2, 6, 14),
+    and F1 with more bands than F2 at G = 32; judged at spectra.BAND_LEVEL, the counts at the
+    other BAND_LEVELS given as their range."""
+    at = BAND_LEVELS.index(BAND_LEVEL)
+    f1 = [bands.get("F1", {}).get(k) for k in BAND_KEYS]
+
+    def fmt(counts):
+        return ", ".join("-" if c is None else str(c[at]) for c in counts)
+
+    def spread(counts):
+        return ", ".join("-" if c is None else f"{min(c)}-{max(c)}" for c in counts)
+
+    found = None not in f1
+    ours = [c[at] for c in f1] if found else None
+    exact = found and ours == list(PAPER_BANDS.values())
+    trend = found and all(a < b for a, b in zip(ours, ours[1:]))
+    levels = f"{min(BAND_LEVELS):g}-{max(BAND_LEVELS):g}"
+    md = [f"| F1's energy bands rise with shear rate at L = 0.3 (Fig. 13): at G = 8, 16, 32, "
+          f"{', '.join(map(str, PAPER_BANDS.values()))} | our bands over the run (Kb = 0.01, level {BAND_LEVEL:g}): "
+          f"{fmt(f1)}; at levels {levels}: {spread(f1)} | counts {_yes(exact if found else None, out(BAND_KEYS))}, "
+          f"order {_yes(trend if found else None, out(BAND_KEYS))} |\n"]
+    last = BAND_KEYS[-1]
+    a, b = bands.get("F1", {}).get(last), bands.get("F2", {}).get(last)
+    md.append(f"| F1 has more energy bands than F2 at G = 32, L = 0.3 (Figs. 14, 17: F1 takes up the flow's forces) | "
+              f"F1 {fmt([a])} against F2 {fmt([b])} (Kb = 0.01; at levels {levels}: {spread([a])} against {spread([b])}) | "
+              f"{_yes(a[at] > b[at] if a and b else None, out([last]))} |\n")
     return "".join(md)
 
 

@@ -15,7 +15,7 @@ from .data import (PEAK_TURNING_ATOL_DEG, PEAK_TURNING_RTOL, Study, case_id, fir
 from .figures import class_maps, figure_set, measure_maps, neighbour_map
 from .uncertainty import sweep_uncertainty
 from . import ensemble
-from .markdown import (arrangement_section, cases, continuous_section, discussion, interaction_counts, kb_cell, md_image,
+from .markdown import (BAND_KEYS, arrangement_section, cases, continuous_section, discussion, interaction_counts, kb_cell, md_image,
                        neighbour_section, outside_section, paper_comparison, plural, sensitivity_section)
 
 
@@ -130,7 +130,7 @@ def paper_figures(finished: list[dict]) -> tuple[list[tuple], dict]:
         ("Inclination against time, L = 0.1, Kb = 0.025, three shear rates (Figs. 11-12)", "fig11_12",
          [(0.1, g, 0.025) for g in (8, 16, 32)], ("angle",)),
         ("Deformation spectra at L = 0.3, Kb = 0.01 over G (Figs. 13-14)", "fig13_14",
-         [(0.3, g, 0.01) for g in (8, 16, 32)], ("spectra",)),
+         BAND_KEYS, ("spectra",)),
     ]
     notes = {}
     for g, fig in ((8, "15"), (16, "16"), (32, "17")):

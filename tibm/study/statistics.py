@@ -17,6 +17,10 @@ PAPER_ROTATIONS = {(0.1, 32, 0.05): 4, (0.2, 32, 0.05): 2, (0.3, 32, 0.05): 1,
 PAPER_SPAN = 2.0
 
 
+# the paper's energy bands of F1 at L = 0.3 (Fig. 13; Kb = 0.01 in our figure): G -> bands
+PAPER_BANDS = {8: 2, 16: 6, 32: 14}
+
+
 # the paper's Fig. 2 cases: (L, G, Kb) -> its class
 PAPER_FIG2 = {(0.3, 8, 0.5): "rigid", (0.3, 16, 0.5): "springy", (0.3, 16, 0.01): "c-shape / s-shape / complex"}
 
