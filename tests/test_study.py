@@ -218,9 +218,28 @@ def test_the_grid_uncertainty_goes_with_every_continuous_number_of_the_measures_
     assert "| rigid | 0 % (" in section
     table = [line for line in section.splitlines() if line.startswith("| 16 | 0.15 |") or line.startswith("| 32 | 0.15 |")]
     assert "± 0 %" in table[0] and "(and 1 outside the model)" in table[1]  # Kb = 1e-3 at G = 32: outside
+    assert "![measures against phi](measures_against_phi.png)" in section and (own / "report/measures_against_phi.png").exists()
     capsys.readouterr()
     assert main(["study", str(own), "--grids", str(fine), str(mid)]) == 2
     assert "--grids: the grids have 128, 256, 192 cells across" in capsys.readouterr().err
+
+
+def test_a_measure_carries_its_class_grid_uncertainty_as_an_error_bar():
+    from tibm.study.figures import phi_points
+
+    nan = float("nan")
+    measures = {(0.1, 8, 1.0): {"class": "rigid", "phi": 0.08, "first_tumble": 1.5},
+                (0.1, 16, 1.0): {"class": "rigid", "phi": 0.16, "first_tumble": 0.75},
+                (0.3, 32, 1e-4): {"class": "complex", "phi": 8.6e4, "first_tumble": 0.4},  # outside
+                (0.3, 16, 0.01): {"class": "complex", "phi": 432, "first_tumble": 0.5},
+                (0.2, 8, 0.1): {"class": "c-shape", "phi": 6.4, "first_tumble": nan}}  # no tumble: no point
+    uncertainty = {"by_class": {"rigid": {"first_tumble": {"gci": 0.02, "cases": 3}}}}
+    points = phi_points(measures, uncertainty, "first_tumble", outside={(0.3, 32, 1e-4)})
+    assert set(points) == {"rigid", "complex"}
+    x, y, bar = points["rigid"]
+    assert np.allclose(x, [0.08, 0.16]) and np.allclose(y, [12, 12]) and np.allclose(bar, [0.24, 0.24])
+    x, y, bar = points["complex"]
+    assert np.allclose(x, [432]) and np.allclose(y, [8]) and bar is None  # no grid estimate for complex
 
 
 def _paper_like(tmp_path):

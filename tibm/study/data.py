@@ -269,12 +269,12 @@ def rounded(value) -> float:
 
 
 def measures_by_case(study: "Study", filament: str) -> dict[tuple, dict]:
-    """(L, G, Kb) -> the continuous measures of ``filament`` (statistics.continuous_measures) and
-    its class, for the finished cases with series in series.h5."""
+    """(L, G, Kb) -> the continuous measures of ``filament`` (statistics.continuous_measures), its
+    class and phi, for the finished cases with series in series.h5."""
     out = {}
     for r in study.finished:
         entry = study.archive.get(r["case_id"])
         if r["filament"] == filament and entry is not None:
-            out[(r["L"], r["G"], r["Kb"])] = {"class": r["orbit_class"],
+            out[(r["L"], r["G"], r["Kb"])] = {"class": r["orbit_class"], "phi": r["phi"],
                                               **continuous_measures(entry, filament, r["orbit_class"])}
     return out

@@ -147,3 +147,48 @@ def measure_maps(measures: dict[tuple, dict], name: str, out: Path, outside=froz
                       "and springy orbits)", "G T/2", out / "half_period_map.png", log=True, outside=outside),
             value_map(pick("buckling"), f"{name}: buckling time (bent past the springy limit)", "t",
                       out / "buckling_map.png", outside=outside)]
+
+
+def phi_points(measures: dict[tuple, dict], uncertainty: dict, key: str, outside=frozenset()) -> dict[str, tuple]:
+    """class -> (phi, G x measure, its error bar: value x the class's GCI, or None where the class
+    has no grid estimate), of the cases inside the beam model where the measure applies."""
+    out = {}
+    for c in CLASSES:
+        points = [(m["phi"], k[1] * m[key]) for k, m in measures.items()
+                  if m["class"] == c and k not in outside and np.isfinite(m[key])]
+        if points:
+            x, y = np.array(points).T
+            gci = uncertainty["by_class"].get(c, {}).get(key)
+            out[c] = (x, y, None if gci is None else gci["gci"] * y)
+    return out
+
+
+def measures_against_phi(measures: dict[tuple, dict], uncertainty: dict, name: str, path: Path,
+                         outside=frozenset()) -> Path:
+    """G times the first tumble's time and G times the half period against phi, each case inside
+    the beam model (``outside`` left out) a point in its class's colour with its class's grid
+    uncertainty as an error bar (:func:`phi_points`); a hollow point where its class has none."""
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    for ax, key, label in zip(axes, ("first_tumble", "half_period"), ("G t of the first tumble", "G T/2")):
+        points = phi_points(measures, uncertainty, key, outside)
+        if not points:
+            ax.text(0.5, 0.5, f"no case with a {label}", ha="center", va="center", transform=ax.transAxes, fontsize=8)
+            ax.set_axis_off()
+            continue
+        for c, (x, y, bar) in points.items():
+            colour = CLASS_COLOURS[CLASSES.index(c)]
+            if bar is None:
+                ax.plot(x, y, "o", ms=3.5, mfc="none", color=colour, label=f"{c} (no grid estimate)")
+            else:
+                ax.errorbar(x, y, yerr=bar, fmt="o", ms=3.5, color=colour, capsize=2, elinewidth=0.8,
+                            label=f"{c} (+-{100 * np.max(bar / y):.2g} %)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("phi = mu G L^3 / Kb")
+        ax.set_ylabel(label)
+        ax.legend(fontsize=6, frameon=False)
+    fig.suptitle(f"{name}: the measures with their grid uncertainty (cases inside the beam model)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

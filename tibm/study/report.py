@@ -12,7 +12,7 @@ from ..analysis import dataset
 from ..analysis.orbits import CLASSES
 from .data import (PEAK_TURNING_ATOL_DEG, PEAK_TURNING_RTOL, Study, case_id, first_of_class, measures_by_case,
                    neighbour_pairs, read_rows, read_study, read_sweep_archive)
-from .figures import class_maps, figure_set, measure_maps, neighbour_map
+from .figures import class_maps, figure_set, measure_maps, measures_against_phi, neighbour_map
 from .uncertainty import sweep_uncertainty
 from . import ensemble
 from .markdown import (BAND_KEYS, arrangement_section, cases, continuous_section, discussion, interaction_counts, kb_cell, md_image,
@@ -47,8 +47,11 @@ def build_report(sweep_dir: Path, out: Path, repeats: int = 2, alone: Path | Non
     measures = measures_by_case(study, study.shown[0])
     if measures:
         progress("the measures beside the counts")
-        md.append(continuous_section(measures, measure_maps(measures, name, out, study.outside_beam), out, name,
-                                     study.outside_beam, study.uncertainty))
+        maps = measure_maps(measures, name, out, study.outside_beam)
+        if study.uncertainty:
+            maps.append(measures_against_phi(measures, study.uncertainty, name, out / "measures_against_phi.png",
+                                             study.outside_beam))
+        md.append(continuous_section(measures, maps, out, name, study.outside_beam, study.uncertainty))
     pairs = (neighbour_pairs(study.finished, study.archive, study.alone_rows, study.alone_archive, study.shown[0])
              if alone is not None else None)
     if study.paper:  # the paper's figures and claims, for a sweep of the paper's cases only
