@@ -12,7 +12,7 @@ from tibm.analysis.shape import exterior_angle, lobes, self_approach, shape_seri
 from tibm.analysis.spectra import amplitude_spectrum, deformation_spectrogram, energy_bands
 from tibm.analysis.tumbling import time_at_angle
 from tibm.geometry import inclination_deg, link_spread, orientation, point_curvature, unwrapped_orientation
-from tibm.validation import jeffery_angle
+from tibm.analytic import jeffery_angle
 
 N, L = 100, 0.3
 S = np.linspace(0.0, 1.0, N)  # arc length over L

@@ -14,7 +14,7 @@ import pytest
 
 from tibm.analysis import analyze_run
 from tibm.analysis.cli import analyze_main
-from tibm.config import validate_scene
+from tibm.scene_file import validate_scene
 from tibm.io import load_run
 from tibm.simulation import Simulation
 

@@ -110,7 +110,7 @@ def test_sweeps_and_studies_from_python_raise_the_command_lines_errors(tmp_path,
 
 def test_overrides_of_a_file_apply_before_auto_is_resolved(scenes_dir):
     """As --set does: a new length re-resolves points: auto (paper_cshape.yaml's)."""
-    from tibm.config import load_scene
+    from tibm.scene_file import load_scene
 
     short = tibm.scene(scenes_dir / "paper_cshape.yaml", {"filaments.*.length": 0.1})
     assert short == load_scene(scenes_dir / "paper_cshape.yaml", ["filaments.*.length=0.1"])

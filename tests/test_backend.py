@@ -68,7 +68,7 @@ def test_flat_arrays_flatten_and_refuse_non_contiguous():
 
 def test_without_the_internals_prepared_falls_back_to_taichis_launch_with_one_warning(monkeypatch, scenes_dir):
     """Forced fallback (as on a Taichi whose internals differ): a warning once, the same steps."""
-    from tibm.config import load_scene
+    from tibm.scene_file import load_scene
     from tibm.timestep import TwoStageIB
 
     scene = load_scene(scenes_dir / "demo.yaml", ["domain.nx=32", "domain.ny=8", "render=off"])

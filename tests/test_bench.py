@@ -3,7 +3,7 @@
 import json
 from pathlib import Path
 
-from tibm.bench import main as bench_main
+from tibm.bench.cli import main as bench_main
 from tibm.sweep import load_sweep
 
 SWEEP = Path(__file__).resolve().parents[1] / "scenes" / "paper_sweep.yaml"
@@ -34,7 +34,8 @@ def test_agreement_and_change_tables_from_datasets(tmp_path):
     """Cases matched by (L, G, Kb) across two datasets; differences listed, classes counted."""
     import csv
 
-    from tibm.bench import bench_agreement, bench_changes, render_markdown
+    from tibm.bench.comparisons import bench_agreement, bench_changes
+    from tibm.bench.sections import render_markdown
 
     def dataset(name, rows):
         path = tmp_path / f"{name}.csv"
@@ -65,7 +66,8 @@ def test_agreement_of_an_arrangement_sweep_matches_both_filaments_by_case(tmp_pa
     arrangement, and whether F1 and F2 differ is compared case by case."""
     import csv
 
-    from tibm.bench import bench_agreement, render_markdown
+    from tibm.bench.comparisons import bench_agreement
+    from tibm.bench.sections import render_markdown
 
     def dataset(name, cases):
         path = tmp_path / f"{name}.csv"

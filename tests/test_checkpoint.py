@@ -113,18 +113,20 @@ def test_the_checkpoint_comes_after_every_output_of_its_step(tmp_path, scenes_di
     """A kill between a step's field output and its checkpoint must not lose the field output:
     the continuation starts after the checkpoint's step and writes none of its outputs again."""
     from tibm import backend
-    from tibm.config import load_scene
-    from tibm.io import RunWriter
+    from tibm.scene_file import load_scene
+    from tibm.output import open_writers
     from tibm.render.live import LiveRenderer
-    from tibm.simulation import Simulation, _Fields, _Outputs, _Render, _SummaryAndCheckpoint
+    from tibm.schedule import Fields, Outputs, RenderFrames, SummaryAndCheckpoint
+    from tibm.simulation import Simulation
 
     scene = load_scene(scenes_dir / "demo.yaml", SMALL[1::2])  # SMALL's key=value strings
     backend.init(scene.backend.arch, scene.backend.precision, quiet=True)
     sim = Simulation(scene)
-    writer = RunWriter(tmp_path, scene, len(scene.filaments), max(f.points for f in scene.filaments), sim.stepper.grid)
+    writers = open_writers(tmp_path, scene, len(scene.filaments), max(f.points for f in scene.filaments), sim.stepper.grid)
     renderer = LiveRenderer(scene, tmp_path)
-    kinds = [type(c) for c in sim.callbacks(writer, renderer, False, 0.0)]
-    checkpoint = kinds.index(_SummaryAndCheckpoint)
-    assert all(kinds.index(k) < checkpoint for k in (_Outputs, _Fields, _Render))
+    kinds = [type(c) for c in sim.callbacks(writers, tmp_path, renderer, False, 0.0)]
+    checkpoint = kinds.index(SummaryAndCheckpoint)
+    assert all(kinds.index(k) < checkpoint for k in (Outputs, Fields, RenderFrames))
     renderer.close()
-    writer.close()
+    for writer in writers:
+        writer.close()

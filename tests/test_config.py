@@ -7,7 +7,8 @@ import sys
 import pytest
 
 from tibm.cli import main
-from tibm.config import SceneError, load_scene, parse_yaml, scene_to_yaml, validate_scene
+from tibm.config import SceneError
+from tibm.scene_file import load_scene, parse_yaml, scene_to_yaml, validate_scene
 
 BARE = """
 domain: {lx: 2.0, ly: 0.5, nx: 32, ny: 8}
@@ -228,7 +229,7 @@ def test_a_bending_length_below_the_width_is_warned_about_and_the_run_goes_on(tm
 
 
 def test_a_scene_without_ib_width_takes_the_narrowest_width_its_grid_resolves(tmp_path, capsys, scenes_dir):
-    from tibm.config import scene_to_yaml
+    from tibm.scene_file import scene_to_yaml
 
     scene = load_scene(scenes_dir / "demo.yaml", ["ib.delta=gaussian"])  # 256x64: h = 1/128
     assert scene.ib.width == 4 * 0.5 / 64 and "width: 0.03125" in scene_to_yaml(scene)

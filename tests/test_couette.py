@@ -11,9 +11,9 @@ du/dt = nu (L_h u + b) (matrix exponential), so the measured error is the time e
 import numpy as np
 import pytest
 
-from tibm.config import load_scene
+from tibm.scene_file import load_scene
 from tibm.timestep import TwoStageIB
-from tibm.validation import couette as couette_exact
+from tibm.analytic import couette as couette_exact
 
 T0, T1 = 0.01, 0.05
 

@@ -6,7 +6,7 @@ import pytest
 
 from tibm.geometry import orientation
 from tibm.cli import main
-from tibm.config import load_scene, validate_scene
+from tibm.scene_file import load_scene, validate_scene
 from tibm.timestep import TwoStageIB
 
 

@@ -1,6 +1,6 @@
 """The filament with a cross-section (ib.cross_section: rotlet) against bodies it claims to be.
 
-* The grid-free oracle (tibm.validation.blob_mobility): its pair formulas tend to the point
+* The grid-free oracle (tibm.analytic.blob_mobility): its pair formulas tend to the point
   Stokeslet and rotlet, and a rigid line of force-only blobs turns as a material line (B = 1)
   at every width, while rotlets give it a finite Jeffery aspect ratio.
 * On the grid, in steady Stokes shear in a channel 10 lengths high (tibm.rigid): the force-only
@@ -17,9 +17,9 @@ import pytest
 
 from tibm import rigid
 from tibm.geometry import orientation
-from tibm.config import validate_scene
+from tibm.scene_file import validate_scene
 from tibm.timestep import TwoStageIB
-from tibm.validation import (blob_line_bretherton, blob_mobility, bretherton_aspect, jeffery_half_period,
+from tibm.analytic import (blob_line_bretherton, blob_mobility, bretherton_aspect, jeffery_half_period,
                              rigid_rotation)
 
 

@@ -9,7 +9,7 @@ random right-hand side and pressure, and over a run with filaments.
 import numpy as np
 import pytest
 
-from tibm.bench import paper_pair
+from tibm.bench.scenes import paper_pair
 from tibm.fluid.fourier import P, FourierChannelSolver
 from tibm.fluid.spectral import SpectralSolver
 from tibm.grid import Grid
@@ -92,7 +92,7 @@ def paper_pair_start(scene):
 
 
 def test_fused_stage_needs_walls_and_the_direct_pressure_solve(scenes_dir):
-    from tibm.config import load_scene
+    from tibm.scene_file import load_scene
 
     scene = load_scene(scenes_dir / "verify/couette.yaml", ["domain.nx=16", "domain.ny=8", "solver.pressure=cg"])
     assert type(TwoStageIB(scene).fluid).__name__ == "SplitFluid"

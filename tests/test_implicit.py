@@ -5,10 +5,11 @@ import numpy as np
 import pytest
 
 from tibm.cli import main
-from tibm.config import Filament, load_scene, validate_scene
+from tibm.config import Filament
+from tibm.scene_file import load_scene, validate_scene
 from tibm.ib import filament
 from tibm.ib.forces import ForceSet
-from tibm.ib.implicit import ImplicitUpdate
+from tibm.ib.stiffness import ImplicitUpdate
 from tibm.simulation import Simulation
 from tibm.timestep import TwoStageIB
 

@@ -10,9 +10,9 @@ phi = mu G L^3 / Kb and G dt fixed: the orbit in G t must then be the same, i.e.
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from tibm.config import load_scene
+from tibm.scene_file import load_scene
 from tibm.timestep import TwoStageIB
-from tibm.validation import jeffery_angle as jeffery
+from tibm.analytic import jeffery_angle as jeffery
 from tibm.geometry import orientation
 
 

@@ -16,6 +16,7 @@ PACKAGE = ROOT / "tibm"
 # the Taichi kernel builders: one function compiles a family of kernels, each a nested function
 KERNEL_BUILDERS = {("fluid/operators.py", "build"), ("ib/transfer.py", "build"), ("fluid/fourier.py", "_build")}
 MAX_FUNCTION_LINES = 80
+MAX_MODULE_LINES = 400  # a module holds one concept: past this, it holds several
 
 
 def documented_layers() -> dict[str, int]:
@@ -76,7 +77,7 @@ def test_imports_point_down_the_layers():
         if own is None:
             continue
         for target in internal_imports(path):
-            if target in ("__version__", "") or target.startswith("__version__"):
+            if target == "":
                 continue
             theirs = layer_of(target, layers)
             assert theirs is not None, (path, target)
@@ -112,6 +113,55 @@ def test_no_function_outside_the_kernel_builders_is_longer_than_80_lines():
     assert not long, "\n".join(long)
 
 
+def test_no_module_outside_the_kernel_builders_is_longer_than_400_lines():
+    builders = {f for f, _ in KERNEL_BUILDERS}
+    sizes = {path.relative_to(PACKAGE).as_posix(): len(path.read_text().splitlines()) for path in PACKAGE.rglob("*.py")}
+    assert len(sizes) > 100 and max(sizes[f] for f in builders) > 0
+    long = [f"{f}: {n} lines" for f, n in sorted(sizes.items()) if n > MAX_MODULE_LINES and f not in builders]
+    assert not long, "\n".join(long)
+
+
+def import_graph() -> dict[str, set[str]]:
+    """tibm module -> the tibm modules it imports (function-local imports included; a name taken
+    from a module counts as the module)."""
+    modules = {module_name(p) for p in PACKAGE.rglob("*.py")} - {"__main__"}
+    graph = {}
+    for path in PACKAGE.rglob("*.py"):
+        me = module_name(path)
+        if me == "__main__":
+            continue
+        targets = set()
+        for target in internal_imports(path):
+            while target and target not in modules:
+                target = target.rpartition(".")[0]
+            if target != me:
+                targets.add(target)
+        graph[me] = targets
+    return graph
+
+
+def test_there_is_no_import_cycle():
+    graph = import_graph()
+    assert {"io", "output.xdmf", "output.hdf5", "files"} <= graph.keys()
+    state, cycles = {}, []
+
+    def visit(node, stack):
+        state[node] = "open"
+        stack.append(node)
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == "open":
+                cycles.append(" -> ".join(stack[stack.index(nxt):] + [nxt]))
+            elif nxt not in state:
+                visit(nxt, stack)
+        stack.pop()
+        state[node] = "done"
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [])
+    assert not cycles, "\n".join(cycles)
+
+
 def test_registries_and_the_scene_choices_agree():
     from tibm import coupling
     from tibm.config import IB
@@ -123,6 +173,11 @@ def test_registries_and_the_scene_choices_agree():
     assert set(get_args(IB.model_fields["delta"].annotation)) == {*support.GRID_TIED, "gaussian"} == {*delta.DELTA_KERNELS, "gaussian"}
     for name, scheme in coupling.SCHEMES.items():
         assert scheme.name == name and issubclass(scheme, coupling.CouplingScheme) and scheme.order > 0
+    from tibm.config import Output
+    from tibm.output import WRITERS, OutputWriter
+
+    assert list(WRITERS) == list(get_args(get_args(Output.model_fields["formats"].annotation)[0])) == Output().formats
+    assert all(cls.name == name and issubclass(cls, OutputWriter) for name, cls in WRITERS.items())
 
 
 def test_an_unknown_coupling_lists_the_registered_ones():

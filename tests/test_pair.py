@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from tibm.analysis.pair import half_turn_mismatch, min_gap, pair_summary
-from tibm.config import load_scene
+from tibm.scene_file import load_scene
 from tibm.simulation import Simulation
 
 # the demo pair on 128x32 (h = 1/64) for 300 steps: the filaments have begun to bend

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tibm.config import load_scene
+from tibm.scene_file import load_scene
 from tibm.fluid.pressure import PRESSURE_SOLVERS
 from tibm.timestep import TwoStageIB
 

@@ -1,4 +1,4 @@
-"""The version is written once (tibm.__version__); pyproject.toml, CITATION.cff and the
+"""The version is written once (tibm/version.py, tibm.__version__); pyproject.toml, CITATION.cff and the
 changelog agree with it."""
 
 import re
@@ -15,7 +15,7 @@ def test_the_version_is_read_from_one_place():
     text = (ROOT / "pyproject.toml").read_text()  # read as text: tomllib needs Python 3.11
     project = text.split("[project]")[1].split("\n[")[0]
     assert not re.search(r"^version\s*=", project, re.M) and re.search(r'^dynamic = \["version"\]', project, re.M)
-    assert 'version = { attr = "tibm.__version__" }' in text.split("[tool.setuptools.dynamic]")[1].split("\n[")[0]
+    assert 'version = { attr = "tibm.version.__version__" }' in text.split("[tool.setuptools.dynamic]")[1].split("\n[")[0]
     assert re.fullmatch(r"\d+\.\d+\.\d+", tibm.__version__)
 
 

@@ -7,7 +7,7 @@ import pytest
 
 import tibm
 from tibm.cli import main
-from tibm.config import load_scene
+from tibm.scene_file import load_scene
 from tibm.grid import Grid
 from tibm.render.frames import FrameDrawer, stream_function
 from tibm.render.live import LiveRenderer
@@ -179,7 +179,7 @@ def test_rendering_analysis_and_io_do_not_import_taichi():
     import subprocess
     import sys
 
-    code = ("import sys, tibm, tibm.io, tibm.render.live, tibm.render.figures, tibm.xdmf, "
+    code = ("import sys, tibm, tibm.io, tibm.render.live, tibm.render.figures, tibm.output.xdmf, "
             "tibm.analysis, tibm.analysis.cli, tibm.analysis.figures; "
             "tibm.load_run; print('taichi' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -3,7 +3,7 @@ what the end and interrupt lines say, and the rate after a continuation."""
 
 import pytest
 
-from tibm import simulation
+from tibm import schedule, simulation
 from tibm.cli import main
 
 SHORT = ["--set", "time.t_end=0.004", "--set", "output.interval=0.002", "--set", "output.field_interval=0",
@@ -54,13 +54,13 @@ def test_the_interrupt_line_names_the_continue_command(tmp_path, scenes_dir, cap
 
 
 def test_progress_after_a_continuation_counts_this_part_only(monkeypatch, capsys, scenes_dir):
-    from tibm.config import load_scene
+    from tibm.scene_file import load_scene
 
     sim = simulation.Simulation(load_scene(scenes_dir / "demo.yaml", ["time.t_end=0.01", "render=off"]))
     sim.stepper.step_count = 1000  # as restored from a checkpoint
     clock = iter([0.0, 10.0])
     monkeypatch.setattr(simulation.wallclock, "perf_counter", lambda: next(clock))
-    reporter = simulation._Progress(sim, True)
+    reporter = schedule.Progress(sim, True)
     reporter._every = 1.0
     reporter.update(1050)  # 50 steps of this part in 10 s
     line = capsys.readouterr().err
@@ -68,12 +68,12 @@ def test_progress_after_a_continuation_counts_this_part_only(monkeypatch, capsys
 
 
 def test_the_rate_and_eta_leave_out_the_first_step_which_compiles(monkeypatch, capsys, scenes_dir):
-    from tibm.config import load_scene
+    from tibm.scene_file import load_scene
 
     sim = simulation.Simulation(load_scene(scenes_dir / "demo.yaml", ["time.t_end=0.1", "render=off"]))
     clock = iter([0.0, 8.0, 9.0])  # start; the first step done after 8 s of compiling; 100 more in 1 s
     monkeypatch.setattr(simulation.wallclock, "perf_counter", lambda: next(clock))
-    reporter = simulation._Progress(sim, True)
+    reporter = schedule.Progress(sim, True)
     reporter._every = 1.0e9
     reporter.update(1)
     reporter._every = 0.5
@@ -103,7 +103,8 @@ def test_a_damaged_run_file_is_refused_within_seconds(tmp_path, scenes_dir, caps
 def test_a_full_disk_stops_the_run_with_its_outputs_kept(tmp_path, scenes_dir, capsys, monkeypatch):
     from collections import namedtuple
 
-    from tibm import io, load_run
+    from tibm import load_run
+    from tibm.output import hdf5
 
     usage, calls = namedtuple("usage", "total used free"), []
 
@@ -111,7 +112,7 @@ def test_a_full_disk_stops_the_run_with_its_outputs_kept(tmp_path, scenes_dir, c
         calls.append(path)
         return usage(1 << 40, 0, (1 << 40) if len(calls) <= 3 else 100_000)
 
-    monkeypatch.setattr(io.shutil, "disk_usage", disk_usage)
+    monkeypatch.setattr(hdf5.shutil, "disk_usage", disk_usage)
     out = tmp_path / "run"
     code = main([str(scenes_dir / "demo.yaml"), "--out", str(out), *SHORT[:2], "--set", "time.t_end=0.01",
                  "--set", "output.interval=0.002", "--set", "render=off", "--set", "output.field_interval=0"])
@@ -145,7 +146,7 @@ def test_a_write_that_fails_in_hdf5_ends_with_exit_4_and_no_crash(tmp_path, scen
     import sys
 
     from tibm import load_run
-    from tibm.sweep import child_env
+    from tibm.sweep.processes import child_env
 
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-c", FAILING_FLUSH, str(scenes_dir / "demo.yaml"), "--out", str(out),
@@ -157,7 +158,7 @@ def test_a_write_that_fails_in_hdf5_ends_with_exit_4_and_no_crash(tmp_path, scen
 
 
 def test_a_forced_rerun_leaves_nothing_of_the_old_run_and_says_what_it_removed(tmp_path, scenes_dir, capsys):
-    from tibm.io import run_folder_files
+    from tibm.files import run_folder_files
 
     out = tmp_path / "run"
     assert main([str(scenes_dir / "demo.yaml"), "--out", str(out), "--quiet", "--set", "time.t_end=0.004",

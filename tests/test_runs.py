@@ -17,7 +17,7 @@ import pytest
 
 import tibm
 from tibm.cli import main
-from tibm.config import load_scene
+from tibm.scene_file import load_scene
 from tibm.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -115,12 +115,10 @@ def test_divergence_guard_stops_with_a_remedy(tmp_path, scenes_dir, capsys):
 @pytest.mark.parametrize("log_interval, writes", [(1e3, 2), (1e-9, 2 + 8)])
 def test_summary_is_rewritten_every_log_interval_not_every_output(tmp_path, scenes_dir, monkeypatch, log_interval, writes):
     # at every output (8 here) only with a tiny interval; otherwise once at the start and once at the end
-    from tibm.io import RunWriter
-
     seen = []
-    original = RunWriter.write_summary
-    monkeypatch.setattr(RunWriter, "write_summary", lambda self, summary: (seen.append(summary["status"]),
-                                                                           original(self, summary)))
+    original = Simulation._write_summary
+    monkeypatch.setattr(Simulation, "_write_summary", staticmethod(lambda out_dir, summary: (seen.append(summary["status"]),
+                                                                                              original(out_dir, summary))))
     scene = load_scene(scenes_dir / "demo.yaml", ["time.t_end=0.004", "time.dt=5e-4", "output.interval=5e-4",
                                                  f"output.log_interval={log_interval}", "render=off"])
     result = Simulation(scene).run(tmp_path, progress=False)

@@ -6,7 +6,7 @@ import pytest
 
 from tibm import resources
 from tibm.cli import main
-from tibm.config import load_scene, validate_scene
+from tibm.scene_file import load_scene, validate_scene
 from tibm.stability import advection_stability_limit, dt_warnings, stability_estimates, two_stage_amplification
 from tibm.timestep import TwoStageIB
 

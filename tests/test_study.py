@@ -291,7 +291,7 @@ def test_study_of_a_folder_without_a_dataset_exits_2(tmp_path, capsys):
 def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
     from tibm.study.data import neighbour_pairs, read_rows
     from tibm.study.figures import neighbour_map
-    from tibm.study.markdown import neighbour_section
+    from tibm.study.neighbour import neighbour_section
     from tibm.analysis.dataset import read_archive
 
     pair, alone = tmp_path / "pair", tmp_path / "alone"
@@ -405,7 +405,7 @@ def test_continuous_measures_of_a_jeffery_rod_and_of_a_material_line():
     (the vertical at G t = cot 5 deg, then alignment: no period, the fit at its bound)."""
     from tibm.analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
     from tibm.study.statistics import continuous_measures
-    from tibm.validation import jeffery_angle
+    from tibm.analytic import jeffery_angle
 
     G, L, t = 16.0, 0.2, np.linspace(0.0, 3.0, 601)
     s = np.linspace(-L / 2, L / 2, 20)
@@ -434,7 +434,7 @@ def test_bench_compares_the_measures_beside_the_counts_case_by_case(tmp_path):
     case's tumble times 5 % later is the one first tumble outside 3 %."""
     import copy
 
-    from tibm.bench import bench_measures
+    from tibm.bench.comparisons import bench_measures
 
     fast, fine = tmp_path / "fast", tmp_path / "fine"
     fast.mkdir()
@@ -454,7 +454,7 @@ def test_bench_compares_the_measures_beside_the_counts_case_by_case(tmp_path):
 
 
 def test_the_papers_claims_are_checked_one_by_one():
-    from tibm.study.markdown import paper_claims
+    from tibm.study.claims import paper_claims
 
     def r(label):
         return {"orbit_class": label}
@@ -510,7 +510,7 @@ def test_the_papers_claims_are_checked_one_by_one():
     assert "counts outside the model, order outside the model |" in paper_claims(rows, counts, {(0.3, 16, 0.01)}, bands=rising)
     assert "our bands over the run (Kb = 0.01, level 0.1): 2, -, 14" in paper_claims(
         rows, counts, bands={"F1": {k: v for k, v in rising["F1"].items() if k != keys[1]}})
-    from tibm.study.markdown import interaction_counts
+    from tibm.study.claims import interaction_counts
 
     pair = lambda L, G, Kb, changed: {"L": L, "G": G, "Kb": Kb, "class_pair": "c-shape",  # noqa: E731
                                       "class_alone": "complex" if changed else "c-shape"}

@@ -16,7 +16,8 @@ import yaml
 
 from tibm.analysis.dataset import ARCHIVE_FILE, read_archive
 from tibm.analysis.dataset import DATASET_COLUMNS
-from tibm.sweep import MARKER_FILE, SweepError, load_sweep, main
+from tibm.sweep import SweepError, load_sweep, main
+from tibm.sweep.case import MARKER_FILE
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -208,8 +209,9 @@ def test_bad_sweep_file_gets_a_clear_message_and_exit_2(tmp_path, capsys, edit, 
 
 
 def test_a_case_worker_that_dies_fails_its_case_only_and_is_replaced(tmp_path):
-    from tibm.config import scene_to_yaml, validate_scene
-    from tibm.sweep import CASE_FILE, LOG_FILE, CaseWorker
+    from tibm.scene_file import scene_to_yaml, validate_scene
+    from tibm.sweep.case import CASE_FILE, LOG_FILE
+    from tibm.sweep.worker import CaseWorker
 
     slow = {**TINY, "time": {"t_end": 20.0, "dt": 1.0e-3}}  # 20,000 steps: still running when killed
     dirs = []
@@ -251,7 +253,7 @@ def test_sweep_runs_from_a_folder_that_holds_a_folder_named_tibm(tmp_path):
 
 
 def test_grid_keys_naming_a_filament_by_index_and_the_arrangement_columns(tmp_path):
-    from tibm.sweep import dataset_rows
+    from tibm.sweep.records import dataset_rows
 
     grid = {"filaments.1.center": [[0.65, 0.25], [0.75, 0.28]], "filaments.0.angle": [-5.0, -10.0],
             "filaments.1.bending": [0.1, 0.5]}
@@ -283,7 +285,7 @@ def test_a_joint_grid_key_sets_several_keys_together(tmp_path, capsys):
 
 
 def test_a_sweep_folder_in_use_is_refused_and_a_stale_claim_taken_over(tmp_path, capsys):
-    from tibm.sweep import EXIT_IN_USE, LOCK_FILE, claimed
+    from tibm.sweep.lock import EXIT_IN_USE, LOCK_FILE, claimed
 
     path, out = sweep_file(tmp_path, grid={"flow.shear_rate": [8]}), tmp_path / "out"
     with claimed(out):  # this process's claim: a sweep that is running

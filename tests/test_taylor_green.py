@@ -6,9 +6,9 @@ term is a pure gradient, so the advection, pressure and viscous parts are all ex
 
 import numpy as np
 
-from tibm.config import load_scene
+from tibm.scene_file import load_scene
 from tibm.timestep import TwoStageIB
-from tibm.validation import taylor_green
+from tibm.analytic import taylor_green
 
 
 def tg_error(scenes_dir, n, dt=1e-3, extra=()):

@@ -6,8 +6,9 @@ import sys
 import numpy as np
 import pytest
 
-from tibm import sweep, threads
-from tibm.bench import paper_pair
+from tibm import threads
+from tibm.sweep import processes
+from tibm.bench.scenes import paper_pair
 from tibm.timestep import TwoStageIB
 
 
@@ -34,7 +35,7 @@ def test_a_bad_thread_count_names_the_variable_and_the_value(unread, value):
 
 
 def test_the_cli_refuses_a_bad_thread_count_without_a_traceback(tmp_path, scenes_dir):
-    env = {**sweep.child_env(), "TIBM_THREADS": "many"}
+    env = {**processes.child_env(), "TIBM_THREADS": "many"}
     proc = subprocess.run([sys.executable, "-m", "tibm", str(scenes_dir / "demo.yaml"), "--out", str(tmp_path / "run"),
                            "--quiet"], capture_output=True, text=True, env=env, timeout=300)
     assert proc.returncode == 2

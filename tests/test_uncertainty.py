@@ -78,7 +78,7 @@ def test_bench_reads_the_acceptance_and_the_gci_from_sweep_folders(tmp_path):
     each: every measure agrees and its GCI is 0), their sweep.json recording the width."""
     from test_study import symmetric_sweep
 
-    from tibm.bench import _markdown_acceptance, bench_acceptance
+    from tibm.bench.acceptance import bench_acceptance, markdown_acceptance
 
     cases = [(L, G, kb) for L in (0.1, 0.2, 0.3) for G in (16, 32) for kb in (1e-3, 0.1)]
     folders = []
@@ -95,7 +95,7 @@ def test_bench_reads_the_acceptance_and_the_gci_from_sweep_folders(tmp_path):
     assert (a["cases"], a["class_agree"], a["tumbles_agree"]) == (12, 12, 12) and len(a["outside"]) == 3
     assert all(g["gci"] == 0.0 for per in acc["uncertainty"]["by_class"].values() for g in per.values())
     assert acc["uncertainty"]["grids"][1] == f"{folders[1].as_posix()} (192 across)"
-    md = "\n".join(_markdown_acceptance(acc))
+    md = "\n".join(markdown_acceptance(acc))
     assert "| classes | 12 of 12 | >= 23 of 24 |" in md and "(0.1, 32, 0.001), (0.2, 32, 0.001), (0.3, 32, 0.001)" in md
     assert "## Grid uncertainty of the study tier by class" in md and "| rigid | " in md
     assert bench_acceptance([tmp_path / "none", folders[1], folders[2]]) is None  # before the sweeps have run

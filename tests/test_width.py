@@ -20,7 +20,7 @@ import pytest
 from tibm.analysis.shape import turning_angles
 from tibm.geometry import orientation
 from tibm.analysis.tumbling import count_tumbles
-from tibm.config import validate_scene
+from tibm.scene_file import validate_scene
 from tibm.timestep import TwoStageIB
 
 

@@ -10,8 +10,9 @@ import pytest
 
 import tibm
 from tibm.cli import main
+from tibm.files import GRID_FILE, XDMF_FILE
 from tibm.grid import Grid
-from tibm.xdmf import GRID_FILE, XDMF_FILE, write_xdmf
+from tibm.output.xdmf import write_xdmf
 
 
 def dims(item) -> tuple[int, ...]:

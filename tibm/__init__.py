@@ -12,7 +12,7 @@ Importing tibm does not import or initialise Taichi; running a scene does. The P
     run.to_xarray()                               # an xarray.Dataset; tibm.open_sweep(DIR) for a sweep
 """
 
-__version__ = "0.1.0"
+from .version import __version__
 
 _API = ("scene", "run", "continue_run", "analyze", "render_movie", "figures", "scenes_dir", "RunResult", "RunRefused")
 

@@ -37,7 +37,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from .config import Scene, SceneError, apply_overrides, load_scene, read_scene_data, set_path, validate_scene
+from .config import Scene, SceneError
+from .scene_file import apply_overrides, load_scene, read_scene_data, set_path, validate_scene
 
 DEFAULT_ROOT = Path("renders")
 _DEFAULT_FOLDER = Path("renders/<scene name>")  # run()'s default out: DEFAULT_ROOT / the scene's name
@@ -112,7 +113,7 @@ def _as_scene(source) -> Scene:
 
 def held_run(out: Path) -> list[str]:
     """The files that say ``out`` holds a run already."""
-    from .io import RUN_FILE, SUMMARY_FILE
+    from .files import RUN_FILE, SUMMARY_FILE
 
     return [name for name in (RUN_FILE, SUMMARY_FILE) if (out / name).exists()]
 
@@ -120,7 +121,7 @@ def held_run(out: Path) -> list[str]:
 def prepare_folder(out: Path, force: bool = False) -> list[str]:
     """Make ``out`` ready for a new run; SceneError if it cannot be made, or (without ``force``)
     if it holds a run already: a run is never replaced silently. With ``force`` everything the
-    old run, its analysis and its drawings wrote is removed (:func:`tibm.io.run_folder_files`),
+    old run, its analysis and its drawings wrote is removed (:func:`tibm.files.run_folder_files`),
     so that no result of it survives beside the new run's; returns the names removed."""
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -135,7 +136,7 @@ def prepare_folder(out: Path, force: bool = False) -> list[str]:
         return []
     import shutil
 
-    from .io import run_folder_files
+    from .files import run_folder_files
 
     removed = []
     for path in run_folder_files(out):
@@ -215,7 +216,7 @@ def run(source, out: str | Path | None = _DEFAULT_FOLDER, *, progress: bool = Tr
 def continue_run(run_dir: str | Path, t_end: float | None = None, *, progress: bool = True) -> RunResult:
     """Carry the run in ``run_dir`` on from its checkpoint to ``t_end`` (default: its scene's),
     appending to its run.h5 and movie; the result equals the run made in one go."""
-    from .io import SCENE_FILE
+    from .files import SCENE_FILE
 
     run_dir = Path(run_dir)
     if not (run_dir / SCENE_FILE).exists():

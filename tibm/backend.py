@@ -41,8 +41,8 @@ def flat_arrays(kernel):
     """Call ``kernel`` with every NumPy array argument flattened to 1-D (a view, C order).
 
     Kernels index such arrays with compile-time row lengths (i * ny + j): a 2-D ndarray's
-    strides are run-time values that the generated code reloads at every access, which made
-    stencil kernels twice as slow here. A non-contiguous array would be copied by reshape and
+    strides are run-time values that the generated code reloads at every access, which slows
+    stencil kernels (docs/performance.md, "What the code's choices rest on"). A non-contiguous array would be copied by reshape and
     the kernel's writes lost, so it is refused. Complex arrays come as their (re, im) pairs.
     Launches go through :class:`prepared`.
     """
@@ -73,11 +73,11 @@ def _fall_back_once() -> None:
 class prepared:
     """A Taichi kernel whose launches with the same arrays skip Taichi's per-call Python work.
 
-    Taichi 1.7 rebuilds the launch context at every call: about 10 us a kernel and 8.5 us for
-    each NumPy array argument here (an empty kernel with 7 arrays: 96 us), more than many of
-    our kernels compute. The time step calls each kernel with the same persistent arrays, so
-    the context (array pointers and shapes) is built once per set of arrays and reused; only
-    the scalar arguments are set at each call (an empty kernel with 7 arrays: 5 us).
+    Taichi 1.7 rebuilds the launch context at every call, a cost per kernel and per NumPy array
+    argument that exceeds what many of our kernels compute. The time step calls each kernel with
+    the same persistent arrays, so the context (array pointers and shapes) is built once per set
+    of arrays and reused; only the scalar arguments are set at each call (the timings:
+    docs/performance.md, "What the code's choices rest on").
 
     The set of arrays is keyed by the identity of the array objects passed, and each cached
     entry holds those objects, so an id cannot be reused while its entry lives and a pointer
@@ -219,8 +219,8 @@ def _keep_freed_memory() -> None:
 
     The FFT solves allocate temporaries of 0.5-2 MB at every call. By default glibc serves
     such blocks with mmap and unmaps them on free, so each call pays page faults on fresh
-    memory: measured here, an rfft/irfft pair at 512x128 took 672 us that way and 286 us with
-    the thresholds raised. Linux/glibc only; elsewhere this does nothing.
+    memory, which doubles an FFT pair's time (docs/performance.md, "What the code's choices rest
+    on"). Linux/glibc only; elsewhere this does nothing.
     """
     try:
         import ctypes
@@ -262,8 +262,8 @@ def real_dtype(precision: str):
 def serial_loops() -> bool:
     """Whether kernels should run their loops serially (the CPU backend).
 
-    Measured here: a parallel top-level loop costs about 120 us of thread-pool overhead per
-    launch even with one thread, against 10-40 us for the same loop serialised; at our grid
-    sizes that overhead exceeds the arithmetic. On a GPU the loops stay parallel.
+    A parallel top-level loop pays the thread pool's overhead at every launch, even with one
+    thread; at our grid sizes that overhead exceeds the arithmetic (docs/performance.md, "What
+    the code's choices rest on"). On a GPU the loops stay parallel.
     """
     return _current is None or _current[0] == "cpu"

@@ -27,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
 from .config import Scene
-from .io import json_default, output_failure
+from .scene_file import identity_dump
+from .files import CHECKPOINT_FILE, json_default, output_failure
+from .version import __version__
 
-CHECKPOINT_FILE = "checkpoint.npz"
 FORMAT = 1
 
 
@@ -40,8 +40,9 @@ class CheckpointError(ValueError):
 
 
 def scene_identity(scene: Scene) -> dict:
-    """The scene as a checkpoint must match it: everything but ``time.t_end`` (continue may move it)."""
-    data = scene.model_dump(mode="json")
+    """The scene as a checkpoint must match it: everything but ``time.t_end`` (continue may move
+    it), ``output.formats`` at its default left out (:func:`tibm.scene_file.identity_dump`)."""
+    data = identity_dump(scene)
     data["time"].pop("t_end")
     return data
 

@@ -36,11 +36,11 @@ SUBCOMMANDS = {  # name: (module, function taking the remaining arguments)
     "render": (".render.cli", "render_main"),
     "figures": (".render.cli", "figures_main"),
     "analyze": (".analysis.cli", "analyze_main"),
-    "sweep": (".sweep", "main"),
+    "sweep": (".sweep.cli", "main"),
     "ml": (".ml.cli", "ml_main"),
     "predict": (".ml.cli", "predict_main"),
     "study": (".study", "main"),
-    "bench": (".bench", "main"),
+    "bench": (".bench.cli", "main"),
     "gallery": (".gallery", "main"),
 }
 SUMMARIES = {  # one line each, for python -m tibm --help
@@ -110,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
         print(_usage(), end="")
         return EXIT_OK if argv else EXIT_SCENE
     if argv[0] == "--version":
-        from . import __version__
+        from .version import __version__
 
         print(f"tibm {__version__}")
         return EXIT_OK
@@ -121,7 +121,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if args.quiet:  # warnings and errors only: not even Taichi's banner (printed when it is imported)
         os.environ["ENABLE_TAICHI_HEADER_PRINT"] = "0"
-    from .config import SceneError, load_scene
+    from .config import SceneError
+    from .scene_file import load_scene
 
     overrides = list(args.overrides)
     if args.arch:
@@ -149,7 +150,8 @@ def main(argv: list[str] | None = None) -> int:
 def _scene_problems(path: str, overrides: list[str], problems: list[str]) -> None:
     """Print why a scene did not load, blaming what is at fault: a file that is not there, the
     file itself, or (when the file alone is valid) the --set overrides."""
-    from .config import SceneError, load_scene
+    from .config import SceneError
+    from .scene_file import load_scene
 
     if not Path(path).is_file():
         print(f"error: {path}: no such scene file" if not Path(path).exists() else
@@ -172,8 +174,7 @@ def _scene_problems(path: str, overrides: list[str], problems: list[str]) -> Non
 
 def _next_steps(out: Path, status: str) -> str:
     """The end line's second half: what the run folder holds and the command that comes next."""
-    from .io import RUN_FILE, SUMMARY_FILE
-    from .xdmf import GRID_FILE, XDMF_FILE
+    from .files import GRID_FILE, RUN_FILE, SUMMARY_FILE, XDMF_FILE
 
     files = [name for name in (RUN_FILE, SUMMARY_FILE, "checkpoint.npz", XDMF_FILE, GRID_FILE, "movie.mp4", "movie.gif")
              if (out / name).exists()]
@@ -227,7 +228,7 @@ def _execute(scene, out: Path, quiet: bool, run_dir: Path | None = None) -> int:
     print(f"[tibm] {result.message}", file=sys.stderr)  # it names what happened, where and what is kept
     print(f"[tibm] {_next_steps(out, result.status)}", file=sys.stderr)
     if result.status == "write-failed":
-        from .io import ABANDONED
+        from .output.hdf5 import ABANDONED
 
         if ABANDONED:  # an HDF5 file whose write failed crashes the process when it is released
             sys.stdout.flush()
@@ -249,8 +250,9 @@ def continue_main(argv: list[str]) -> int:
     args = p.parse_args(argv)
     if args.quiet:
         os.environ["ENABLE_TAICHI_HEADER_PRINT"] = "0"
-    from .config import SceneError, load_scene
-    from .io import SCENE_FILE
+    from .config import SceneError
+    from .scene_file import load_scene
+    from .files import SCENE_FILE
 
     scene_path = args.run_dir / SCENE_FILE
     if not scene_path.exists():

@@ -49,7 +49,7 @@ EXIT_BAD_INPUT, EXIT_WRITE_FAILED = 2, 4  # as python -m tibm
 def is_sweep_file(data) -> bool:
     """A sweep file (``python -m tibm sweep``) rather than a scene: a ``base`` scene and only the
     sweep keys."""
-    from .sweep import SWEEP_KEYS
+    from .sweep.spec import SWEEP_KEYS
 
     return isinstance(data, dict) and "base" in data and set(data) <= set(SWEEP_KEYS)
 
@@ -88,7 +88,7 @@ def sha256(path: Path) -> str:
 def resolved_sha256(sc) -> str:
     """SHA-256 of the resolved scene (every default filled in): it changes with a default, which
     the file's own hash does not see."""
-    from .config import scene_to_yaml
+    from .scene_file import scene_to_yaml
 
     return hashlib.sha256(scene_to_yaml(sc).encode()).hexdigest()
 
@@ -103,8 +103,8 @@ ENDED = ("finished", "diverged", "stopped")  # a run that ended by itself (not i
 def _finished_run_of(sc, out: Path) -> bool:
     """``out`` holds a run of exactly this resolved scene that ended by itself (a guard's stop is
     where the scene ends: running it again stops there again)."""
-    from .config import load_scene
-    from .io import SCENE_FILE, SUMMARY_FILE
+    from .scene_file import load_scene
+    from .files import SCENE_FILE, SUMMARY_FILE
 
     try:
         summary = json.loads((out / SUMMARY_FILE).read_text())
@@ -257,7 +257,7 @@ def page(gallery: dict) -> str:
 def build(scenes: Path, runs: Path, docs: Path, only: list[str] = (), overrides: list[str] = (),
           progress: bool = True) -> dict:
     """Run the gallery and write DOCS/gallery/gallery.json and DOCS/gallery.md; returns gallery.json's content."""
-    from .bench import machine
+    from .resources import machine
 
     scene_files, sweeps = shipped(scenes)
     names = {entry_name(p, scenes): p for p in scene_files}

@@ -136,9 +136,9 @@ class GridResponses:
                 made += 1
         return made
 
-    # an assembly's time in fluid solves per points^2 / grid cells for a 4-point kernel (f64,
-    # one thread, quiet machine: 200 points took 22 ms at 512x128, 20 solves; 19 ms at 256x64,
-    # 70 solves); a pair of points costs D^2 S^2 (2 S - 1) products for a stencil of S nodes a side
+    # an assembly's time in fluid solves per points^2 / grid cells for a 4-point kernel (f64, one
+    # thread; the timings it was fitted to: docs/performance.md, "What the code's choices rest
+    # on"); a pair of points costs D^2 S^2 (2 S - 1) products for a stencil of S nodes a side
     ASSEMBLY_COST = 32.0
 
     @classmethod

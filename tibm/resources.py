@@ -1,4 +1,5 @@
-"""What a run will need, estimated before it starts: memory, and wall time on this machine.
+"""What a run will need, estimated before it starts: memory, and wall time on this machine; and
+the machine itself in words (:func:`machine`, for bench.md and the gallery).
 
 No Taichi here: the command line asks before it builds anything. The constants were measured
 on the paper's pair with the default step (docs/performance.md's machine, f64):
@@ -19,6 +20,8 @@ from __future__ import annotations
 
 import math
 import os
+import platform
+from pathlib import Path
 
 BASE_BYTES = 3.0e8
 BYTES_PER_CELL = 250.0
@@ -99,3 +102,22 @@ def problems(scene, dt: float) -> tuple[list[str], list[str]]:
         warn.append(f"{grid} and {est['steps']} steps of dt = {dt:g}: at least {_duration(est['wall_s'])} on a machine "
                     "like the one in docs/performance.md; Ctrl-C stops it with everything written so far kept")
     return refuse, warn
+
+
+def cpu_model() -> str:
+    """The CPU's model name (/proc/cpuinfo on Linux), else what platform says."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def machine() -> str:
+    """This machine in words: CPU, cores, system and the FFT threads a run uses."""
+    from . import threads
+
+    return (f"{cpu_model()} ({platform.machine()}), {os.cpu_count()} cores, {platform.system()} "
+            f"{platform.release()}, {threads.fft_threads()} FFT thread(s)")

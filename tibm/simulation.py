@@ -12,11 +12,8 @@ time step is the scene's, or with ``time.dt: auto`` the one :mod:`tibm.stability
 
 from __future__ import annotations
 
-import contextlib
 import math
-import signal
 import sys
-import threading
 import time as wallclock
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +23,12 @@ import numpy as np
 from . import checkpoint
 from .config import Scene
 from .coupling import CouplingNotConverged
-from .io import OutputError, RunWriter, output_time
+from .files import SCENE_FILE, SUMMARY_FILE, OutputError, write_json_atomic
+from .output import OutputWriter, open_writers
+from .output.base import output_time
+from .schedule import (Callback, Fields, Outputs, Progress, RenderFrames, SummaryAndCheckpoint, WallGuard,
+                       catch_stop_signals, interrupts_deferred, release_stop_signals)
+from .scene_file import scene_to_yaml
 from .stability import choose_dt
 from .timestep import TwoStageIB
 
@@ -94,8 +96,8 @@ class Simulation:
                          wall_time_s=self._wall_before + wall)
 
     # -- outputs ------------------------------------------------------------------------
-    def record(self, writer: RunWriter | None):
-        """Diagnostics of the current state, through the guard, appended to run.h5 (with a writer)."""
+    def record(self, writers: list[OutputWriter] = ()):
+        """Diagnostics of the current state, through the guard, given to each output writer."""
         s = self.stepper
         div = s.max_divergence()
         self._max_div = max(self._max_div, div)
@@ -116,15 +118,22 @@ class Simulation:
             absl = np.abs(lc)
             self._max_len = absl if self._max_len is None else np.maximum(self._max_len, absl)
         self._guard(row)
-        if writer is not None:
+        for writer in writers:
             writer.write_output(row)
+        if writers:
             self._last_output_t = s.t
 
-    def _fields(self, writer: RunWriter | None):
-        if writer is None or not writer.writes_fields:
+    def _fields(self, writers: list[OutputWriter]):
+        if not writers:  # a run in memory: nothing to write the fields to
             return
         s = self.stepper
-        writer.write_fields(output_time(s.t), {"u": s.u, "v": s.v, "p": s.p, "vorticity": s.vorticity()})
+        fields = {"u": s.u, "v": s.v, "p": s.p, "vorticity": s.vorticity()}
+        for writer in writers:
+            writer.write_fields(output_time(s.t), fields)
+
+    @staticmethod
+    def _write_summary(out_dir: Path, summary: dict) -> None:
+        write_json_atomic(Path(out_dir) / SUMMARY_FILE, summary)
 
     def _check_walls(self, margin: float) -> None:
         """Stop when a point comes nearer a wall than the kernel's reach: nearer, its stencil
@@ -220,18 +229,18 @@ class Simulation:
         """
         s = self.stepper
         self._first_step = s.step_count
-        writer = self._open_writer(out_dir)
+        writers = self._open_writers(out_dir)
         start = wallclock.perf_counter()
-        callbacks = self.callbacks(writer, renderer, progress, start)
+        callbacks = self.callbacks(writers, out_dir, renderer, progress, start)
         status, message = "finished", ""
         stop: list[int] = []  # signals received; the loop stops after the step in progress
         try:
-            _catch_stop_signals(stop)
+            catch_stop_signals(stop)
             if not self._continued:  # a continued run has these outputs from before
                 for callback in callbacks:
                     callback.at_start(self)
-            if writer:
-                writer.write_summary(self.summary("running", 0.0))
+            if out_dir is not None:
+                self._write_summary(out_dir, self.summary("running", 0.0))
             while s.step_count < self.n_steps:
                 self._mid_step = True
                 s.step(self.dt)
@@ -250,40 +259,46 @@ class Simulation:
             status, message = "failed", f"failed at step {s.step_count}, t = {s.t:.6g}: {type(exc).__name__}: {exc}"
             raise
         finally:
-            _release_stop_signals()
-            with _interrupts_deferred():  # a second Ctrl-C must not cut the clean-up short
+            release_stop_signals()
+            with interrupts_deferred():  # a second Ctrl-C must not cut the clean-up short
                 for callback in reversed(callbacks):  # the progress bar first, then the movie
                     callback.close()
-                status, message, summary = self._close_run(writer, renderer, status, message,
+                status, message, summary = self._close_run(writers, out_dir, renderer, status, message,
                                                            wallclock.perf_counter() - start)
         return RunResult(status, summary, message)
 
-    def _open_writer(self, out_dir: Path | None) -> RunWriter | None:
+    def _open_writers(self, out_dir: Path | None) -> list[OutputWriter]:
+        """The run folder's scene.yaml (the scene as run, rewritten by a continuation: continue may
+        move t_end) and the writers of ``output.formats`` opened on it; none without a folder."""
         if out_dir is None:
-            return None
+            return []
         s = self.stepper
         n_pts = int(s.layout.count.max()) if s.has_filaments else 0
         n_fil = s.layout.n_filaments if s.has_filaments else 0
-        if self._continued:
-            return RunWriter.continued(Path(out_dir), self.scene, n_fil, n_pts, s.grid, s.step_count, s.t)
-        return RunWriter(Path(out_dir), self.scene, n_fil, n_pts, s.grid)
+        out_dir = Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / SCENE_FILE).write_text(scene_to_yaml(self.scene))
+        return open_writers(out_dir, self.scene, n_fil, n_pts, s.grid,
+                            (s.step_count, s.t) if self._continued else None)
 
-    def callbacks(self, writer: RunWriter | None, renderer, progress: bool | None, start: float) -> list:
+    def callbacks(self, writers: list[OutputWriter], out_dir: Path | None, renderer, progress: bool | None,
+                  start: float) -> list:
         """What the loop does after a step, in this order, each at its schedule. The checkpoint
         comes after every output of its step (diagnostics, fields, the movie's frame): a run
         killed after it has them all, and its continuation, which starts after that step,
         writes none of them again."""
         s = self.stepper
-        out: list[_Callback] = []
+        out: list[Callback] = []
         if s.has_filaments and self.scene.boundary.y == "walls":  # config checks the reach at t = 0
-            out.append(_WallGuard(s.kernel.reach(s.grid.dx, s.grid.dy)))
-        out.append(_Outputs(self.output_every, writer))
-        out.append(_Fields(self.field_every, writer))
+            out.append(WallGuard(s.kernel.reach(s.grid.dx, s.grid.dy)))
+        out.append(Outputs(self.output_every, writers))
+        out.append(Fields(self.field_every, writers))
         if renderer is not None:
-            out.append(_Render(self.render_every, renderer))
-        if writer is not None:
-            out.append(_SummaryAndCheckpoint(self.output_every, writer, renderer, self.scene.output.log_interval, start))
-        out.append(_Progress(self, progress))
+            out.append(RenderFrames(self.render_every, renderer))
+        if out_dir is not None:
+            out.append(SummaryAndCheckpoint(self.output_every, Path(out_dir), renderer, self.scene.output.log_interval,
+                                             start))
+        out.append(Progress(self, progress))
         return out
 
     def _stopped_by(self, exc: BaseException) -> tuple[str, str]:
@@ -300,208 +315,21 @@ class Simulation:
         return "write-failed", (f"stopped at step {s.step_count}, t = {s.t:.6g}: {exc}; run.h5 holds {kept}; free "
                                 "space and continue the run (python -m tibm continue) or run it again")
 
-    def _close_run(self, writer, renderer, status: str, message: str, wall: float):
-        """The last checkpoint (never of a diverged state), summary.json and run.h5 closed."""
+    def _close_run(self, writers: list[OutputWriter], out_dir: Path | None, renderer, status: str, message: str,
+                   wall: float):
+        """The last checkpoint (never of a diverged state), summary.json and the writers closed, in
+        order (the HDF5 writer first: the XDMF description reads run.h5)."""
         summary = self.summary(status, wall, message)
-        if writer:
+        if out_dir is not None:
             try:
                 if status in ("finished", "interrupted") and not self._mid_step:
-                    self._checkpoint(writer.dir, wall, renderer)
-                writer.write_summary(summary)
-                writer.close()
+                    self._checkpoint(Path(out_dir), wall, renderer)
+                self._write_summary(out_dir, summary)
+                for writer in writers:
+                    writer.close()
             except OutputError as exc:  # the end of a run on a full disk: say so, keep what is there
                 if status != "write-failed":
                     status, message = "write-failed", f"finishing the run folder failed: {exc}"
                     summary = {**summary, "status": status, "message": message}
                 print(f"[tibm] warning: {exc}; summary.json may be out of date", file=sys.stderr)
         return status, message, summary
-
-
-# -- the loop's callbacks ----------------------------------------------------------------
-class _Callback:
-    """Something the loop does after the steps its schedule names: every ``every`` steps and
-    at the last step (every = 1: each step; 0: never), and at the start unless the run
-    continues a checkpoint."""
-
-    every = 1
-
-    def due(self, n: int, last: bool) -> bool:
-        return bool(self.every) and (n % self.every == 0 or last)
-
-    def at_start(self, sim: Simulation) -> None:
-        pass
-
-    def __call__(self, sim: Simulation) -> None:
-        raise NotImplementedError
-
-    def close(self) -> None:
-        pass
-
-
-class _WallGuard(_Callback):
-    """Every step (every = 1): a point nearer a wall than the kernel's reach stops the run."""
-
-    def __init__(self, margin: float):
-        self.margin = margin
-
-    def __call__(self, sim: Simulation) -> None:
-        sim._check_walls(self.margin)
-
-
-class _Outputs(_Callback):
-    """Diagnostics through the divergence guard, into run.h5 (:meth:`Simulation.record`)."""
-
-    def __init__(self, every: int, writer):
-        self.every, self.writer = every, writer
-
-    def at_start(self, sim: Simulation) -> None:
-        sim.record(self.writer)
-
-    def __call__(self, sim: Simulation) -> None:
-        sim.record(self.writer)
-
-
-class _SummaryAndCheckpoint(_Callback):
-    """summary.json and the checkpoint, at an output once ``output.log_interval`` wall seconds
-    have passed. Not at every output: replacing a file by rename makes ext4 write it back at
-    once, and at every output (each 0.03-0.4 s here) that slowed the steps by 10-30 % (the same
-    runs with the folder on tmpfs did not slow down)."""
-
-    def __init__(self, every: int, writer, renderer, interval_s: float, start: float):
-        self.every, self.writer, self.renderer = every, writer, renderer
-        self.interval_s, self.start = interval_s, start
-        self.last = wallclock.perf_counter()
-
-    def __call__(self, sim: Simulation) -> None:
-        now = wallclock.perf_counter()
-        if now - self.last >= self.interval_s:
-            self.writer.write_summary(sim.summary("running", now - self.start))
-            sim._checkpoint(self.writer.dir, now - self.start, self.renderer)
-            self.last = now
-
-
-class _Fields(_Callback):
-    def __init__(self, every: int, writer):
-        self.every, self.writer = every, writer
-
-    def at_start(self, sim: Simulation) -> None:
-        self(sim)
-
-    def __call__(self, sim: Simulation) -> None:
-        sim._fields(self.writer)
-
-
-class _Render(_Callback):
-    """The live renderer; closed however the run ends (a run stopped early still leaves a
-    playable movie), a failure to close only warned about (it must not hide how the run ended)."""
-
-    def __init__(self, every: int, renderer):
-        self.every, self.renderer = every, renderer
-
-    def at_start(self, sim: Simulation) -> None:
-        self.renderer(sim.stepper)
-
-    def __call__(self, sim: Simulation) -> None:
-        self.renderer(sim.stepper)
-
-    def close(self) -> None:
-        try:
-            self.renderer.close()
-        except Exception as exc:
-            print(f"[tibm] warning: closing the movie failed: {exc}", file=sys.stderr)
-
-
-_saved_handlers: dict = {}
-
-
-def _catch_stop_signals(stop: list) -> None:
-    """SIGINT and SIGTERM ask the loop to stop after the current step (main thread only).
-
-    A flag, not an exception raised wherever the signal lands: Python drops exceptions raised
-    inside weakref callbacks and finalisers ("Exception ignored in ..."), and a Ctrl-C that hit
-    the garbage collector was lost that way here, the run going on to its end. A second signal
-    before the loop has stopped raises KeyboardInterrupt at once, for a run stuck in one step.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        return
-
-    def handler(signum, frame):
-        if stop:
-            raise KeyboardInterrupt
-        stop.append(signum)
-
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        _saved_handlers[sig] = signal.signal(sig, handler)
-
-
-def _release_stop_signals() -> None:
-    while _saved_handlers:
-        sig, previous = _saved_handlers.popitem()
-        signal.signal(sig, previous)
-
-
-@contextlib.contextmanager
-def _interrupts_deferred():
-    """Hold SIGINT while the run folder is closed (main thread only; elsewhere a no-op)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
-class _Progress(_Callback):
-    """tqdm on a terminal; otherwise a plain log line every output.log_interval wall seconds.
-    Rates and ETAs count this process's steps only (a continued run starts at its checkpoint's),
-    from the end of its first step: that step compiles the kernels, seconds that the others do
-    not repeat (counted in, they made an early ETA of a minute's run three times too long)."""
-
-    def __init__(self, sim: Simulation, enabled: bool | None):
-        self.sim = sim
-        self._first = sim.stepper.step_count
-        tty = sys.stderr.isatty()
-        self.enabled = tty if enabled is None else enabled
-        self.bar = None
-        self._t0 = wallclock.perf_counter()
-        self._last_log = self._t0
-        self._every = sim.scene.output.log_interval
-        if self.enabled and tty:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=sim.n_steps, initial=self._first, unit="step", dynamic_ncols=True, file=sys.stderr)
-        self._shown = self._first
-        self._since = None  # (step, wall clock) at the end of the first step: where rates count from
-
-    def __call__(self, sim: Simulation) -> None:
-        self.update(sim.stepper.step_count)
-
-    def update(self, n: int):
-        if not self.enabled:
-            return
-        now = wallclock.perf_counter()
-        if self._since is None:
-            self._since = (n, now)
-        if self.bar is not None:
-            if now - self._last_log > 0.2 or n == self.sim.n_steps:
-                self.bar.update(n - self._shown)
-                self._shown = n
-                self.bar.set_postfix_str(f"t={self.sim.stepper.t:.4g} dt={self.sim.dt:.3g}", refresh=False)
-                self._last_log = now
-        elif now - self._last_log >= self._every or n == self.sim.n_steps:
-            step0, t0 = self._since if n > self._since[0] else (self._first, self._t0)
-            rate = (n - step0) / max(now - t0, 1e-12)
-            eta = (self.sim.n_steps - n) / rate if rate > 0 else float("nan")
-            print(
-                f"[tibm] step {n}/{self.sim.n_steps}  t = {self.sim.stepper.t:.5g}  dt = {self.sim.dt:.3g}  "
-                f"{rate:.1f} steps/s  ETA {eta:.0f} s",
-                file=sys.stderr, flush=True,
-            )
-            self._last_log = now
-
-    def close(self):
-        if self.bar is not None:
-            self.bar.update(self.sim.stepper.step_count - self._shown)
-            self.bar.close()

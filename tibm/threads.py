@@ -2,9 +2,8 @@
 sweep's parent process may read it too.
 
 Taichi's loops stay serial on the CPU (:func:`tibm.backend.serial_loops`); the FFTs along x
-(:mod:`tibm.fluid.fourier`) can take more threads. Measured here, in one process with one and
-two threads interleaved (the C-shape pair at the paper width, dt = 6.25e-4, 240 steps each):
-9.14 against 8.92 ms a step at 512x128 (2 %), 43.3 against 34.7 ms at 1024x256 (20 %). Two
+(:mod:`tibm.fluid.fourier`) can take more threads, which pays on fine grids only (the timings:
+docs/performance.md, "What the code's choices rest on"). Two
 threads split the columns of an array differently, and an odd column count (v has ny + 1) then
 changes the transforms in the last bits (4e-15 at 512x129): a run is reproducible to the bit
 only at the same thread count, so the default is one, everywhere, and more is a choice for a

@@ -37,7 +37,7 @@ Both Helmholtz problems have the same coefficient, tau theta nu = nu dt / 2, so 
 factors serves both stages. In the channel with the direct pressure solve (the default) each
 stage's Helmholtz solves and projection run fused in Fourier space
 (:class:`tibm.fluid.fourier.FourierChannelSolver`: two forward and two inverse FFTs and one
-kernel); otherwise they run one after the other (:class:`SplitFluid`, with the same interface:
+kernel); otherwise they run one after the other (:class:`tibm.fluid.split.SplitFluid`, with the same interface:
 solve, solve_trial / commit_trial, response, pressure, add_pressure, grad_p_in_rhs, state /
 restore), which is
 also the reference the fused stage is tested against. The IB force is spread straight into the
@@ -54,70 +54,13 @@ from .fluid import operators
 from .fluid.pressure import make_pressure_solver
 from .fluid.fourier import FourierChannelSolver
 from .fluid.spectral import SpectralSolver
+from .fluid.split import Projection, SplitFluid
 from .grid import Grid
 from . import coupling
 from .ib import filament, transfer
 from .ib.forces import ForceSet
 from .ib.support import Kernel
-from .validation import taylor_green
-
-
-class Projection:
-    """u <- u - G psi with D G psi = D u, by the scene's pressure solver (``solver.pressure``)."""
-
-    def __init__(self, ops, pressure_solver, grid: Grid, dtype):
-        self.ops, self.solver, self.dtype = ops, pressure_solver, dtype
-        self._div = np.zeros(grid.p_shape, dtype=dtype)
-
-    def remove_divergence(self, u, v) -> np.ndarray:
-        """In place; returns psi."""
-        self.ops.divergence(u, v, self._div)
-        psi = self.solver.solve(self._div).astype(self.dtype, copy=False)
-        self.ops.subtract_gradient(u, v, psi)
-        return psi
-
-
-class SplitFluid:
-    """The stage's solves one after the other in physical space: Helmholtz, then projection.
-
-    The viscous solve is direct (:mod:`tibm.fluid.spectral`); the projection uses the scene's
-    pressure solver (``fft``, ``cg`` or ``jacobi``). Used for ``solver.pressure: cg | jacobi``
-    and for periodic y; p is held at the cell centres.
-    """
-
-    grad_p_in_rhs = True  # momentum_rhs takes -G p / rho from self.p
-
-    def __init__(self, grid: Grid, nu: float, rho: float, spectral: SpectralSolver, projection: Projection, dtype):
-        self.nu, self.rho, self.spectral, self.projection = nu, rho, spectral, projection
-        self.p = np.zeros(grid.p_shape, dtype=dtype)
-
-    def solve(self, ru, rv, tau: float, theta: float, u, v):
-        self.solve_trial(ru, rv, tau, theta, u, v)
-        self.commit_trial()
-
-    def solve_trial(self, ru, rv, tau: float, theta: float, u, v):
-        self.spectral.helmholtz(ru, rv, tau * theta * self.nu, u, v)
-        self._pending = (self.rho / tau) * self.projection.remove_divergence(u, v)
-
-    def commit_trial(self):
-        self.p += self._pending
-
-    def response(self, ru, rv, tau: float, u, v, theta: float = 1.0):
-        self.spectral.helmholtz(ru, rv, tau * theta * self.nu, u, v)
-        self.projection.remove_divergence(u, v)
-
-    def pressure(self) -> np.ndarray:
-        return self.p
-
-    def add_pressure(self, dp: np.ndarray):
-        self.p += dp
-
-    def state(self) -> dict:
-        """What the next stage depends on: the pressure."""
-        return {"p": self.p}
-
-    def restore(self, state: dict) -> None:
-        self.p[...] = state["p"]
+from .analytic import taylor_green
 
 
 class TwoStageIB:

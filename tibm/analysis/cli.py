@@ -39,7 +39,7 @@ def load_for_analysis(run_dir: Path, partial: bool = False):
 def analyze_loaded(run, figures: bool = True) -> tuple[list[dict], dict]:
     """A loaded run's series and analysis; writes analysis.json (and the per-run figures) into
     its folder."""
-    from ..io import write_json_atomic
+    from ..files import write_json_atomic
     from .run import ANALYSIS_FILE, analyze_run, run_series
 
     series = run_series(run)

@@ -148,7 +148,7 @@ def sweep_xarray(sweep_dir):
     and, where the folder has series.h5 and its cases share their output times, the archived
     series (:data:`ARCHIVED_SERIES`) over (case, filament, time), NaN for a case without series.
     Needs xarray (``pip install 'tibm[xarray]'``)."""
-    from ..labelled import xarray_module
+    from ..xarray_view import xarray_module
 
     xr = xarray_module()
     path = Path(sweep_dir) / DATASET_FILE

@@ -17,6 +17,7 @@ from .orbits import classify
 from .pair import pair_summary
 from .shape import shape_series
 from .spectra import spectral_summary
+from ..grid import Grid
 from ..geometry import inclination_deg
 from .tumbling import count_tumbles, jeffery_fit, time_at_angle
 
@@ -103,9 +104,8 @@ def analyze_run(run, series: list[dict] | None = None) -> dict:
         "filaments": filaments,
     }
     if len(scene.filaments) >= 2:  # the gap between the filaments over the run
-        d = scene.domain
-        h = min(d.lx / d.nx, d.ly / d.ny)
+        grid = Grid.from_scene(scene)
         contact = scene.ib.width if scene.ib.delta == "gaussian" else None  # the envelopes' +-2 sigma bands touch
-        out["pair"] = pair_summary(run.time, run.points, d.lx, h, [f.length for f in scene.filaments],  # x periodic
+        out["pair"] = pair_summary(run.time, run.points, grid.lx, grid.h, [f.length for f in scene.filaments],  # x periodic
                                    contact=contact)
     return out

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..geometry import unwrapped_orientation
-from ..validation import jeffery_angle
+from ..analytic import jeffery_angle
 
 TUMBLE_MARGIN_DEG = 10.0  # a crossing of the vertical counts once theta is this far past it
 

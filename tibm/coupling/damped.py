@@ -1,7 +1,7 @@
 """``ib.coupling: damped``: explicit forces with a linearly implicit point update.
 
 As :mod:`tibm.coupling.explicit`, but both position updates solve
-(I + tau c K) dX = tau U (:class:`tibm.ib.implicit.ImplicitUpdate`, c = ``ib.mobility_factor``
+(I + tau c K) dX = tau U (:class:`tibm.ib.stiffness.ImplicitUpdate`, c = ``ib.mobility_factor``
 times the measured local one-step mobility). Stable at large dt, but a mode of stiffness k
 moves tau c k times slower than the fluid moves it, an O(1) change of the stiff modes'
 dynamics at the study's time steps: observed order 0.3-0.8 (tests/test_coupling.py).
@@ -28,9 +28,9 @@ class Damped(CouplingScheme):
 
     def step(self, s, dt: float) -> None:
         if self._update is None or self._dt != dt:
-            from ..ib import implicit  # Taichi: imported when a step is taken (see tibm.coupling.base)
+            from ..ib import stiffness  # Taichi: imported when a step is taken (see tibm.coupling.base)
 
-            self._update = implicit.ImplicitUpdate(s.layout, self.mobility_factor * s.local_mobility(dt))
+            self._update = stiffness.ImplicitUpdate(s.layout, self.mobility_factor * s.local_mobility(dt))
             self._dt = dt
         s.stage_one(dt)
         s.interpolate(s.X, self._U)
@@ -46,7 +46,7 @@ class Damped(CouplingScheme):
 
     def restore(self, s, state: dict) -> None:
         if "c" in state:
-            from ..ib import implicit
+            from ..ib import stiffness
 
             self._dt = float(state["dt"])
-            self._update = implicit.ImplicitUpdate(s.layout, float(state["c"]))
+            self._update = stiffness.ImplicitUpdate(s.layout, float(state["c"]))

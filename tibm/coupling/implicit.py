@@ -19,7 +19,7 @@ forces in unsteady Stokes flow). With X^m = X^n + dX / 2,
 a nonlinear system in dX (2 x points unknowns) whose every evaluation is one fluid stage.
 It is solved by Anderson acceleration (Walker & Ni, SIAM J. Numer. Anal. 49 (2011) 1715;
 for a linear problem it is GMRES) of the fixed-point map preconditioned by the Jacobian
-model (I + T K / 2): K = -dF/dX at X^m (:mod:`tibm.ib.implicit`, the compressive term
+model (I + T K / 2): K = -dF/dX at X^m (:mod:`tibm.ib.stiffness`, the compressive term
 included) and T the stage's measured mobility, turned with the points' tangent frames
 (:meth:`ImplicitMidpoint._measure_mobility`). The secant pairs of the iteration are kept
 across steps. The points are moved by the velocity of the last fluid solve and the
@@ -55,7 +55,7 @@ class ImplicitMidpoint(CouplingScheme):
     # anew; the same count since the last measurement of T, at what its assembly costs in fluid
     # solves (GridResponses.assembly_cost), measures T anew. Counts, not clocks: a run's
     # iterates do not depend on the machine's load.
-    FACTORISATION_COST = 4  # a 2N x 2N LU with its assembly, in fluid solves (N = 200: 10 ms)
+    FACTORISATION_COST = 4  # a 2N x 2N LU with its assembly, in fluid solves (docs/performance.md)
 
     MEMORY = 20  # secant pairs kept
 

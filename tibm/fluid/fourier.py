@@ -53,9 +53,8 @@ def rfft_x(a: np.ndarray, out: np.ndarray) -> None:
     """out <- the real FFT of a along x (axis 0), as numpy.fft.rfft(a, axis=0).
 
     ducc0's transforms (the successor of the pocketfft that NumPy and SciPy use) run several
-    columns at once in SIMD registers: measured here beside a running sweep, an rfft along x
-    at 256x64 took 31 us with NumPy and 18 us with ducc0 (512x128: 128 / 107 us, 1024x256:
-    1100 / 700 us), and an irfft 43 / 20 us; a step makes four of each. Threads:
+    columns at once in SIMD registers, faster than NumPy's on every grid we run (a step makes
+    four of each; docs/performance.md, "What the code's choices rest on"). Threads:
     :func:`tibm.threads.fft_threads`.
     """
     ducc0.fft.r2c(np.asarray(a, dtype=np.float64), axes=(0,), out=out, nthreads=threads.fft_threads())  # f32: in f64
@@ -93,7 +92,7 @@ class FourierChannelSolver:
     """The fused viscous solve and projection of one stage, for the wall-bounded channel.
 
     The stepper's fluid for walls + ``solver.pressure: fft`` (same interface as
-    :class:`tibm.timestep.SplitFluid`); p is held in Fourier space, in ``slots``.
+    :class:`tibm.fluid.split.SplitFluid`); p is held in Fourier space, in ``slots``.
     """
 
     grad_p_in_rhs = False  # the solver adds -G p / rho itself: momentum_rhs leaves it out
@@ -227,8 +226,8 @@ def _build(nx: int, ny: int):
 
     Wavenumbers are taken BLOCK at a time, their recurrences interleaved (a ti.static loop):
     one Thomas sweep is a chain of dependent multiply-adds, latency-bound alone; BLOCK
-    independent chains keep the floating-point units busy (measured here at 512x128: 0.70 ms
-    a stage one wavenumber at a time, 0.59 two, 0.39-0.44 four, no better with eight). Arrays
+    independent chains keep the floating-point units busy (four were the fastest, eight no
+    better: docs/performance.md, "What the code's choices rest on"). Arrays
     come flattened and are indexed with compile-time strides (see backend.flat_arrays).
     """
     SERIAL = backend.serial_loops()

@@ -43,15 +43,13 @@ def build(grid: Grid, nu: float, rho: float, advection: bool) -> SimpleNamespace
 
     # -- pointwise accessors with the boundary conditions -----------------------------
     # Arrays come in flattened (C order; backend.flat_arrays) and are indexed through cu/cv
-    # with the row lengths as compile-time constants: measured here, a two-array 5-point
-    # stencil at 512x128 took 0.47 ms on 2-D ndarrays and 0.22 ms flattened (a 2-D ndarray's
-    # strides are run-time values, reloaded at every access).
+    # with the row lengths as compile-time constants, which is faster (a 2-D ndarray's strides
+    # are run-time values, reloaded at every access; docs/performance.md has the timings).
     # Stencils reach one cell past the edges. ``edge`` (compile time) says whether a cell may
     # be at one: interior cells index directly; edge cells wrap (x, periodic y) and use the
     # ghost row (walls) through selects. Splitting the loops so keeps the interior loop free of
     # index arithmetic. Loops are nested (i outer: parallel on a GPU, serial on the CPU):
-    # a flattened ti.ndrange pays a division per cell (measured here: a 5-point stencil at
-    # 512x128 on ndarrays, 369 us flattened, 222 us nested).
+    # a flattened ti.ndrange pays a division per cell.
     @ti.func
     def cu(i, j):
         """Flat index of (i, j) in a u- or p-shaped array, (nx, ny) in C order."""

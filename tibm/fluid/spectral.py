@@ -24,7 +24,7 @@ import scipy.fft as sfft
 
 from ..grid import Grid
 
-_WORKERS = 1  # measured: 2 workers made a 512x128 step 25 % slower (thread hand-off exceeds the work)
+_WORKERS = 1  # more workers made a step slower: the thread hand-off exceeds the work (docs/performance.md)
 
 
 def _sin2(n_modes: np.ndarray, denom: float) -> np.ndarray:

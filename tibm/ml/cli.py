@@ -100,7 +100,7 @@ OPTION_OF = {"F1": {"L": "--length", "Kb": "--bending", "angle": "--angle", "L_o
 
 
 def pair_inputs(args) -> dict[str, dict[str, float]]:
-    """Each filament's row as dataset.csv would hold it (tibm.sweep.arrangement): its own L, Kb and
+    """Each filament's row as dataset.csv would hold it (tibm.sweep.records.arrangement): its own L, Kb and
     angle, G, and the other midpoint less its own (D, offset) with the other's L, Kb and angle."""
     one = {"L": args.length, "Kb": args.bending, "angle": args.angle}
     two = {"L": args.f2_length or args.length, "Kb": args.f2_bending or args.bending,

@@ -38,10 +38,9 @@ FOLDS = 10
 
 def one_blas_thread(fn):
     """Run ``fn`` with one BLAS thread. The models here are small: BLAS threads only wait on
-    each other, and beside other busy processes (joblib's workers, a simulation) they spin. On
-    the 2-core test machine the MLP's nested CV on 72 rows took the same 3.5-3.8 s with either
-    when the machine was quiet, 13-14 s against 3.7-3.8 s beside one busy process, and 20-27 s
-    against 3.6-4.1 s beside two."""
+    each other, and beside other busy processes (joblib's workers, a simulation) they spin, which
+    made the nested CV several times slower (docs/performance.md, "What the code's choices rest
+    on")."""
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         with threadpoolctl.threadpool_limits(limits=1, user_api="blas"):

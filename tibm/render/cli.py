@@ -2,7 +2,7 @@
 
 render: redraws the run's frames from run.h5 (one per field output) into the run folder (or
 --out), as the scene's render section says, with overrides on the command line (ParaView and
-VisIt open the run itself: run.xdmf, :mod:`tibm.xdmf`).
+VisIt open the run itself: run.xdmf, :mod:`tibm.output.xdmf`).
 figures: the shape strip (shapes.png) and the streamline close-ups (streamlines.png).
 Exit status 2, with one line naming the problem, for a folder that is not a readable run.
 """

@@ -12,7 +12,7 @@ streamline and closed contours mark recirculation zones (the paper's Fig. 2e-f).
 levels are spaced evenly over the zoom box's range of psi.
 
 One :class:`FrameDrawer` keeps its figure and artists and only updates their data frame
-after frame (no streamplot: contours of psi cost a few tens of ms at these sizes). Nothing here
+after frame (no streamplot: contours of psi are cheaper at these sizes). Nothing here
 imports Taichi or needs a display.
 """
 

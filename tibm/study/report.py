@@ -15,8 +15,9 @@ from .data import (PEAK_TURNING_ATOL_DEG, PEAK_TURNING_RTOL, Study, case_id, fir
 from .figures import class_maps, figure_set, measure_maps, measures_against_phi, neighbour_map
 from .uncertainty import sweep_uncertainty
 from . import ensemble
-from .markdown import (BAND_KEYS, arrangement_section, cases, continuous_section, discussion, interaction_counts, kb_cell, md_image,
-                       neighbour_section, outside_section, paper_comparison, plural, sensitivity_section)
+from .claims import BAND_KEYS, interaction_counts, paper_comparison
+from .markdown import cases, continuous_section, discussion, kb_cell, md_image, outside_section, plural, sensitivity_section
+from .neighbour import arrangement_section, neighbour_section
 
 
 def progress(msg: str) -> None:

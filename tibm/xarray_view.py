@@ -85,7 +85,7 @@ def xarray_module():
 
 def run_dataset(run):
     """The run (:class:`tibm.io.Run`) as an ``xarray.Dataset`` (see the module docstring)."""
-    from .config import scene_to_yaml
+    from .scene_file import scene_to_yaml
 
     xr = xarray_module()
     scene = run.scene
@@ -113,7 +113,7 @@ def run_dataset(run):
             data[name] = (("field_time", *FIELD_DIMS[name]), values)
     attrs = {"name": scene.name, "scene": scene_to_yaml(scene), "status": run.summary.get("status", "unknown"),
              "lx": grid.lx, "ly": grid.ly, "nx": grid.nx, "ny": grid.ny, "walls": int(grid.walls)}
-    from . import __version__
+    from .version import __version__
 
     attrs["tibm_version"] = __version__
     attrs["units_system"] = UNITS_SYSTEM

@@ -20,9 +20,9 @@ arrays are not copied. ``write_xdmf(RUN_DIR)`` writes, beside run.h5,
   node's coordinates places each value where it is. The coordinates are a field output's size,
   written once.
 
-The run writer (:class:`tibm.io.RunWriter`) calls it when it closes, so a finished, interrupted
-or diverged run has one; for a run folder without one (made by a killed process, or by an
-older version), call it directly. Only complete rows are described (those within ``time`` and
+``output.formats: xdmf`` (a default) writes it when the run closes (:class:`XdmfWriter`), so a
+finished, interrupted or diverged run has one; for a run folder without one (made by a killed
+process, by an older version, or by a run without the format), call it directly. Only complete rows are described (those within ``time`` and
 ``fields/time``, written last of each row).
 
 NumPy and h5py only (no Taichi).
@@ -37,10 +37,10 @@ from xml.sax.saxutils import quoteattr
 import h5py
 import numpy as np
 
-from .grid import Grid
-from .io import RUN_FILE, open_h5
+from ..files import GRID_FILE, RUN_FILE, XDMF_FILE, open_h5, output_failure
+from ..grid import Grid
+from .base import OutputWriter, register
 
-XDMF_FILE, GRID_FILE = "run.xdmf", "grid.h5"
 FIELD_PLACES = {"u": "u_xy", "v": "v_xy", "p": "p_xy", "vorticity": "corner_xy"}  # field -> its nodes in grid.h5
 
 
@@ -140,3 +140,16 @@ def _write_grid(path: Path, coords: dict[str, np.ndarray]) -> None:
         for name, xy in coords.items():
             h5.create_dataset(name, data=xy)
     os.replace(tmp, path)
+
+
+@register
+class XdmfWriter(OutputWriter):
+    """``output.formats: xdmf``: run.xdmf (and grid.h5) written from run.h5 when the run closes."""
+
+    name = "xdmf"
+
+    def close(self) -> None:
+        try:
+            write_xdmf(self.dir)
+        except OSError as exc:
+            raise output_failure(self.dir / XDMF_FILE, exc) from None
