@@ -445,12 +445,17 @@ def test_bench_compares_the_measures_beside_the_counts_case_by_case(tmp_path):
     t, series, analysis = moved["case03"]
     f1 = analysis["filaments"][0]
     f1["tumbles"] = {**f1["tumbles"], "times": [1.05 * x for x in f1["tumbles"]["times"]]}
+    for which, scale in ((entries, 1.0), (moved, 1.04)):  # a c-shape's mean time between tumbles, 4 % longer in fine
+        f1 = which["case01"][2]["filaments"][0]
+        f1["tumbles"] = {**f1["tumbles"], "mean_period": 0.5 * scale}
+    write_archive(fast / "series.h5", entries)
     write_archive(fine / "series.h5", moved)
     row = bench_measures([("fast against fine", fast, fine)])[0]
     n = row["cases"]
     assert n == len(entries) and row["peak_turning"] == {"compared": n, "within": n, "max_rel": 0.0}
-    first = row["first_tumble"]
+    first, half = row["first_tumble"], row["half_period"]
     assert first["within"] == first["compared"] - 1 and abs(first["max_rel"] - 0.05 / 1.05) < 1e-9
+    assert half["compared"] == 1 and half["within"] == 0 and abs(half["max_rel"] - 0.04 / 1.04) < 1e-9
 
 
 def test_the_papers_claims_are_checked_one_by_one():

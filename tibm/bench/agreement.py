@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..analysis.dataset import DATASET_FILE
 from .acceptance import bench_acceptance, markdown_acceptance
-from .comparisons import bench_agreement, bench_changes, bench_measures
+from .comparisons import bench_agreement, bench_changes, bench_measures, bench_neighbour_changes
 from .section import Section
 from .tables import table
 
@@ -74,6 +74,13 @@ CHANGES = (
     ("study tier: the cross-section against force-only points", "paper-study", "paper-study_rotlet"),
 )
 
+# the neighbour's effect under the material line and under the default model: (label, the pair's
+# sweep folder, the filament alone's)
+NEIGHBOUR = (
+    ("study tier, force-only points", "paper-study", "isolation-study"),
+    ("study tier, the cross-section", "paper-study_rotlet", "isolation-study_rotlet"),
+)
+
 
 def _datasets(folders) -> tuple[Path, ...]:
     """The dataset.csv of each sweep folder named (under SWEEP_ROOT)."""
@@ -85,7 +92,9 @@ def run(args) -> dict:
     changes = [(label, *_datasets((before, after))) for label, before, after in CHANGES]
     measures = [(label, SWEEP_ROOT / fast, SWEEP_ROOT / fine) for label, fast, fine in MEASURES]
     accepted = bench_acceptance([SWEEP_ROOT / folder for folder in CHECK_GRIDS])
+    neighbour = [(label, *_datasets((pair, alone))) for label, pair, alone in NEIGHBOUR]
     return {"rows": bench_agreement(agreement), "changes": bench_changes(changes), "measures": bench_measures(measures),
+            "neighbour": bench_neighbour_changes(neighbour),
             **({"acceptance": accepted} if accepted else {})}
 
 
@@ -131,12 +140,22 @@ def markdown(sec: dict) -> list[str]:
         cell = lambda m: (f"{m['within']} of {m['compared']}" + (f" (max {100 * m['max_rel']:.2g} %)"  # noqa: E731
                                                                 if m["max_rel"] is not None else ""))
         md += table("The measures beside the counts",
-                     f"F1's peak turning, first tumble time, fitted Jeffery r_e (both at the fit's bound agree) and "
+                     f"F1's peak turning, first tumble time, half period (the Jeffery fit's for rigid and springy "
+                     f"orbits, else the mean time between tumbles), fitted Jeffery r_e (both at the fit's bound agree) and "
                      f"buckling time, fast against fine: the cases within {100 * sec['measures'][0]['rtol']:g} % of each "
                      "other, of those where both have the measure, and the largest difference.",
-                     ["comparison", "cases", "peak turning", "first tumble", "r_e", "buckling time"],
+                     ["comparison", "cases", "peak turning", "first tumble", "half period", "r_e", "buckling time"],
                      [f"| {r['comparison']} | {r['cases']} | {cell(r['peak_turning'])} | {cell(r['first_tumble'])} | "
-                      f"{cell(r['aspect_ratio'])} | {cell(r['buckling'])} |" for r in sec["measures"]])
+                      f"{cell(r['half_period']) if 'half_period' in r else '-'} | {cell(r['aspect_ratio'])} | "
+                      f"{cell(r['buckling'])} |" for r in sec["measures"]])
+    if sec.get("neighbour"):
+        md += table("The neighbour's effect under each filament model",
+                    "F1 beside its neighbour (the paper sweep) against the same filament alone in the same channel "
+                    "(the isolation sweep), on the same tier: the cases in which the neighbour changes its class or "
+                    "its tumble count.",
+                    ["filament model", "cases", "class changed by the neighbour", "tumbles changed by the neighbour"],
+                    [f"| {r['model']} | {r['cases']} | {r['class_changed']} | {r['tumbles_changed']} |"
+                     for r in sec["neighbour"]])
     if sec.get("acceptance"):
         md += markdown_acceptance(sec["acceptance"])
     return md

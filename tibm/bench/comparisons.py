@@ -12,6 +12,7 @@ from ..analysis.dataset import ARRANGEMENT_COLUMNS, read_rows
 
 
 MEASURES_RTOL = 0.03
+COMPARED_MEASURES = ("peak_turning", "first_tumble", "half_period", "aspect_ratio", "buckling")
 
 
 def _finished_rows(paths, arrangement: bool = False) -> dict:
@@ -101,7 +102,7 @@ def bench_measures(pairs, rtol: float = MEASURES_RTOL) -> list[dict]:
             print(f"    {label}: no cases in both (run the sweeps first)", flush=True)
             continue
         row = {"comparison": label, "cases": len(keys), "rtol": rtol}
-        for name in ("peak_turning", "first_tumble", "aspect_ratio", "buckling"):
+        for name in COMPARED_MEASURES:
             pairs_ = [(fast[k][name], fine[k][name]) for k in keys if np.isfinite(fast[k][name]) and np.isfinite(fine[k][name])]
             if name == "aspect_ratio":
                 at_bound = lambda v: v >= 0.99 * JEFFERY_MAX_ASPECT_RATIO  # noqa: E731
@@ -111,7 +112,7 @@ def bench_measures(pairs, rtol: float = MEASURES_RTOL) -> list[dict]:
             row[name] = {"compared": len(rel), "within": sum(r <= rtol for r in rel), "max_rel": max(rel, default=None)}
         rows.append(row)
         print(f"    {label}: " + ", ".join(f"{n} {row[n]['within']}/{row[n]['compared']}" for n in
-                                           ("peak_turning", "first_tumble", "aspect_ratio", "buckling")), flush=True)
+                                           COMPARED_MEASURES), flush=True)
     return rows
 
 
@@ -136,4 +137,22 @@ def bench_changes(pairs) -> list[dict]:
                      "after": {c: sum(after[k][0] == c for k in keys) for c in CLASSES}})
         print(f"    {label}: {len(keys)} cases, class changed in {rows[-1]['class_changed']}, "
               f"tumbles in {rows[-1]['tumbles_changed']}", flush=True)
+    return rows
+
+
+def bench_neighbour_changes(models) -> list[dict]:
+    """The neighbour's effect under each filament model: for (label, the pair's dataset, the
+    filament alone's dataset), the cases (F1) whose class or tumble count beside the neighbour
+    differs from the same filament alone."""
+    rows = []
+    for label, pair_path, alone_path in models:
+        pair, alone = _finished_rows([pair_path]), _finished_rows([alone_path])
+        keys = sorted(k for k in pair if k in alone and k[3] == "F1")
+        if not keys:
+            print(f"    {label}: no cases in both (run the sweeps first)", flush=True)
+            continue
+        rows.append({"model": label, "cases": len(keys), "class_changed": sum(pair[k][0] != alone[k][0] for k in keys),
+                     "tumbles_changed": sum(pair[k][1] != alone[k][1] for k in keys)})
+        print(f"    {label}: {len(keys)} cases, the neighbour changed the class in {rows[-1]['class_changed']}, "
+              f"the tumbles in {rows[-1]['tumbles_changed']}", flush=True)
     return rows
