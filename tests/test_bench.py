@@ -34,7 +34,7 @@ def test_agreement_and_change_tables_from_datasets(tmp_path):
     """Cases matched by (L, G, Kb) across two datasets; differences listed, classes counted."""
     import csv
 
-    from tibm.bench.comparisons import bench_agreement, bench_changes, bench_neighbour_changes
+    from tibm.bench.comparisons import bench_agreement, bench_changes
     from tibm.bench.sections import render_markdown
 
     def dataset(name, rows):
@@ -56,12 +56,11 @@ def test_agreement_and_change_tables_from_datasets(tmp_path):
     assert [(d["L"], d["before"], d["after"]) for d in change["changed"]] == [
         (0.2, ("springy", 1), ("c-shape", 1)), (0.3, ("complex", 2), ("complex", 1))]
     assert change["before"]["springy"] == 1 and change["after"]["springy"] == 0 and change["after"]["c-shape"] == 1
-    neighbour = bench_neighbour_changes((("a model", after, before),))[0]  # "before" as the filament alone
-    assert neighbour == {"model": "a model", "cases": 3, "class_changed": 1, "tumbles_changed": 1}
+    neighbour = bench_changes((("a model", before, after),))[0]  # "before" as the filament alone
     md = render_markdown({"machine": "m", "arch": "cpu", "precision": "f64",
                           "agreement": {"date": "d", "rows": [agree], "changes": [change], "neighbour": [neighbour]}})
     assert "| tier | 3 | 1 | 1 | 1 -> 1 | 1 -> 0 | 0 -> 1 | 0 -> 0 | 1 -> 1 |" in md
-    assert "| a model | 3 | 1 | 1 |" in md
+    assert "| a model | 3 | 1 | 1 | 1 -> 1 | 1 -> 0 | 0 -> 1 | 0 -> 0 | 1 -> 1 |" in md.split("The neighbour's effect")[1]
 
 
 def test_agreement_of_an_arrangement_sweep_matches_both_filaments_by_case(tmp_path):

@@ -7,8 +7,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..analysis.dataset import DATASET_FILE
+from ..analysis.orbits import CLASSES
 from .acceptance import bench_acceptance, markdown_acceptance
-from .comparisons import bench_agreement, bench_changes, bench_measures, bench_neighbour_changes
+from .comparisons import bench_agreement, bench_changes, bench_measures
 from .section import Section
 from .tables import table
 
@@ -74,11 +75,12 @@ CHANGES = (
     ("study tier: the cross-section against force-only points", "paper-study", "paper-study_rotlet"),
 )
 
-# the neighbour's effect under the material line and under the default model: (label, the pair's
-# sweep folder, the filament alone's)
+# the neighbour's effect under the material line and under the default model, as a change from
+# the filament alone (the isolation sweep) to the same filament beside its neighbour (the paper
+# sweep): (label, the alone folder, the pair's folder)
 NEIGHBOUR = (
-    ("study tier, force-only points", "paper-study", "isolation-study"),
-    ("study tier, the cross-section", "paper-study_rotlet", "isolation-study_rotlet"),
+    ("study tier, force-only points", "isolation-study", "paper-study"),
+    ("study tier, the cross-section", "isolation-study_rotlet", "paper-study_rotlet"),
 )
 
 
@@ -92,9 +94,9 @@ def run(args) -> dict:
     changes = [(label, *_datasets((before, after))) for label, before, after in CHANGES]
     measures = [(label, SWEEP_ROOT / fast, SWEEP_ROOT / fine) for label, fast, fine in MEASURES]
     accepted = bench_acceptance([SWEEP_ROOT / folder for folder in CHECK_GRIDS])
-    neighbour = [(label, *_datasets((pair, alone))) for label, pair, alone in NEIGHBOUR]
+    neighbour = [(label, *_datasets((alone, pair))) for label, alone, pair in NEIGHBOUR]
     return {"rows": bench_agreement(agreement), "changes": bench_changes(changes), "measures": bench_measures(measures),
-            "neighbour": bench_neighbour_changes(neighbour),
+            "neighbour": bench_changes(neighbour),
             **({"acceptance": accepted} if accepted else {})}
 
 
@@ -121,8 +123,6 @@ def markdown(sec: dict) -> list[str]:
                      [f"| {r['comparison']} | {r['pairs']} | {r['split_fast']} | {r['split_fine']} | "
                       f"{r['split_agree']} |" for r in split])
     if sec.get("changes"):
-        from ..analysis.orbits import CLASSES
-
         md += table("What the converged step, the physical width and the cross-section changed",
                      "F1's class and tumble count, before -> after: on the quick and full tiers the defaults "
                      "(implicit coupling, peskin4) against the same cases made with `ib.coupling: damped` and "
@@ -131,8 +131,7 @@ def markdown(sec: dict) -> list[str]:
                      "a cross-section (the default model) against the same filament of force-only points.",
                      ["tier", "cases", "class changed", "tumbles changed",
                       *CLASSES, "changed cases (L, G, Kb: before / after)"],
-                     [f"| {r['tier']} | {r['cases']} | {r['class_changed']} | {r['tumbles_changed']} | "
-                      + " | ".join(f"{r['before'][c]} -> {r['after'][c]}" for c in CLASSES) + " | "
+                     [_change_cells(r) + " | "
                       + ("; ".join(f"{d['L']:g}, {d['G']:g}, {d['Kb']:g}: {d['before'][0]} {d['before'][1]} / "
                                    f"{d['after'][0]} {d['after'][1]}" for d in r["changed"]) or "none") + " |"
                       for r in sec["changes"]])
@@ -150,12 +149,12 @@ def markdown(sec: dict) -> list[str]:
                       f"{cell(r['buckling'])} |" for r in sec["measures"]])
     if sec.get("neighbour"):
         md += table("The neighbour's effect under each filament model",
-                    "F1 beside its neighbour (the paper sweep) against the same filament alone in the same channel "
-                    "(the isolation sweep), on the same tier: the cases in which the neighbour changes its class or "
-                    "its tumble count.",
-                    ["filament model", "cases", "class changed by the neighbour", "tumbles changed by the neighbour"],
-                    [f"| {r['model']} | {r['cases']} | {r['class_changed']} | {r['tumbles_changed']} |"
-                     for r in sec["neighbour"]])
+                    "F1 alone in the channel (the isolation sweep) -> beside its neighbour (the paper sweep), on the "
+                    "same tier: the cases in which the neighbour changes its class or its tumble count, and the "
+                    "cases of each class alone -> beside the neighbour.",
+                    ["filament model", "cases", "class changed by the neighbour", "tumbles changed by the neighbour",
+                     *CLASSES],
+                    [_change_cells(r) + " |" for r in sec["neighbour"]])
     if sec.get("acceptance"):
         md += markdown_acceptance(sec["acceptance"])
     return md
@@ -163,3 +162,10 @@ def markdown(sec: dict) -> list[str]:
 
 SECTION = Section("each sweep tier's classes and tumbles against dt / 4 and the other tier (reads the "
                   "committed sweeps)", run, markdown, default=False)
+
+
+def _change_cells(r: dict) -> str:
+    """A change row's first cells (bench_changes): label, cases, class and tumble changes, and the
+    cases of each class before -> after."""
+    return (f"| {r['tier']} | {r['cases']} | {r['class_changed']} | {r['tumbles_changed']} | "
+            + " | ".join(f"{r['before'][c]} -> {r['after'][c]}" for c in CLASSES))

@@ -138,21 +138,3 @@ def bench_changes(pairs) -> list[dict]:
         print(f"    {label}: {len(keys)} cases, class changed in {rows[-1]['class_changed']}, "
               f"tumbles in {rows[-1]['tumbles_changed']}", flush=True)
     return rows
-
-
-def bench_neighbour_changes(models) -> list[dict]:
-    """The neighbour's effect under each filament model: for (label, the pair's dataset, the
-    filament alone's dataset), the cases (F1) whose class or tumble count beside the neighbour
-    differs from the same filament alone."""
-    rows = []
-    for label, pair_path, alone_path in models:
-        pair, alone = _finished_rows([pair_path]), _finished_rows([alone_path])
-        keys = sorted(k for k in pair if k in alone and k[3] == "F1")
-        if not keys:
-            print(f"    {label}: no cases in both (run the sweeps first)", flush=True)
-            continue
-        rows.append({"model": label, "cases": len(keys), "class_changed": sum(pair[k][0] != alone[k][0] for k in keys),
-                     "tumbles_changed": sum(pair[k][1] != alone[k][1] for k in keys)})
-        print(f"    {label}: {len(keys)} cases, the neighbour changed the class in {rows[-1]['class_changed']}, "
-              f"the tumbles in {rows[-1]['tumbles_changed']}", flush=True)
-    return rows
