@@ -70,5 +70,5 @@ def test_the_package_carries_its_scenes_and_the_study_model(tmp_path, capsys):
     assert main(["scenes", "--copy", str(tmp_path / "mine"), "--force"]) == 0
     # predict's default model is the committed study's, in the package
     assert STUDY_MODEL.is_relative_to(Path(tibm.__file__).resolve().parent)
-    study = ROOT / "renders/sweep/paper-study/report/ml/model.joblib"
+    study = ROOT / "renders/sweep/paper-study_rotlet/report/ml/model.joblib"
     assert STUDY_MODEL.read_bytes() == study.read_bytes()

@@ -16,7 +16,8 @@ from .models import HONEST_MODELS
 
 EXIT_BAD_INPUT = 2
 DEFAULT_OUT = Path("renders/ml")
-# the model of the committed study report (renders/sweep/paper-study/report/ml/model.joblib),
+# the model of the committed study report on the default model
+# (renders/sweep/paper-study_rotlet/report/ml/model.joblib),
 # shipped in the package: what predict uses until python -m tibm ml makes one
 STUDY_MODEL = Path(__file__).resolve().parents[1] / "data" / "paper_study_model.joblib"
 
