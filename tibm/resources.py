@@ -1,19 +1,18 @@
 """What a run will need, estimated before it starts: memory, and wall time on this machine; and
 the machine itself in words (:func:`machine`, for bench.md and the gallery).
 
-No Taichi here: the command line asks before it builds anything. The constants were measured
-on the paper's pair with the default step (docs/performance.md's machine, f64):
+No Taichi here: the command line asks before it builds anything. The constants were fitted to
+the paper's pair with the default step (the measurements: docs/performance.md, "What the code's
+choices rest on"):
 
-* memory: the peak resident size of a run less its grid responses (what they held measured
-  apart) was 218-298 MB at 256x64, 512x128 and 1024x256 (the runtime and the kernels'
-  compilation, the fields, the Fourier-space state), so at most BASE_BYTES plus BYTES_PER_CELL
-  a grid cell; the implicit coupling's grid responses come on top (:func:`responses_bytes`:
-  every row the filaments can reach, which a run that turns its filaments about comes to hold);
-* time: a step of the paper's C-shape case at 512x128 cost 10 ms (3.6 fluid solves a step, the
-  filaments buckled), 150 ns a grid cell.
+* memory: the runtime, the kernels' compilation, the fields and the Fourier-space state, at
+  most BASE_BYTES plus BYTES_PER_CELL a grid cell; the implicit coupling's grid responses come
+  on top (:func:`responses_bytes`: every row the filaments can reach, which a run that turns its
+  filaments about comes to hold);
+* time: SECONDS_PER_CELL_STEP a grid cell and step.
 
-They are estimates for a warning or a refusal, not a forecast: the time of a very wide grid is
-worse (100000x64 stepped at 740 ns a cell, the FFTs' cache misses), so the estimate is a floor.
+They are estimates for a warning or a refusal, not a forecast: a very wide grid steps slower a
+cell (the FFTs' cache misses), so the estimate is a floor.
 """
 
 from __future__ import annotations

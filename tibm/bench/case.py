@@ -17,8 +17,8 @@ def bench_case(arch, label: str, case, repeats: int, t_end: float | None = None)
     folder written (run.h5 appended and flushed at every output, summary.json every
     log_interval), ``repeats`` times, each into a fresh temporary folder. A NumPy 5-point
     Laplacian sweep at the case's grid is timed before and after each run, so the case's time
-    per step can be read as a multiple of it: the machine here changes speed by tens of per
-    cent within minutes (one FFT 126-330 us in one minute)."""
+    per step can be read as a multiple of it: a shared machine changes speed by tens of per
+    cent within minutes (docs/performance.md, "What the code's choices rest on")."""
     import tempfile
 
     from ..simulation import Simulation
