@@ -55,12 +55,10 @@ def run(args) -> dict:
 
 
 def markdown(sec: dict) -> list[str]:
-    md: list[str] = []
-    md += table(f"Work-precision: start-up Couette ({sec['date']})", "![](couette_work_precision.png)",
+    return table(f"Work-precision: start-up Couette ({sec['date']})", "![](couette_work_precision.png)",
                  ["ny", "dt", "steps", "wall (s)", "max error"],
                  [f"| {r['ny']} | {r['dt']:g} | {r['steps']} | {r['wall_s']:.3f} | {r['max_error']:.2e} |"
                   for r in sec["rows"]])
-    return md
 
 
 SECTION = Section("work-precision of start-up Couette flow", run, markdown)

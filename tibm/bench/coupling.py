@@ -99,8 +99,7 @@ def run(args) -> dict:
 
 
 def markdown(sec: dict) -> list[str]:
-    md: list[str] = []
-    md += table(f"Work-precision of the couplings ({sec['date']})",
+    return table(f"Work-precision of the couplings ({sec['date']})",
                  f"F1's points at t_end against the implicit scheme at dt = {sec['ref_dt']:g} on the same grid "
                  "and kernel (the time error alone); wall time per simulated time unit.\n\n"
                  "![](coupling_work_precision.png)",
@@ -111,7 +110,6 @@ def markdown(sec: dict) -> list[str]:
                   + (f"{r['wall_per_time_unit_s']:.1f}" if r["wall_per_time_unit_s"] is not None else "-") + " | "
                   + (f"{r['solves_per_step']:.2f}" if r["solves_per_step"] is not None else "-") + " |"
                   for r in sec["rows"]])
-    return md
 
 
 SECTION = Section("work-precision of the coupling schemes and kernels (long)", run, markdown, default=False)

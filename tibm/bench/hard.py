@@ -39,13 +39,11 @@ def run(args) -> dict:
 
 
 def markdown(sec: dict) -> list[str]:
-    md: list[str] = []
-    md += table(f"Hard cases, full runs ({sec['date']})",
+    return table(f"Hard cases, full runs ({sec['date']})",
                  "Each scene of `scenes/hard/` run to its t_end in its own process (`python -m tibm SCENE`).",
                  ["scene", "status", "steps", "t", "max length change", "wall (s)"],
                  [f"| {r['scene']} | {r['status']} | {r['steps']} | {r['final_time']:.3g} | "
                   f"{100 * r['max_length_change']:.3g} % | {r['wall_s']:.0f} |" for r in sec["rows"]])
-    return md
 
 
 SECTION = Section("every scene of --hard-dir to its t_end", run, markdown)

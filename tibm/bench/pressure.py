@@ -50,14 +50,12 @@ def run(args) -> dict:
 
 
 def markdown(sec: dict) -> list[str]:
-    md: list[str] = []
-    md += table(f"Pressure solvers ({sec['date']})",
+    return table(f"Pressure solvers ({sec['date']})",
                  "Random velocity, one projection; divergence left relative to max|u|/h (cg and jacobi capped "
                  "at 5000 and 20000 iterations, tolerance 1e-10).",
                  ["grid", "solver", "ms", "iterations", "converged", "max div / (max|u|/h)"],
                  [f"| {r['grid']} | {r['solver']} | {r['ms']:.1f} | {r['iterations']} | {r['converged']} | "
                   f"{r['relative_divergence']:.1e} |" for r in sec["rows"]])
-    return md
 
 
 SECTION = Section("the pressure solvers on one random field", run, markdown)

@@ -42,14 +42,12 @@ def run(args) -> dict:
 
 
 def markdown(sec: dict) -> list[str]:
-    md: list[str] = []
-    md += table(f"Live rendering cost ({sec['date']})",
+    return table(f"Live rendering cost ({sec['date']})",
                  "The paper's case to t = 0.4 (dt = 1e-4) with the default render section (960x320 vorticity "
                  "frames with streamlines every 0.02, mp4) against the same run without frames.",
                  ["grid", "frames", "wall without (s)", "wall with (s)", "overhead"],
                  [f"| {r['grid']} | {r['frames']} | {r['wall_off_s']:.1f} | {r['wall_on_s']:.1f} | "
                   f"{100 * r['overhead']:.1f} % |" for r in sec["rows"]])
-    return md
 
 
 SECTION = Section("live rendering's share of the wall time", run, markdown)

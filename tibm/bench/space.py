@@ -54,8 +54,7 @@ def run(args) -> dict:
 
 
 def markdown(sec: dict) -> list[str]:
-    md: list[str] = []
-    md += table(f"Spatial error at fixed width ({sec['date']})",
+    return table(f"Spatial error at fixed width ({sec['date']})",
                  "The C-shape case (L = 0.3, G = 16, Kb = 0.01) at t = 0.3, dt = 1e-4: F1's points against the "
                  "finest grid of the same kernel (the last row of each), the observed order against the grid "
                  "before, F1's total turning, and the wall time per simulated time unit. `gaussian`: the "
@@ -66,7 +65,6 @@ def markdown(sec: dict) -> list[str]:
                   + (f"{r['sigma_cells']:.2f}" if r["sigma_cells"] is not None else "-") + f" | {r['points']} | "
                   f"{r['error']:.2e} | " + (f"{r['order']:.2f}" if r["order"] is not None else "-")
                   + f" | {r['turning_deg']:.1f} | {r['wall_per_time_unit_s']:.1f} |" for r in sec["rows"]])
-    return md
 
 
 SECTION = Section("spatial error at fixed filament width against the finest grid (long: 2048x512)", run, markdown, default=False)
