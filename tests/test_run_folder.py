@@ -155,6 +155,7 @@ def test_a_write_that_fails_in_hdf5_ends_with_exit_4_and_no_crash(tmp_path, scen
     assert f"writing {out / 'run.h5'} failed (No space left on device)" in proc.stderr
     assert "Traceback" not in proc.stderr
     assert len(load_run(out).time) >= 2  # the outputs flushed before the failure
+    assert not (out / "run.xdmf").exists()  # the abandoned run.h5 is not opened again to describe it
 
 
 def test_a_forced_rerun_leaves_nothing_of_the_old_run_and_says_what_it_removed(tmp_path, scenes_dir, capsys):

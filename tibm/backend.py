@@ -42,8 +42,8 @@ def flat_arrays(kernel):
 
     Kernels index such arrays with compile-time row lengths (i * ny + j): a 2-D ndarray's
     strides are run-time values that the generated code reloads at every access, which slows
-    stencil kernels (docs/performance.md, "What the code's choices rest on"). A non-contiguous array would be copied by reshape and
-    the kernel's writes lost, so it is refused. Complex arrays come as their (re, im) pairs.
+    stencil kernels (docs/performance.md, "What the code's choices rest on"). A non-contiguous
+    array would be copied by reshape and the kernel's writes lost, so it is refused. Complex arrays come as their (re, im) pairs.
     Launches go through :class:`prepared`.
     """
     return prepared(kernel, flatten=True)

@@ -37,10 +37,9 @@ Both Helmholtz problems have the same coefficient, tau theta nu = nu dt / 2, so 
 factors serves both stages. In the channel with the direct pressure solve (the default) each
 stage's Helmholtz solves and projection run fused in Fourier space
 (:class:`tibm.fluid.fourier.FourierChannelSolver`: two forward and two inverse FFTs and one
-kernel); otherwise they run one after the other (:class:`tibm.fluid.split.SplitFluid`, with the same interface:
-solve, solve_trial / commit_trial, response, pressure, add_pressure, grad_p_in_rhs, state /
-restore), which is
-also the reference the fused stage is tested against. The IB force is spread straight into the
+kernel); otherwise they run one after the other (:class:`tibm.fluid.split.SplitFluid`, with the
+same interface: solve, solve_trial / commit_trial, response, pressure, add_pressure,
+grad_p_in_rhs, state / restore), which is also the reference the fused stage is tested against. The IB force is spread straight into the
 momentum right-hand side.
 """
 

@@ -52,6 +52,12 @@ ABANDONED: list = []
 SPACE_MARGIN = 256 << 10  # bytes beyond the outputs' chunks that HDF5 may need for its metadata
 
 
+def abandoned(path: Path) -> bool:
+    """Whether this process abandoned the HDF5 file at ``path`` after a failed write (:data:`ABANDONED`):
+    nothing else may open it (releasing its objects can crash HDF5), and nothing describes it."""
+    return any(Path(h5.filename).resolve() == Path(path).resolve() for h5, _ in ABANDONED)
+
+
 @register
 class RunWriter(OutputWriter):
     """Creates run.h5 in the run folder and appends outputs to it as the simulation goes.

@@ -40,6 +40,7 @@ import numpy as np
 from ..files import GRID_FILE, RUN_FILE, XDMF_FILE, open_h5, output_failure
 from ..grid import Grid
 from .base import OutputWriter, register
+from .hdf5 import abandoned
 
 FIELD_PLACES = {"u": "u_xy", "v": "v_xy", "p": "p_xy", "vorticity": "corner_xy"}  # field -> its nodes in grid.h5
 
@@ -149,6 +150,8 @@ class XdmfWriter(OutputWriter):
     name = "xdmf"
 
     def close(self) -> None:
+        if abandoned(self.dir / RUN_FILE):  # a write of run.h5 failed in this process: left as it is
+            return
         try:
             write_xdmf(self.dir)
         except OSError as exc:
