@@ -17,29 +17,28 @@ from .statistics import (BUCKLED, LINEAR_PHI_C, LINEAR_PHI_S, PAPER_BANDS, PAPER
                          block_test, jeffery_aspect_ratio)
 
 
+def archived_filament(finished: list[dict], archive: dict, filament: str, key) -> tuple[tuple, int] | None:
+    """The series.h5 entry of the case (L, G, Kb) = ``key`` and the filament's index in it; None
+    where this sweep has not archived that case."""
+    r = next((r for r in finished if r["filament"] == filament and np.allclose((r["L"], r["G"], r["Kb"]), key)), None)
+    entry = archive.get(r["case_id"]) if r else None
+    i = next((i for i, f in enumerate(entry[2]["filaments"]) if f["name"] == filament), None) if entry else None
+    return None if i is None else (entry, i)
+
+
 def tumbles_by_span(finished: list[dict], archive: dict, filament: str, keys) -> dict:
     """(L, G, Kb) -> the filament's tumbles by t = PAPER_SPAN, for the keys this sweep has archived."""
-    out = {}
-    for key in keys:
-        r = next((r for r in finished if r["filament"] == filament and np.allclose((r["L"], r["G"], r["Kb"]), key)), None)
-        entry = archive.get(r["case_id"]) if r else None
-        a = next((f for f in entry[2]["filaments"] if f["name"] == filament), None) if entry else None
-        if a:
-            out[key] = sum(1 for t in a["tumbles"]["times"] if t <= PAPER_SPAN)
-    return out
+    found = {key: archived_filament(finished, archive, filament, key) for key in keys}
+    return {key: sum(1 for t in entry[2]["filaments"][i]["tumbles"]["times"] if t <= PAPER_SPAN)
+            for key, (entry, i) in ((k, v) for k, v in found.items() if v)}
 
 
 def band_counts_of(finished: list[dict], archive: dict, filament: str, keys) -> dict:
     """(L, G, Kb) -> the filament's energy-band counts over the run at spectra.BAND_LEVELS, for the
     keys this sweep has archived."""
-    out = {}
-    for key in keys:
-        r = next((r for r in finished if r["filament"] == filament and np.allclose((r["L"], r["G"], r["Kb"]), key)), None)
-        entry = archive.get(r["case_id"]) if r else None
-        i = next((i for i, f in enumerate(entry[2]["filaments"]) if f["name"] == filament), None) if entry else None
-        if i is not None:
-            out[key] = band_counts(entry[0], entry[1][i]["end_to_end"])
-    return out
+    found = {key: archived_filament(finished, archive, filament, key) for key in keys}
+    return {key: band_counts(entry[0], entry[1][i]["end_to_end"])
+            for key, (entry, i) in ((k, v) for k, v in found.items() if v)}
 
 
 def interaction_counts(pairs: list[dict], outside=frozenset()) -> tuple[int, int, int, int] | None:
