@@ -338,7 +338,19 @@ def test_neighbour_section_counts_what_the_neighbour_changes(tmp_path):
     assert "By length, the class changes in 0 of " in text and " at L = 0.1; 1 of " in text
     # the same cases four times over: 4 of 4 in the block against 0 of 52, p = 1 / C(56, 4)
     assert "p = 2.7e-06: the block stands out, with more changes." in neighbour_section(pairs * 4, map_path, tmp_path, "F1 = F2", alone)
+    # the claim is tested on the cases inside the beam model only, the others said to be left out
+    text = neighbour_section(pairs, map_path, tmp_path, "F1 = F2", alone, {(0.1, 8, 0.1)})
+    assert ("changes the class in 1 of 1 case of that block and in 0 of 12 elsewhere (100 % against 0 %), 1 case "
+            "outside the beam model left out.") in text
+    assert "of that block" not in neighbour_section(pairs, map_path, tmp_path, "F1 = F2", alone, {(0.2, 32, 0.05)})
     assert (tmp_path / "neighbour_map.png").stat().st_size > 5000
+
+
+def test_a_median_shift_of_rounding_only_prints_as_zero():
+    from tibm.study.markdown import median_shift
+
+    assert median_shift([0.31 - 0.3 - 0.01, 2.2e-17, np.nan]) == "+0 (2)"  # two times read off the same instants
+    assert median_shift([-0.0166, -0.02, 0.5]) == "-0.0166 (3)" and median_shift([np.nan]) == "-"
 
 
 def test_interaction_report_of_an_arrangement_sweep(tmp_path, capsys):
@@ -452,10 +464,11 @@ def test_bench_compares_the_measures_beside_the_counts_case_by_case(tmp_path):
     write_archive(fine / "series.h5", moved)
     row = bench_measures([("fast against fine", fast, fine)])[0]
     n = row["cases"]
-    assert n == len(entries) and row["peak_turning"] == {"compared": n, "within": n, "max_rel": 0.0}
+    assert n == len(entries) and row["peak_turning"] == {"compared": n, "within": n, "max_rel": 0.0, "median_ratio": 1.0}
     first, half = row["first_tumble"], row["half_period"]
     assert first["within"] == first["compared"] - 1 and abs(first["max_rel"] - 0.05 / 1.05) < 1e-9
     assert half["compared"] == 1 and half["within"] == 0 and abs(half["max_rel"] - 0.04 / 1.04) < 1e-9
+    assert abs(half["median_ratio"] - 1 / 1.04) < 1e-12  # fast / fine
 
 
 def test_the_papers_claims_are_checked_one_by_one():

@@ -136,13 +136,16 @@ def markdown(sec: dict) -> list[str]:
                                    f"{d['after'][0]} {d['after'][1]}" for d in r["changed"]) or "none") + " |"
                       for r in sec["changes"]])
     if sec.get("measures"):
-        cell = lambda m: (f"{m['within']} of {m['compared']}" + (f" (max {100 * m['max_rel']:.2g} %)"  # noqa: E731
-                                                                if m["max_rel"] is not None else ""))
+        cell = lambda m: (f"{m['within']} of {m['compared']}" + (  # noqa: E731
+            f" (max {100 * m['max_rel']:.2g} %, median ratio {m['median_ratio']:.3g})"
+            if m["max_rel"] is not None and m.get("median_ratio") is not None else
+            f" (max {100 * m['max_rel']:.2g} %)" if m["max_rel"] is not None else ""))
         md += table("The measures beside the counts",
                      f"F1's peak turning, first tumble time, half period (the Jeffery fit's for rigid and springy "
                      f"orbits, else the mean time between tumbles), fitted Jeffery r_e (both at the fit's bound agree) and "
                      f"buckling time, fast against fine: the cases within {100 * sec['measures'][0]['rtol']:g} % of each "
-                     "other, of those where both have the measure, and the largest difference.",
+                     "other, of those where both have the measure, the largest difference and the median ratio fast / "
+                     "fine.",
                      ["comparison", "cases", "peak turning", "first tumble", "half period", "r_e", "buckling time"],
                      [f"| {r['comparison']} | {r['cases']} | {cell(r['peak_turning'])} | {cell(r['first_tumble'])} | "
                       f"{cell(r['half_period']) if 'half_period' in r else '-'} | {cell(r['aspect_ratio'])} | "

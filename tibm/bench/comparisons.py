@@ -89,8 +89,10 @@ def bench_agreement(pairs) -> list[dict]:
 def bench_measures(pairs, rtol: float = MEASURES_RTOL) -> list[dict]:
     """F1's measures beside the counts, fast settings against fine, case by case (sweep folders:
     dataset.csv and series.h5): for each measure, the cases where both have it, those within
-    ``rtol`` of each other and the largest relative difference. A Jeffery r_e at the fit's bound
-    in both agrees (a material line's orbit in both); at the bound in one only, it does not."""
+    ``rtol`` of each other, the largest relative difference and the median ratio fast / fine (how
+    far a change of model moves a measure, where no case is within ``rtol``). A Jeffery r_e at
+    the fit's bound in both agrees (a material line's orbit in both); at the bound in one only,
+    it does not."""
     from ..analysis.tumbling import JEFFERY_MAX_ASPECT_RATIO
     from ..study.uncertainty import f1_measures
 
@@ -109,7 +111,9 @@ def bench_measures(pairs, rtol: float = MEASURES_RTOL) -> list[dict]:
                 rel = [0.0 if at_bound(a) and at_bound(b) else abs(a / b - 1.0) for a, b in pairs_]
             else:
                 rel = [abs(a - b) / max(abs(b), 1e-12) for a, b in pairs_]
-            row[name] = {"compared": len(rel), "within": sum(r <= rtol for r in rel), "max_rel": max(rel, default=None)}
+            ratios = [a / b for a, b in pairs_ if b != 0]
+            row[name] = {"compared": len(rel), "within": sum(r <= rtol for r in rel), "max_rel": max(rel, default=None),
+                         "median_ratio": float(np.median(ratios)) if ratios else None}
         rows.append(row)
         print(f"    {label}: " + ", ".join(f"{n} {row[n]['within']}/{row[n]['compared']}" for n in
                                            COMPARED_MEASURES), flush=True)

@@ -70,8 +70,10 @@ def against_paper_best(accuracy: float, low: float, high: float, best: float = 0
 
 
 def median_shift(values) -> str:
+    """The median of paired differences with how many there are. Rounded to 1e-9 first: two times
+    read off the same output instants differ by rounding only (and print as +0, not +1e-15)."""
     v = [x for x in values if np.isfinite(x)]
-    return f"{np.median(v):+.3g} ({len(v)})" if v else "-"
+    return f"{round(float(np.median(v)), 9) + 0.0:+.3g} ({len(v)})" if v else "-"
 
 
 def continuous_section(measures: dict[tuple, dict], maps: list[Path], out: Path, name: str, outside=frozenset(),

@@ -13,6 +13,7 @@ import numpy as np
 from ..analysis import dataset
 from ..analysis.orbits import CLASSES
 from .data import number, rounded
+from .claims import interaction_counts
 from .markdown import kb_cell, md_image, median_shift, plural, share
 from .statistics import NEAR_RIGID, block_test, differs
 
@@ -29,11 +30,10 @@ def neighbour_section(pairs: list[dict], map_path: Path | None, out: Path, name:
         return "".join(md) + "No case of this sweep is in the isolation sweep.\n"
     md.append(md_image(map_path, out, "neighbour map"))
     md.append(_neighbour_changes(pairs))
-    table, blocks = _neighbour_blocks(pairs)
-    md.append(table)
+    md.append(_neighbour_blocks(pairs))
     md.append(_neighbour_rates(pairs, outside))
     md.append(_neighbour_classes(pairs, outside))
-    md.append(_neighbour_by_length_and_claim(pairs, blocks))
+    md.append(_neighbour_by_length_and_claim(pairs, outside))
     return "".join(md)
 
 
@@ -62,20 +62,17 @@ def _neighbour_changes(pairs: list[dict]) -> str:
     return "".join(md)
 
 
-def _neighbour_blocks(pairs: list[dict]) -> tuple[str, dict]:
-    """The table by (G, L) block, and each block's (class changes, cases)."""
+def _neighbour_blocks(pairs: list[dict]) -> str:
+    """The table by (G, L) block."""
     md = ["\n\n| G | L | cases | class changed | tumbles changed | median shift of the first tumble | "
           "median shift of the buckling time | median change of the peak turning (deg) | "
           "median ratio of the half period |\n|---|---|---|---|---|---|---|---|---|\n"]
-    blocks = {}
     for G in sorted({p["G"] for p in pairs}):
         for L in sorted({p["L"] for p in pairs}):
             sub = [p for p in pairs if p["G"] == G and p["L"] == L]
             if not sub:
                 continue
-            k = sum(p["class_pair"] != p["class_alone"] for p in sub)
-            blocks[(G, L)] = (k, len(sub))
-            md.append(f"| {G:g} | {L:g} | {len(sub)} | {k} | {sum(p['tumbles_pair'] != p['tumbles_alone'] for p in sub)} | "
+            md.append(f"| {G:g} | {L:g} | {len(sub)} | {sum(p['class_pair'] != p['class_alone'] for p in sub)} | {sum(p['tumbles_pair'] != p['tumbles_alone'] for p in sub)} | "
                       f"{median_shift(p['first_tumble_pair'] - p['first_tumble_alone'] for p in sub)} | "
                       f"{median_shift(p['buckling_pair'] - p['buckling_alone'] for p in sub)} | "
                       f"{median_shift(p['peak_pair'] - p['peak_alone'] for p in sub)} | "
@@ -84,7 +81,7 @@ def _neighbour_blocks(pairs: list[dict]) -> tuple[str, dict]:
               "runs have the event in brackets; a negative shift: the neighbour brings it earlier. The half period "
               "(the time of a half turn; for rigid and springy orbits the Jeffery fit's) beside the neighbour over "
               "that alone: above 1, the neighbour slows the rotation.\n")
-    return "".join(md), blocks
+    return "".join(md)
 
 
 def _median_ratio(values) -> str:
@@ -125,22 +122,23 @@ def _neighbour_classes(pairs: list[dict], outside=frozenset()) -> str:
                     for p in changed) + ".\n")
 
 
-def _neighbour_by_length_and_claim(pairs: list[dict], blocks: dict) -> str:
-    """The class changes by length, and the paper's claim about the L ~ 0.2, G ~ 32 block tested."""
+def _neighbour_by_length_and_claim(pairs: list[dict], outside=frozenset()) -> str:
+    """The class changes by length, and the paper's claim about the L ~ 0.2, G ~ 32 block tested
+    on the cases inside the beam model (:func:`tibm.study.claims.interaction_counts`)."""
     md = []
-    n, changed = len(pairs), sum(p["class_pair"] != p["class_alone"] for p in pairs)
     lengths = sorted({p["L"] for p in pairs})
     if len(lengths) > 1:
         md.append("\nBy length, the class changes in " + "; ".join(
             f"{share(sum(p['class_pair'] != p['class_alone'] for p in pairs if p['L'] == L), sum(p['L'] == L for p in pairs))} "
             f"at L = {L:g}" for L in lengths) + " (95 % Wilson intervals).\n")
-    claim = next((v for k, v in blocks.items() if np.allclose(k, (32, 0.2))), None)
+    claim = interaction_counts(pairs, outside)
     if claim:
-        k, m = claim
-        rest_k, rest_m = changed - k, n - m
+        k, m, rest_k, rest_m = claim
+        left = len(pairs) - m - rest_m
         md.append(f"\nThe paper concludes that F1 \"significantly impacts\" F2 at L ~ 0.2, G ~ 32. Here the neighbour "
                   f"changes the class in {k} of {plural(m, 'case')} of that block and in {rest_k} of {rest_m} elsewhere"
-                  + (f" ({100 * k / m:.0f} % against {100 * rest_k / rest_m:.0f} %)" if rest_m else "") + ".")
+                  + (f" ({100 * k / m:.0f} % against {100 * rest_k / rest_m:.0f} %)" if rest_m else "")
+                  + (f", {plural(left, 'case')} outside the beam model left out" if left else "") + ".")
         if rest_m:
             p_value = block_test(k, m, rest_k, rest_m)
             verdict = ("the block does not stand out" if p_value >= 0.05 else
