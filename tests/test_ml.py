@@ -216,7 +216,8 @@ def test_the_ml_commands_pin_the_kernels_their_network_depends_on():
     """The honest protocol's network fitted on the paper sweep, in a fresh process: OpenBLAS's
     Sandybridge kernels (what another CPU would pick) change its probabilities unpinned; pinned
     (as ``python -m tibm ml | study | predict`` pin them), they are those of this machine's
-    default kernels, bit for bit."""
+    default kernels, bit for bit. On a CPU with AVX-512, NumPy's AVX-512 loops change them
+    unpinned too (the pin keeps NumPy to its AVX2 loops)."""
     import platform
     import subprocess
     import sys
@@ -227,7 +228,7 @@ def test_the_ml_commands_pin_the_kernels_their_network_depends_on():
         return
 
     def run(mode, coretype=None):
-        env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_CORETYPE"}
+        env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES")}
         env.update({"OPENBLAS_CORETYPE": coretype} if coretype else {})
         out = subprocess.run([sys.executable, "-c", PROBE, mode], capture_output=True, text=True, env=env, cwd=ROOT)
         assert out.returncode == 0, out.stderr
@@ -236,3 +237,7 @@ def test_the_ml_commands_pin_the_kernels_their_network_depends_on():
     pinned = run("pin")
     assert run("pin", "Sandybridge") == pinned
     assert run("none", "Sandybridge") != pinned  # the sensitivity the pin removes
+    from numpy._core._multiarray_umath import __cpu_features__  # what this CPU offers NumPy
+
+    if __cpu_features__.get("AVX512F"):  # NumPy dispatches to AVX-512 here unless pinned
+        assert run("none") != pinned

@@ -2,25 +2,44 @@
 same on another machine.
 
 The honest protocol's network (scikit-learn's MLPClassifier, L-BFGS) amplifies the last bits of
-its matrix products over its iterations, and OpenBLAS picks those products' kernels by the CPU.
-On a 2-vCPU AMD EPYC (AVX2; OpenBLAS picks its Haswell kernels) the paper sweep's nested-CV
-accuracy is 0.868; the same run with OpenBLAS's Sandybridge kernels
-(``OPENBLAS_CORETYPE=Sandybridge``) gives 0.872 and other ANN rows, which is what a second
-machine gave. NumPy's own loops, which also dispatch on the CPU, do not matter here: with its
-AVX2 and FMA3 loops switched off (``NPY_DISABLE_CPU_FEATURES``) results.json is the same file.
+its arithmetic over its iterations, and two libraries pick their kernels by the CPU:
 
-:func:`pin` fixes OpenBLAS's kernels (Haswell's, on x86-64) for the commands that train or ask
-the classifiers (``ml``, ``study``, ``predict``). It must run before NumPy is imported
-(``python -m tibm`` calls it first); joblib's worker processes inherit it. A machine without
-AVX2 cannot run those kernels, and there the results may differ.
+* OpenBLAS, for the matrix products. On a 2-vCPU AMD EPYC with AVX2 (OpenBLAS picks its Haswell
+  kernels) the paper sweep's nested-CV accuracy is 0.868; the same run with OpenBLAS's
+  Sandybridge kernels (``OPENBLAS_CORETYPE=Sandybridge``) gives 0.872 and other ANN rows.
+* NumPy, for its element-wise loops (exp, tanh, ...). On a 2-vCPU AMD EPYC with AVX-512
+  (Zen 5; OpenBLAS still picks Haswell) NumPy's AVX-512 loops give 0.872 too; with them switched
+  off (``NPY_DISABLE_CPU_FEATURES``) the run gives 0.868, the AVX2 machine's results.json to
+  the byte. Switching off the AVX2 and FMA3 loops on the AVX2 machine changed nothing.
+
+:func:`pin` fixes both for the commands that train or ask the classifiers (``ml``, ``study``,
+``predict``): OpenBLAS's Haswell kernels and NumPy's loops up to AVX2 (x86-64-v3), on x86-64.
+It must run before NumPy is imported (``python -m tibm`` calls it first); joblib's worker
+processes inherit it. A machine without AVX2 cannot run those kernels, and there the results
+may differ.
 """
 
 import os
 import platform
+import re
 import sys
 
 COMMANDS = ("ml", "study", "predict")
 OPENBLAS_CORETYPE = "Haswell"
+# NumPy's dispatch targets above x86-64-v3 (AVX2, FMA3): NumPy 2.4 groups them as X86_V4 and
+# names its AVX-512 extensions; the releases before name each AVX-512 set. A name a release
+# does not dispatch would cost an ImportWarning (an error under -W error), hence one list each.
+NUMPY_ABOVE_AVX2 = {(2, 4): "X86_V4 AVX512_ICL AVX512_SPR",
+                    (0, 0): "AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL "
+                            "AVX512_ICL AVX512_SPR"}
+
+
+def numpy_above_avx2() -> str:
+    """NUMPY_ABOVE_AVX2's entry for the installed NumPy, read from its metadata (not imported)."""
+    from importlib.metadata import version
+
+    release = tuple(int(part) for part in re.match(r"(\d+)\.(\d+)", version("numpy")).groups())
+    return next(names for since, names in NUMPY_ABOVE_AVX2.items() if release >= since)
 
 
 def pin(argv: list[str]) -> bool:
@@ -31,4 +50,5 @@ def pin(argv: list[str]) -> bool:
     if platform.machine().lower() not in ("x86_64", "amd64"):
         return False
     os.environ["OPENBLAS_CORETYPE"] = OPENBLAS_CORETYPE
+    os.environ["NPY_DISABLE_CPU_FEATURES"] = numpy_above_avx2()
     return True
