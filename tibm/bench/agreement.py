@@ -44,11 +44,18 @@ AGREEMENT = (
     # the study tier on the default model, the filament with a cross-section, on grids 1.5 and 2 times as fine
     ("study tier, the cross-section: 512x128 against 768x192", ("paper-study_rotlet",), ("check-study_rotlet_768",)),
     ("study tier, the cross-section: 512x128 against 1024x256", ("paper-study_rotlet",), ("check-study_rotlet_fine",)),
+    ("study tier, the cross-section: dt = 6.25e-4 against dt / 2 (512x128)", ("paper-study_rotlet",),
+     ("paper-study_rotlet_dt2",)),
+    ("study tier, the cross-section: against both initial angles 1e-3 deg off", ("paper-study_rotlet",),
+     ("paper-study_rotlet_perturbed",)),
     # what the filament of physical width changes in the arrangement sweep: the grid-set width's
     # quick tier and the full tier's offset pairs against the study tier
     ("arrangement sweep, F1 and F2: quick tier against study tier", ("arrangement-quick",), ("arrangement-study",),
      ("F1", "F2")),
     ("offset pairs, F1 and F2: full tier against study tier", ("offset-full",), ("arrangement-study",), ("F1", "F2")),
+    # and what the cross-section changes in it: the force-only points against the default model
+    ("arrangement sweep, F1 and F2: force-only points against the cross-section (study tier)", ("arrangement-study",),
+     ("arrangement-study_rotlet",), ("F1", "F2")),
 )
 # the same comparisons in the measures beside the counts (F1; dataset.csv's peak turning and
 # series.h5's first tumble, Jeffery r_e and buckling time): (label, fast folder, fine folder)
@@ -57,6 +64,9 @@ MEASURES = (
     ("study tier: dt = 6.25e-4 against dt / 4", "paper-study", "check-study_ref"),
     ("study tier: against both initial angles 1e-3 deg off", "paper-study", "check-study_perturbed"),
     ("study tier: force-only points against the cross-section", "paper-study", "paper-study_rotlet"),
+    ("study tier, the cross-section: dt = 6.25e-4 against dt / 2", "paper-study_rotlet", "paper-study_rotlet_dt2"),
+    ("study tier, the cross-section: against both initial angles 1e-3 deg off", "paper-study_rotlet",
+     "paper-study_rotlet_perturbed"),
 )
 # the study tier on the default model and its check cases on two finer grids: the grids of the
 # grid convergence index, coarse to fine; the acceptance (tibm.study.uncertainty) is the first
