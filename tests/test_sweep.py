@@ -173,6 +173,15 @@ def test_cases_whose_folders_are_gone_keep_their_rows_and_are_not_run_again(tmp_
     assert main([str(path), "--out", str(out)]) == 0
     assert "1 already done, 1 to run" in capsys.readouterr().err
     assert (gone / MARKER_FILE).exists() and read_dataset(out) == before
+    # another sweep run into the folder would rewrite dataset.csv without this one's other case:
+    # refused before anything is run or written
+    (tmp_path / "other").mkdir()
+    other = sweep_file(tmp_path / "other", grid={"flow.shear_rate": [8]})
+    table = (out / "dataset.csv").read_bytes()
+    assert main([str(other), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: --out {out}: its dataset.csv holds 1 finished case(s) this sweep does not have (ids ")
+    assert "Traceback" not in err and (out / "dataset.csv").read_bytes() == table
 
 
 def test_diverging_case_is_marked_failed_and_the_sweep_goes_on(tmp_path, capsys):

@@ -219,8 +219,9 @@ def sensitivity_section(sensitive: dict, shared: dict[str, int], screens: dict[s
                   for c in changes)
     if found is None:
         md.append(f"\nNo ensemble was given (`--ensemble`). The ensemble sweep's grid for these cases ({MEMBERS} members, "
-                  f"initial angles within {NUDGE_DEG:g} deg); with the name, base and tiers of the sweep file "
-                  "of this sweep it is the ensemble's sweep file:\n\n```yaml\n"
+                  f"initial angles within {NUDGE_DEG:g} deg); with the base and tiers of this sweep's file and a name "
+                  "of its own (its folder is renders/sweep/<name>-<tier>; this sweep's folder refuses it) it is the "
+                  "ensemble's sweep file:\n\n```yaml\n"
                   + grid_yaml(sensitive) + "```\n")
         return "".join(md)
     md.append(f"\nThe ensemble, `{ensemble_dir.as_posix()}`: each sensitive case from {MEMBERS} pairs of initial angles "

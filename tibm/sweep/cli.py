@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..files import write_json_atomic
 from .lock import EXIT_IN_USE, LOCK_FILE, SweepInUse, claimed
-from .records import prepare, write_outputs
+from .records import foreign_cases, prepare, write_outputs
 from .runner import executor, run_sweep
 from .spec import Sweep, SweepError, load_sweep
 
@@ -45,6 +45,11 @@ def run(path, tier: str | None = None, *, out=None, workers: int = 1, dask: str 
         if stale:
             notice(f"[tibm sweep] took over {out / LOCK_FILE} of a sweep that is gone (pid {stale['pid']}, "
                    f"started {stale.get('started', '?')})")
+        foreign = foreign_cases(sweep, out)
+        if foreign:
+            raise ValueError(f"--out {out}: its dataset.csv holds {len(foreign)} finished case(s) this sweep does "
+                             f"not have (ids {', '.join(foreign[:3])}{', ...' if len(foreign) > 3 else ''}), whose "
+                             "rows running it there would drop; pass another --out (a sweep folder is one sweep's)")
         record = _run_claimed(sweep, out, workers, dask, dask_local, arch, retry_failed, notice)
     c = record["counts"]
     notice(f"[tibm sweep] {c['finished']} finished, {c['failed']} failed -> {out / 'dataset.csv'}")

@@ -97,6 +97,14 @@ def kept_rows(out: Path) -> dict[str, list[dict]]:
     return by_case
 
 
+def foreign_cases(sweep: Sweep, out: Path) -> list[str]:
+    """The ids of the finished cases in the folder's dataset.csv that ``sweep`` does not have.
+
+    dataset.csv is rewritten from the sweep's own cases, so running another sweep into the folder
+    (another grid, or another sweep file under the same name and tier) would drop their rows."""
+    return sorted(set(kept_rows(out)) - {case.id for case in sweep.cases})
+
+
 def write_outputs(sweep: Sweep, out: Path, dirs: list[Path]) -> dict:
     """dataset.csv and the sweep record from the case folders as they are now (and the kept rows
     of cases without a marker, see kept_rows)."""
