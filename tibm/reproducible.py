@@ -29,17 +29,17 @@ OPENBLAS_CORETYPE = "Haswell"
 # NumPy's dispatch targets above x86-64-v3 (AVX2, FMA3): NumPy 2.4 groups them as X86_V4 and
 # names its AVX-512 extensions; the releases before name each AVX-512 set. A name a release
 # does not dispatch would cost an ImportWarning (an error under -W error), hence one list each.
-NUMPY_ABOVE_AVX2 = {(2, 4): "X86_V4 AVX512_ICL AVX512_SPR",
-                    (0, 0): "AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL "
-                            "AVX512_ICL AVX512_SPR"}
+NUMPY_ABOVE_AVX2 = "X86_V4 AVX512_ICL AVX512_SPR"
+NUMPY_BEFORE_2_4_ABOVE_AVX2 = ("AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL "
+                               "AVX512_ICL AVX512_SPR")
 
 
 def numpy_above_avx2() -> str:
-    """NUMPY_ABOVE_AVX2's entry for the installed NumPy, read from its metadata (not imported)."""
+    """The names for the installed NumPy, its release read from its metadata (not imported)."""
     from importlib.metadata import version
 
     release = tuple(int(part) for part in re.match(r"(\d+)\.(\d+)", version("numpy")).groups())
-    return next(names for since, names in NUMPY_ABOVE_AVX2.items() if release >= since)
+    return NUMPY_ABOVE_AVX2 if release >= (2, 4) else NUMPY_BEFORE_2_4_ABOVE_AVX2
 
 
 def pin(argv: list[str]) -> bool:

@@ -146,10 +146,10 @@ def markdown(sec: dict) -> list[str]:
                                    f"{d['after'][0]} {d['after'][1]}" for d in r["changed"]) or "none") + " |"
                       for r in sec["changes"]])
     if sec.get("measures"):
-        cell = lambda m: (f"{m['within']} of {m['compared']}" + (  # noqa: E731
-            f" (max {100 * m['max_rel']:.2g} %, median ratio {m['median_ratio']:.3g})"
-            if m["max_rel"] is not None and m.get("median_ratio") is not None else
-            f" (max {100 * m['max_rel']:.2g} %)" if m["max_rel"] is not None else ""))
+        def cell(m: dict) -> str:
+            notes = ([f"max {100 * m['max_rel']:.2g} %"] if m["max_rel"] is not None else []) + (
+                [f"median ratio {m['median_ratio']:.3g}"] if m.get("median_ratio") is not None else [])
+            return f"{m['within']} of {m['compared']}" + (f" ({', '.join(notes)})" if notes else "")
         md += table("The measures beside the counts",
                      f"F1's peak turning, first tumble time, half period (the Jeffery fit's for rigid and springy "
                      f"orbits, else the mean time between tumbles), fitted Jeffery r_e (both at the fit's bound agree) and "

@@ -72,7 +72,8 @@ def _neighbour_blocks(pairs: list[dict]) -> str:
             sub = [p for p in pairs if p["G"] == G and p["L"] == L]
             if not sub:
                 continue
-            md.append(f"| {G:g} | {L:g} | {len(sub)} | {sum(p['class_pair'] != p['class_alone'] for p in sub)} | {sum(p['tumbles_pair'] != p['tumbles_alone'] for p in sub)} | "
+            classes, tumbles = (sum(p[f"{k}_pair"] != p[f"{k}_alone"] for p in sub) for k in ("class", "tumbles"))
+            md.append(f"| {G:g} | {L:g} | {len(sub)} | {classes} | {tumbles} | "
                       f"{median_shift(p['first_tumble_pair'] - p['first_tumble_alone'] for p in sub)} | "
                       f"{median_shift(p['buckling_pair'] - p['buckling_alone'] for p in sub)} | "
                       f"{median_shift(p['peak_pair'] - p['peak_alone'] for p in sub)} | "
