@@ -10,7 +10,7 @@ import pytest
 from tibm.analysis import classify, count_tumbles, jeffery_fit, offset_ratio, tumbles
 from tibm.analysis.shape import exterior_angle, lobes, self_approach, shape_series, turning_angles
 from tibm.analysis.spectra import amplitude_spectrum, deformation_spectrogram, energy_bands
-from tibm.analysis.tumbling import time_at_angle
+from tibm.analysis.tumbling import OUTPUT_TURN_LIMIT_DEG, output_turn_warnings, time_at_angle
 from tibm.geometry import inclination_deg, link_spread, orientation, point_curvature, unwrapped_orientation
 from tibm.analytic import jeffery_angle
 
@@ -150,6 +150,25 @@ def test_wobble_about_the_vertical_is_one_tumble():
     tb = count_tumbles(t, theta)
     assert tb.count == 1
     assert count_tumbles(t, np.radians(5 * np.sin(10 * t))).count == 0  # no net turn, no tumble
+
+
+def test_count_warns_where_outputs_are_too_far_apart_to_unwrap():
+    """A straight rod turning clockwise at a steady rate through 10 half turns (1800 deg),
+    sampled so it turns 30, 70 or 100 deg between outputs: at 30 the count is exact and quiet;
+    at 70 it is still exact but the check speaks; at 100 the unwrapping reads each turn as
+    80 deg the other way (the count is wrong) and the check speaks."""
+    for step_deg, count, sense in ((30.0, 10, -1), (70.0, 10, -1), (100.0, 10, 1)):
+        steps = int(round(1800.0 / step_deg))
+        theta_true = np.radians(-5.0 - step_deg * np.arange(steps + 1))
+        t = np.arange(steps + 1, dtype=float)
+        tb = tumbles(t, curve(theta_true, np.zeros((t.size, N))))
+        assert tb.sense == sense and (tb.count == count) == (sense == -1)
+        assert tb.max_output_turn_deg == pytest.approx(min(step_deg, 180.0 - step_deg), abs=1e-6)
+        analysis = {"filaments": [{"name": "F1", "tumbles": tb.to_dict()}]}
+        warned = output_turn_warnings(analysis)
+        assert (len(warned) == 1) == (step_deg > OUTPUT_TURN_LIMIT_DEG) and OUTPUT_TURN_LIMIT_DEG == 60.0
+        if warned:
+            assert "F1" in warned[0] and "output.interval" in warned[0]
 
 
 def test_inclination_and_time_at_angle():

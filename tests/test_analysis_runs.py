@@ -58,12 +58,14 @@ def test_one_simulated_case_per_class(simulated, label):
         assert f1["jeffery"] is None
 
 
-def test_analyze_command_writes_json_and_figures(simulated, tmp_path):
+def test_analyze_command_writes_json_and_figures(simulated, tmp_path, capsys):
     dirs = [simulated[label] for label in ("rigid", "c-shape", "complex")]
     assert analyze_main([*map(str, dirs), "--combined", str(tmp_path / "combined")]) == 0
+    assert "warning" not in capsys.readouterr().err  # these runs' outputs resolve the turning
     for d in dirs:
         data = json.loads((d / "analysis.json").read_text())
         assert [f["name"] for f in data["filaments"]] == ["F1", "F2"]
+        assert all(0 < f["tumbles"]["max_output_turn_deg"] <= 60 for f in data["filaments"])
         assert data["status"] == "finished" and math.isclose(data["t_end"], 1.2)
         for png in ("angle.png", "time_at_angle.png", "spectra.png", "shape.png"):
             assert (d / png).stat().st_size > 1000
@@ -103,3 +105,14 @@ def test_analyze_refuses_what_is_not_a_finished_run(tmp_path, interrupt_after, c
     Simulation(validate_scene(scene)).run(empty, progress=False)
     assert analyze_main([str(empty)]) == 2
     assert "no filaments" in capsys.readouterr().err
+
+
+def test_analyze_warns_of_a_count_its_outputs_do_not_vouch_for(simulated, monkeypatch, capsys):
+    """The check the command makes on every filament: with the limit lowered below the run's
+    own largest turn between outputs it names the filament, its turn and the remedy."""
+    from tibm.analysis import tumbling
+
+    monkeypatch.setattr(tumbling, "OUTPUT_TURN_LIMIT_DEG", 1e-3)
+    assert analyze_main([str(simulated["complex"]), "--no-figures"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("warning") == 2 and "F1: the orientation turns up to" in err and "output.interval" in err

@@ -62,6 +62,7 @@ def analyze_main(argv: list[str]) -> int:
     p.add_argument("--no-figures", action="store_true", help="analysis.json only")
     args = p.parse_args(argv)
     from ..io import RunFolderError
+    from .tumbling import output_turn_warnings
 
     try:
         runs = [load_for_analysis(d, args.partial) for d in args.run_dirs]
@@ -75,6 +76,8 @@ def analyze_main(argv: list[str]) -> int:
         print(f"[tibm analyze] {run.path}: " + "; ".join(
             f"{f['name']} {f['orbit_class']}, {f['tumbles']['count']} tumble{'' if f['tumbles']['count'] == 1 else 's'}"
             for f in analysis["filaments"]))  # the result: on stdout
+        for line in output_turn_warnings(analysis):
+            print(f"[tibm analyze] warning: {run.path}: {line}", file=sys.stderr)
     if len(done) > 1 and not args.no_figures:
         from .figures import combined_figures
 

@@ -11,6 +11,12 @@
   TUMBLE_MARGIN_DEG past it: a filament wobbling about the vertical does not tumble twice. Its
   time is the last crossing before it counted. A straight filament in a Jeffery orbit tumbles
   twice per period.
+* The unwrapping needs theta to turn less than pi/2 between outputs: a turn of 90 + x deg reads
+  as one of 90 - x deg the other way, and the count is then wrong. A straight filament turns at
+  most G dt_out between outputs, but a coiled one (R/L small, its gyration tensor near
+  isotropic) swings its principal axis much faster. ``max_output_turn_deg`` is the largest turn
+  between consecutive outputs; above OUTPUT_TURN_LIMIT_DEG the count is not vouched for
+  (:func:`output_turn_warnings`) and the run wants a smaller output interval.
 * Jeffery (1922), Eq. (1) of the paper, for a rigid body of aspect ratio r_e in u = (G y, 0):
       tan theta = tan(psi_0 - G r_e t / (r_e^2 + 1)) / r_e,   half period T/2 = pi (r_e + 1/r_e) / G;
   ``jeffery_fit`` fits r_e and theta_0 by least squares on sin(theta_model - theta).
@@ -27,6 +33,9 @@ from ..geometry import unwrapped_orientation
 from ..analytic import jeffery_angle
 
 TUMBLE_MARGIN_DEG = 10.0  # a crossing of the vertical counts once theta is this far past it
+# two thirds of the unwrapping's 90 deg: a swing this fast between two outputs may be faster still
+# between others (a sampled turn cannot show more than 90 deg)
+OUTPUT_TURN_LIMIT_DEG = 60.0
 
 
 @dataclass
@@ -37,11 +46,13 @@ class Tumbles:
     times: np.ndarray
     periods: np.ndarray
     sense: int  # -1 clockwise, +1 counter-clockwise, 0 no net rotation
+    max_output_turn_deg: float  # the largest |theta change| between consecutive outputs
 
     def to_dict(self) -> dict:
         return {"count": self.count, "times": self.times.tolist(), "periods": self.periods.tolist(),
                 "mean_period": float(self.periods.mean()) if self.periods.size else None,
-                "sense": {-1: "clockwise", 1: "counter-clockwise", 0: "none"}[self.sense]}
+                "sense": {-1: "clockwise", 1: "counter-clockwise", 0: "none"}[self.sense],
+                "max_output_turn_deg": self.max_output_turn_deg}
 
 
 def count_tumbles(t, theta, margin_deg: float = TUMBLE_MARGIN_DEG) -> Tumbles:
@@ -68,7 +79,21 @@ def count_tumbles(t, theta, margin_deg: float = TUMBLE_MARGIN_DEG) -> Tumbles:
                 pending = None
                 level += np.pi
     times_a = np.array(times)
-    return Tumbles(len(times), times_a, np.diff(times_a), sense)
+    turn = float(np.degrees(np.abs(np.diff(theta)).max())) if theta.size > 1 else 0.0
+    return Tumbles(len(times), times_a, np.diff(times_a), sense, turn)
+
+
+def output_turn_warnings(analysis: dict) -> list[str]:
+    """One line per filament of an analysis.json whose orientation turns more than
+    OUTPUT_TURN_LIMIT_DEG between outputs: its tumble count is not vouched for."""
+    lines = []
+    for f in analysis["filaments"]:
+        turn = f["tumbles"]["max_output_turn_deg"]
+        if turn > OUTPUT_TURN_LIMIT_DEG:
+            lines.append(f"{f['name']}: the orientation turns up to {turn:.0f} deg between outputs (above "
+                         f"{OUTPUT_TURN_LIMIT_DEG:.0f}; the tumble count needs under 90): its count of "
+                         f"{f['tumbles']['count']} is not vouched for; rerun with a smaller output.interval")
+    return lines
 
 
 def tumbles(t, X) -> Tumbles:
