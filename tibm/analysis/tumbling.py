@@ -16,7 +16,9 @@
   most G dt_out between outputs, but a coiled one (R/L small, its gyration tensor near
   isotropic) swings its principal axis much faster. ``max_output_turn_deg`` is the largest turn
   between consecutive outputs; above OUTPUT_TURN_LIMIT_DEG the count is not vouched for
-  (:func:`output_turn_warnings`) and the run wants a smaller output interval.
+  (:func:`output_turn_warnings`): a smaller output interval resolves a fast swing, while a jump
+  that stays at any interval is a coil whose gyration tensor passes through isotropy, where the
+  principal axis is undefined.
 * Jeffery (1922), Eq. (1) of the paper, for a rigid body of aspect ratio r_e in u = (G y, 0):
       tan theta = tan(psi_0 - G r_e t / (r_e^2 + 1)) / r_e,   half period T/2 = pi (r_e + 1/r_e) / G;
   ``jeffery_fit`` fits r_e and theta_0 by least squares on sin(theta_model - theta).
@@ -92,7 +94,9 @@ def output_turn_warnings(analysis: dict) -> list[str]:
         if turn > OUTPUT_TURN_LIMIT_DEG:
             lines.append(f"{f['name']}: the orientation turns up to {turn:.0f} deg between outputs (above "
                          f"{OUTPUT_TURN_LIMIT_DEG:.0f}; the tumble count needs under 90): its count of "
-                         f"{f['tumbles']['count']} is not vouched for; rerun with a smaller output.interval")
+                         f"{f['tumbles']['count']} is not vouched for. A smaller output.interval resolves a "
+                         "fast swing; a jump that stays is a coil with no orientation at that moment "
+                         "(its gyration tensor near isotropic)")
     return lines
 
 
